@@ -33,10 +33,13 @@ fn rays(n: usize) -> Vec<Ray> {
 fn intersection(c: &mut Criterion) {
     let rays = rays(1024);
     for (name, solid) in [
-        ("emerald", EmeraldCut::default().solid().expect("emerald")),
+        (
+            "emerald",
+            EmeraldCut::default().solid(1.62).expect("emerald"),
+        ),
         (
             "round-brilliant",
-            RoundBrilliant::default().solid().expect("round"),
+            RoundBrilliant::default().solid(2.417).expect("round"),
         ),
     ] {
         c.bench_function(

@@ -6,6 +6,7 @@
 //! physics), with [`geometry`] and [`sampling`] beside. The viewer (`app`, behind the `gui`
 //! feature) and the [`cli`] only send parameters down and read images back.
 
+pub mod accuracy;
 pub mod cli;
 pub mod geometry;
 pub mod integrator;

@@ -160,7 +160,7 @@ pub fn scene_for_design(path: &Path, overrides: &[String]) -> Result<SceneDesc> 
         source: path.display().to_string(),
         planes,
     });
-    let (unit, length) = gem.cut.solid()?;
+    let (unit, length) = gem.cut.solid(gem.material.lowest_index())?;
     let lowest = unit
         .facet_polygons()
         .iter()

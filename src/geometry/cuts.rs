@@ -13,6 +13,44 @@ use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
 use super::convex::{ConvexSolid, FacetPlane, SolidError};
+use super::fancy::{FancyBrilliant, Outline};
+
+/// Crown (bezel) and pavilion main angles, degrees from the girdle plane, that cutters use for a
+/// stone of refractive index `n`.
+///
+/// Piecewise linear through typical faceting-chart values (quartz n = 1.54: 42°/43°; tourmaline
+/// 1.62: 40°/42°; corundum 1.77: 37°/42°; 2.0: 35°/41°) ending at Tolkowsky's diamond
+/// (n ≥ 2.4: 34.5°/40.75°; "Diamond Design", 1919). Whatever the chart says, the pavilion is
+/// kept 2° above the critical angle asin(1/n), so that light entering the table square-on is
+/// totally reflected by the pavilion instead of leaking out of it (the reason cutters steepen
+/// pavilions for low-index stones), up to 65°.
+pub fn angles_for_index(n: f64) -> (f64, f64) {
+    const CHART: [(f64, f64, f64); 5] = [
+        (1.54, 42.0, 43.0),
+        (1.62, 40.0, 42.0),
+        (1.77, 37.0, 42.0),
+        (2.0, 35.0, 41.0),
+        (2.4, 34.5, 40.75),
+    ];
+    let n = if n.is_finite() {
+        n.clamp(1.0001, 10.0)
+    } else {
+        1.54
+    };
+    let (mut crown, mut pav) = (CHART[0].1, CHART[0].2);
+    for w in CHART.windows(2) {
+        let ((n0, c0, p0), (n1, c1, p1)) = (w[0], w[1]);
+        if n >= n0 {
+            let t = ((n - n0) / (n1 - n0)).min(1.0);
+            crown = c0 + t * (c1 - c0);
+            pav = p0 + t * (p1 - p0);
+        }
+    }
+    // Below n ≈ 1.12 no pavilion clears the critical angle (it tends to 90°): cap it where the
+    // cuts still close, and the stone simply leaks light, as such a stone would.
+    let critical = (1.0 / n).asin().to_degrees();
+    (crown, pav.max(critical + 2.0).min(65.0))
+}
 
 /// The cut of a stone: which design and its proportions.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -20,8 +58,16 @@ use super::convex::{ConvexSolid, FacetPlane, SolidError};
 pub enum Cut {
     Emerald(EmeraldCut),
     RoundBrilliant(RoundBrilliant),
+    /// Brilliant on an elliptical outline.
+    Oval(FancyBrilliant),
+    /// Brilliant on a superellipse ("pillow") outline.
+    Cushion(FancyBrilliant),
+    /// Brilliant on a teardrop outline, round end towards −x.
+    Pear(FancyBrilliant),
     /// A rectangular plate (test pieces, polariscope plates, tongs).
     Slab(Slab),
+    /// A cleavage rhombohedron (calcite), resting on a face.
+    Rhombohedron(Rhombohedron),
     /// Any convex design given by its facet planes `[n_x, n_y, n_z, d]` (n·x ≤ d), e.g. an
     /// imported GemCad `.asc` design.
     Facets(Facets),
@@ -56,11 +102,20 @@ impl Facets {
 
 impl Cut {
     /// The solid at unit width, and its longest girdle dimension (to scale by the stone size).
-    pub fn solid(&self) -> Result<(ConvexSolid, f64), CutError> {
+    /// `n` is the stone's (lowest) refractive index, which sets the angles a design leaves out.
+    pub fn solid(&self, n: f64) -> Result<(ConvexSolid, f64), CutError> {
+        let fancy = |c: &FancyBrilliant, o: Outline| -> Result<(ConvexSolid, f64), CutError> {
+            Ok((c.solid(o, n)?, c.resolved(o, n).length_to_width))
+        };
         match self {
-            Cut::Emerald(c) => Ok((c.solid()?, c.length_to_width)),
-            Cut::RoundBrilliant(c) => Ok((c.solid()?, 1.0)),
+            Cut::Emerald(c) => Ok((c.solid(n)?, c.length_to_width)),
+            Cut::RoundBrilliant(c) => Ok((c.solid(n)?, 1.0)),
+            Cut::Oval(c) => fancy(c, Outline::Oval),
+            Cut::Cushion(c) => fancy(c, Outline::Cushion),
+            Cut::Pear(c) => fancy(c, Outline::Pear),
             Cut::Slab(c) => Ok((c.solid()?, c.length_to_width.max(1.0))),
+            // Sized by its face-to-face thickness, the dimension the double image scales with.
+            Cut::Rhombohedron(c) => Ok((c.solid()?, c.thickness[0])),
             Cut::Facets(c) => {
                 let s = c.solid()?;
                 // The longest girdle dimension: twice the largest horizontal reach.
@@ -88,7 +143,7 @@ pub enum CutError {
     Solid(#[from] SolidError),
 }
 
-fn check(
+pub(super) fn check(
     name: &'static str,
     value: f64,
     lo: f64,
@@ -142,6 +197,74 @@ impl Slab {
     }
 }
 
+/// A rhombohedron bounded by three pairs of parallel faces, lying on one of them: the shape a
+/// calcite crystal cleaves into. The three face normals sit at `axis_to_face_deg` from the
+/// crystal's c (optic) axis, 120° apart around it (a rhombohedron's three-fold symmetry), so the
+/// axis, in this frame, is at polar angle `axis_to_face_deg` from the top face's normal (z),
+/// azimuth 0: set the material's axis to match. For calcite {10-11} cleavage the angle is 44.62°
+/// (Hecht, *Optics*, 5th ed., §8.4.1), which makes the faces meet at 74.95° and 105.05°.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Rhombohedron {
+    pub axis_to_face_deg: f64,
+    /// Separation of each face pair (top/bottom first), relative; equal for a perfect rhomb.
+    pub thickness: [f64; 3],
+}
+
+impl Default for Rhombohedron {
+    fn default() -> Self {
+        Self {
+            axis_to_face_deg: 44.62,
+            thickness: [1.0, 1.0, 1.0],
+        }
+    }
+}
+
+impl Rhombohedron {
+    /// The c axis in the stone frame.
+    pub fn axis(&self) -> DVec3 {
+        let t = self.axis_to_face_deg.to_radians();
+        DVec3::new(t.sin(), 0.0, t.cos())
+    }
+
+    /// The three face normals (top face first).
+    pub fn face_normals(&self) -> [DVec3; 3] {
+        let c = self.axis();
+        // Rodrigues' rotation of the top normal about c by ±120°.
+        let turn = |v: DVec3, phi: f64| {
+            v * phi.cos() + c.cross(v) * phi.sin() + c * c.dot(v) * (1.0 - phi.cos())
+        };
+        let third = TAU / 3.0;
+        [DVec3::Z, turn(DVec3::Z, third), turn(DVec3::Z, -third)]
+    }
+
+    pub fn solid(&self) -> Result<ConvexSolid, CutError> {
+        // Below ~20° or above ~70° the rhomb degenerates into a needle or a sheet.
+        check(
+            "axis_to_face_deg",
+            self.axis_to_face_deg,
+            20.0,
+            70.0,
+            "[20°, 70°]",
+        )?;
+        for t in self.thickness {
+            check("thickness", t, 0.01, 100.0, "[0.01, 100]")?;
+        }
+        let mut planes = Vec::new();
+        for (k, (n, t)) in self
+            .face_normals()
+            .into_iter()
+            .zip(self.thickness)
+            .enumerate()
+        {
+            let name = ["top", "face 2", "face 3"][k];
+            planes.push(FacetPlane::new(n, 0.5 * t, name));
+            planes.push(FacetPlane::new(-n, 0.5 * t, format!("{name} opposite")));
+        }
+        Ok(ConvexSolid::new(planes)?)
+    }
+}
+
 /// Step (emerald) cut: an octagonal outline (rectangle with chamfered corners), concentric step
 /// tiers on crown and pavilion, a keel along the length.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -153,37 +276,52 @@ pub struct EmeraldCut {
     pub corner: f64,
     /// Table width over girdle width.
     pub table: f64,
-    /// Crown tier angles from the girdle up to the table, degrees (steep to shallow).
-    pub crown_angles_deg: Vec<f64>,
-    /// Pavilion tier angles from the girdle down to the keel, degrees (steep to shallow).
-    pub pavilion_angles_deg: Vec<f64>,
+    /// Crown tier angles from the girdle up to the table, degrees (steep to shallow). Left out:
+    /// three tiers at crown + 4°, crown − 6°, crown − 16° for the stone's index.
+    pub crown_angles_deg: Option<Vec<f64>>,
+    /// Pavilion tier angles from the girdle down to the keel, degrees (steep to shallow). Left
+    /// out: pavilion + 16°, + 8°, + 0° for the stone's index.
+    pub pavilion_angles_deg: Option<Vec<f64>>,
     /// Girdle thickness over width.
     pub girdle: f64,
 }
 
 impl Default for EmeraldCut {
     fn default() -> Self {
-        // Pavilion tiers stay above the critical angle of tourmaline (38.1° at n = 1.62).
         Self {
             length_to_width: 1.5,
             corner: 0.18,
             table: 0.58,
-            crown_angles_deg: vec![44.0, 34.0, 24.0],
-            pavilion_angles_deg: vec![58.0, 50.0, 42.0],
+            crown_angles_deg: None,
+            pavilion_angles_deg: None,
             girdle: 0.03,
         }
     }
 }
 
 impl EmeraldCut {
-    pub fn solid(&self) -> Result<ConvexSolid, CutError> {
+    /// The tier angles this design is cut with in a stone of index `n`: (crown, pavilion).
+    pub fn tiers(&self, n: f64) -> (Vec<f64>, Vec<f64>) {
+        let (c, p) = angles_for_index(n);
+        (
+            self.crown_angles_deg
+                .clone()
+                .unwrap_or_else(|| vec![c + 4.0, c - 6.0, c - 16.0]),
+            self.pavilion_angles_deg
+                .clone()
+                .unwrap_or_else(|| vec![p + 16.0, p + 8.0, p]),
+        )
+    }
+
+    pub fn solid(&self, n: f64) -> Result<ConvexSolid, CutError> {
+        let (crown_tiers, pavilion_tiers) = self.tiers(n);
         check("length_to_width", self.length_to_width, 1.0, 4.0, "[1, 4]")?;
         check("corner", self.corner, 0.0, 0.45, "[0, 0.45]")?;
         check("table", self.table, 0.1, 0.95, "[0.1, 0.95]")?;
         check("girdle", self.girdle, 0.0, 0.3, "[0, 0.3]")?;
         for (name, tiers) in [
-            ("crown_angles_deg", &self.crown_angles_deg),
-            ("pavilion_angles_deg", &self.pavilion_angles_deg),
+            ("crown_angles_deg", &crown_tiers),
+            ("pavilion_angles_deg", &pavilion_tiers),
         ] {
             if tiers.is_empty() || tiers.len() > 8 {
                 return Err(CutError::OutOfRange {
@@ -234,9 +372,9 @@ impl EmeraldCut {
         }
         // Crown: equal horizontal step widths from the girdle to the table outline.
         let inset_total = (1.0 - self.table) * half_w;
-        let step = inset_total / self.crown_angles_deg.len() as f64;
+        let step = inset_total / crown_tiers.len() as f64;
         let mut z = g;
-        for (k, a) in self.crown_angles_deg.iter().enumerate() {
+        for (k, a) in crown_tiers.iter().enumerate() {
             let t = a.to_radians();
             let inset = step * k as f64;
             for (m, s, name) in &sides {
@@ -251,9 +389,9 @@ impl EmeraldCut {
         }
         planes.push(FacetPlane::new(DVec3::Z, z, "table"));
         // Pavilion: each tier covers an equal share of the half width; the last runs to the keel.
-        let step = half_w / self.pavilion_angles_deg.len() as f64;
+        let step = half_w / pavilion_tiers.len() as f64;
         let mut z = -g;
-        for (k, a) in self.pavilion_angles_deg.iter().enumerate() {
+        for (k, a) in pavilion_tiers.iter().enumerate() {
             let t = a.to_radians();
             let inset = step * k as f64;
             for (m, s, name) in &sides {
@@ -277,8 +415,10 @@ impl EmeraldCut {
 pub struct RoundBrilliant {
     /// Table diameter over girdle diameter.
     pub table: f64,
-    pub crown_angle_deg: f64,
-    pub pavilion_angle_deg: f64,
+    /// Bezel angle; left out, it follows the stone's index ([`angles_for_index`]).
+    pub crown_angle_deg: Option<f64>,
+    /// Pavilion main angle; left out, it follows the stone's index.
+    pub pavilion_angle_deg: Option<f64>,
     /// Girdle thickness over diameter.
     pub girdle: f64,
     /// Star facet length: fraction of the way from the table edge to the girdle.
@@ -290,13 +430,14 @@ pub struct RoundBrilliant {
 }
 
 impl Default for RoundBrilliant {
-    /// Tolkowsky, "Diamond Design" (1919): table 53 %, crown 34.5°, pavilion 40.75°; star and
-    /// lower-half lengths as in today's common practice (GIA cut grading study, 2004).
+    /// Tolkowsky, "Diamond Design" (1919): table 53 % (his crown 34.5° and pavilion 40.75° are
+    /// what [`angles_for_index`] gives a diamond); star and lower-half lengths as in today's
+    /// common practice (GIA cut grading study, 2004).
     fn default() -> Self {
         Self {
             table: 0.53,
-            crown_angle_deg: 34.5,
-            pavilion_angle_deg: 40.75,
+            crown_angle_deg: None,
+            pavilion_angle_deg: None,
             girdle: 0.02,
             star_length: 0.5,
             lower_half_length: 0.77,
@@ -306,22 +447,20 @@ impl Default for RoundBrilliant {
 }
 
 impl RoundBrilliant {
-    pub fn solid(&self) -> Result<ConvexSolid, CutError> {
+    /// (crown, pavilion) angles in a stone of index `n`.
+    pub fn angles(&self, n: f64) -> (f64, f64) {
+        let (c, p) = angles_for_index(n);
+        (
+            self.crown_angle_deg.unwrap_or(c),
+            self.pavilion_angle_deg.unwrap_or(p),
+        )
+    }
+
+    pub fn solid(&self, n: f64) -> Result<ConvexSolid, CutError> {
+        let (crown_deg, pavilion_deg) = self.angles(n);
         check("table", self.table, 0.2, 0.9, "[0.2, 0.9]")?;
-        check(
-            "crown_angle_deg",
-            self.crown_angle_deg,
-            10.0,
-            60.0,
-            "[10°, 60°]",
-        )?;
-        check(
-            "pavilion_angle_deg",
-            self.pavilion_angle_deg,
-            20.0,
-            70.0,
-            "[20°, 70°]",
-        )?;
+        check("crown_angle_deg", crown_deg, 10.0, 60.0, "[10°, 60°]")?;
+        check("pavilion_angle_deg", pavilion_deg, 20.0, 70.0, "[20°, 70°]")?;
         check("girdle", self.girdle, 0.0, 0.2, "[0, 0.2]")?;
         check("star_length", self.star_length, 0.05, 0.95, "[0.05, 0.95]")?;
         check(
@@ -348,8 +487,8 @@ impl RoundBrilliant {
             let phi = TAU * k as f64 / gf as f64;
             planes.push(FacetPlane::new(at(phi, 1.0, 0.0), r, "girdle"));
         }
-        let crown = self.crown_angle_deg.to_radians();
-        let pav = self.pavilion_angle_deg.to_radians();
+        let crown = crown_deg.to_radians();
+        let pav = pavilion_deg.to_radians();
         let r_table = self.table * r;
         let z_table = g + (r - r_table) * crown.tan();
         let eighth = PI / 4.0;
@@ -432,7 +571,7 @@ mod tests {
     #[test]
     fn round_brilliant_has_57_facets_and_the_asked_angles() {
         let rb = RoundBrilliant::default();
-        let s = rb.solid().expect("solid");
+        let s = rb.solid(2.417).expect("solid");
         assert_eq!(count(&s, "table"), 1);
         assert_eq!(count(&s, "star"), 8);
         assert_eq!(count(&s, "bezel"), 8);
@@ -466,7 +605,10 @@ mod tests {
     #[test]
     fn emerald_cut_tiers_have_the_asked_angles_and_close() {
         let e = EmeraldCut::default();
-        let s = e.solid().expect("solid");
+        let s = e.solid(1.62).expect("solid");
+        let (crown_tiers, pavilion_tiers) = e.tiers(1.62);
+        assert_eq!(crown_tiers, [44.0, 34.0, 24.0]);
+        assert_eq!(pavilion_tiers, [58.0, 50.0, 42.0]);
         assert_eq!(count(&s, "table"), 1);
         assert_eq!(count(&s, "girdle"), 8);
         assert_eq!(count(&s, "crown"), 24);
@@ -475,9 +617,9 @@ mod tests {
             let a = angle_from_girdle_plane_deg(s.normal(i));
             let name = s.facet_name(i);
             let expected: &[f64] = if name.starts_with("crown") {
-                &e.crown_angles_deg
+                &crown_tiers
             } else if name.starts_with("pavilion") {
-                &e.pavilion_angles_deg
+                &pavilion_tiers
             } else if name.starts_with("girdle") {
                 &[90.0]
             } else {
@@ -487,14 +629,14 @@ mod tests {
         }
         let (lo, hi) = z_extent(&s);
         let crown: f64 = 0.015
-            + e.crown_angles_deg
+            + crown_tiers
                 .iter()
                 .map(|a| 0.21 / 3.0 * a.to_radians().tan())
                 .sum::<f64>();
         assert!((hi - crown).abs() < 1e-9, "crown height {hi} vs {crown}");
         // The keel: the side tiers, each an equal share of the half width.
         let pavilion: f64 = 0.015
-            + e.pavilion_angles_deg
+            + pavilion_tiers
                 .iter()
                 .map(|a| 0.5 / 3.0 * a.to_radians().tan())
                 .sum::<f64>();
@@ -518,20 +660,112 @@ mod tests {
         assert!((xs - 0.75).abs() < 1e-9 && (ys - 0.5).abs() < 1e-9);
     }
 
+    /// One of every generator, at its defaults.
+    pub(crate) fn every_cut() -> Vec<Cut> {
+        vec![
+            Cut::Emerald(EmeraldCut::default()),
+            Cut::RoundBrilliant(RoundBrilliant::default()),
+            Cut::Oval(FancyBrilliant::default()),
+            Cut::Cushion(FancyBrilliant::default()),
+            Cut::Pear(FancyBrilliant::default()),
+            Cut::Slab(Slab::default()),
+            Cut::Rhombohedron(Rhombohedron::default()),
+        ]
+    }
+
     #[test]
-    fn mesh_volume_matches_the_plane_volume() {
-        for s in [
-            EmeraldCut::default().solid().expect("e"),
-            RoundBrilliant::default().solid().expect("r"),
-        ] {
-            let tet: f64 = s
-                .triangles()
-                .iter()
-                .map(|[a, b, c]| a.dot(b.cross(*c)) / 6.0)
-                .sum();
-            assert!((tet - s.volume()).abs() < 1e-12, "{tet} vs {}", s.volume());
-            assert!(tet > 0.0, "triangles must wind outward");
+    fn the_calcite_rhomb_has_its_cleavage_angles_and_axis() {
+        let r = Rhombohedron::default();
+        let s = r.solid().expect("rhomb");
+        assert_eq!(s.facet_count(), 6);
+        let [a, b, c] = r.face_normals();
+        // Interfacial angles of calcite cleavage: 74.95° and 105.05° (±0.05° from the axis
+        // angle's rounding).
+        for (p, q) in [(a, b), (b, c), (c, a)] {
+            let dihedral = 180.0 - p.dot(q).acos().to_degrees();
+            assert!((dihedral - 105.05).abs() < 0.05, "{dihedral}");
+            let other = 180.0 - p.dot(-q).acos().to_degrees();
+            assert!((other - 74.95).abs() < 0.05, "{other}");
         }
+        // The axis makes the same angle with every face: the three-fold axis.
+        for n in [a, b, c] {
+            assert!((r.axis().dot(n).acos().to_degrees() - 44.62).abs() < 1e-9);
+        }
+        // Every face is a rhombus of equal edges.
+        for poly in s.facet_polygons() {
+            assert_eq!(poly.len(), 4);
+            let e: Vec<f64> = (0..4)
+                .map(|i| poly[i].distance(poly[(i + 1) % 4]))
+                .collect();
+            assert!(e.iter().all(|x| (x - e[0]).abs() < 1e-9), "{e:?}");
+        }
+        // Volume of a rhombohedron with unit face separations: 1 / |det(normals)|.
+        let det = a.dot(b.cross(c)).abs();
+        assert!(
+            (s.volume() - 1.0 / det).abs() < 1e-9,
+            "{} vs {}",
+            s.volume(),
+            1.0 / det
+        );
+    }
+
+    #[test]
+    fn every_cut_mesh_has_the_volume_and_area_of_its_planes() {
+        for cut in every_cut() {
+            for n in [1.45, 1.62, 1.77, 2.417] {
+                let (s, _) = cut.solid(n).expect("closes");
+                let tris = s.triangles();
+                let tet: f64 = tris.iter().map(|[a, b, c]| a.dot(b.cross(*c)) / 6.0).sum();
+                let area: f64 = tris
+                    .iter()
+                    .map(|[a, b, c]| 0.5 * (*b - *a).cross(*c - *a).length())
+                    .sum();
+                assert!(
+                    (tet - s.volume()).abs() < 1e-6 * s.volume(),
+                    "{cut:?}: {tet} vs {}",
+                    s.volume()
+                );
+                assert!(
+                    (area - s.surface_area()).abs() < 1e-6 * s.surface_area(),
+                    "{cut:?}: {area} vs {}",
+                    s.surface_area()
+                );
+                assert!(tet > 0.0, "triangles must wind outward");
+                // Closed and convex: every vertex lies inside every facet's half-space.
+                for [a, b, c] in &tris {
+                    for v in [a, b, c] {
+                        assert!(s.contains(*v, 1e-9), "{cut:?}: vertex {v} outside");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn angles_follow_the_index_and_keep_the_pavilion_above_critical() {
+        // Tolkowsky's diamond.
+        assert_eq!(angles_for_index(2.42), (34.5, 40.75));
+        let mut last_pavilion = f64::INFINITY;
+        for i in 0..=100 {
+            let n = 1.3 + 1.2 * i as f64 / 100.0;
+            let (crown, pav) = angles_for_index(n);
+            let critical = (1.0 / n).asin().to_degrees();
+            assert!(pav >= critical + 2.0 - 1e-12, "n = {n}: pavilion {pav}");
+            assert!(pav <= last_pavilion + 1e-12, "pavilions steepen as n falls");
+            assert!((30.0..=45.0).contains(&crown), "n = {n}: crown {crown}");
+            last_pavilion = pav;
+        }
+        // Quartz: the chart's 43°; fluorite (n = 1.43) is steepened to clear its 44.4° critical angle.
+        assert_eq!(angles_for_index(1.54).1, 43.0);
+        assert!(angles_for_index(1.43).1 > 46.3);
+        // An almost invisible stone: capped so the cut still closes.
+        assert_eq!(angles_for_index(1.0001).1, 65.0);
+        // An explicit angle wins over the index default.
+        let rb = RoundBrilliant {
+            pavilion_angle_deg: Some(41.0),
+            ..RoundBrilliant::default()
+        };
+        assert_eq!(rb.angles(1.5).1, 41.0);
     }
 
     #[test]
@@ -541,15 +775,15 @@ mod tests {
             ..EmeraldCut::default()
         };
         assert!(matches!(
-            e.solid(),
+            e.solid(1.6),
             Err(CutError::OutOfRange { name: "table", .. })
         ));
         let r = RoundBrilliant {
-            pavilion_angle_deg: f64::NAN,
+            pavilion_angle_deg: Some(f64::NAN),
             ..RoundBrilliant::default()
         };
         assert!(matches!(
-            r.solid(),
+            r.solid(2.417),
             Err(CutError::OutOfRange {
                 name: "pavilion_angle_deg",
                 ..
@@ -559,7 +793,7 @@ mod tests {
             girdle_facets: 20,
             ..RoundBrilliant::default()
         };
-        assert!(r.solid().is_err());
+        assert!(r.solid(2.417).is_err());
     }
 
     fn z_extent(s: &ConvexSolid) -> (f64, f64) {

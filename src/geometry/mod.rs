@@ -3,6 +3,7 @@
 
 pub mod convex;
 pub mod cuts;
+pub mod fancy;
 pub mod gemcad;
 pub mod ray;
 

@@ -225,7 +225,11 @@ fn trace<T: Transport>(
             count_emission = true;
         } else {
             let Some(hit) = nearest(scene, &ray, skip_gem) else {
-                beta.add_unpolarized(&mut l, channels.radiance(scene.dome.radiance(ray.dir)));
+                let sky = match scene.background {
+                    Some(b) if depth == 0 => b,
+                    _ => scene.dome.radiance(ray.dir),
+                };
+                beta.add_unpolarized(&mut l, channels.radiance(sky));
                 break;
             };
             match hit {

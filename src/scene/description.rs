@@ -283,6 +283,12 @@ impl MaterialDesc {
         }
     }
 
+    /// The lower of the two indices (whichever form is in use): the one that sets the critical
+    /// angle a cut's default pavilion must clear.
+    pub fn lowest_index(&self) -> f64 {
+        self.n.unwrap_or(self.n_o.min(self.n_e))
+    }
+
     /// Unit optic axis in the stone's frame.
     pub fn axis(&self) -> glam::DVec3 {
         let (p, a) = (
@@ -302,7 +308,14 @@ pub struct FloorDesc {
     /// Spacing of the printed grid; 0 prints none.
     pub grid_mm: f64,
     pub line_width_mm: f64,
+    /// Reflectance of the printed lines and text.
     pub line_albedo: [f64; 3],
+    /// Text printed on the paper (ASCII; `\n` starts a new line), centred on `text_center_mm`,
+    /// reading along +x with its top towards +y. Empty prints none.
+    pub text: String,
+    /// Height of one line of text (the 8-dot glyph cell).
+    pub text_height_mm: f64,
+    pub text_center_mm: [f64; 2],
 }
 
 impl Default for FloorDesc {
@@ -313,6 +326,9 @@ impl Default for FloorDesc {
             grid_mm: 5.0,
             line_width_mm: 0.3,
             line_albedo: [0.05, 0.05, 0.05],
+            text: String::new(),
+            text_height_mm: 2.0,
+            text_center_mm: [0.0, 0.0],
         }
     }
 }
@@ -322,6 +338,10 @@ impl Default for FloorDesc {
 pub struct LightingDesc {
     /// Turns every softbox about the vertical axis.
     pub rotation_deg: f64,
+    /// What the camera sees where its rays miss everything (linear sRGB). Left out, it sees the
+    /// dome. Only the backdrop changes: reflections and refractions still see the dome.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub background: Option<[f64; 3]>,
     pub dome: DomeDesc,
     pub softbox: Vec<SoftboxDesc>,
 }
@@ -330,6 +350,7 @@ impl Default for LightingDesc {
     fn default() -> Self {
         Self {
             rotation_deg: 0.0,
+            background: None,
             dome: DomeDesc::default(),
             softbox: Vec::new(),
         }

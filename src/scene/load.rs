@@ -286,7 +286,7 @@ pub fn validate(desc: &SceneDesc) -> Vec<(String, String)> {
             k("material.axis_azimuth_deg"),
             "must be finite",
         );
-        if let Err(e) = g.cut.solid() {
+        if let Err(e) = g.cut.solid(m.lowest_index()) {
             need(false, k("cut"), &e.to_string());
         }
     }
@@ -313,8 +313,35 @@ pub fn validate(desc: &SceneDesc) -> Vec<(String, String)> {
             "floor.line_width_mm".into(),
             "must be non-negative",
         );
+        need(
+            f.text_height_mm > 0.0 && f.text_height_mm.is_finite(),
+            "floor.text_height_mm".into(),
+            "must be positive",
+        );
+        need(
+            f.text_center_mm.iter().all(|v| v.is_finite()),
+            "floor.text_center_mm".into(),
+            "must be finite",
+        );
+        if let Some(c) = f
+            .text
+            .chars()
+            .find(|c| !(c.is_ascii_graphic() || *c == ' ' || *c == '\n'))
+        {
+            need(
+                false,
+                "floor.text".into(),
+                &format!("can print ASCII letters, digits and punctuation only, not {c:?}"),
+            );
+        }
     }
     let l = &desc.lighting;
+    need(
+        l.background
+            .is_none_or(|b| b.iter().all(|v| v.is_finite() && *v >= 0.0)),
+        "lighting.background".into(),
+        "each channel must be finite and non-negative",
+    );
     need(
         c.polarizer_deg.is_none_or(f64::is_finite),
         "camera.polarizer_deg".into(),

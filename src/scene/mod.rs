@@ -103,7 +103,7 @@ pub struct Gem {
     pub stone: Stone,
 }
 
-/// The paper the stone lies on: a horizontal Lambertian plane with a printed grid.
+/// The paper the stone lies on: a horizontal Lambertian plane with a printed grid and text.
 #[derive(Clone, Debug)]
 pub struct Floor {
     pub z: f64,
@@ -111,10 +111,74 @@ pub struct Floor {
     pub grid: f64,
     pub line_width: f64,
     pub line_albedo: DVec3,
+    pub text: Option<PrintedText>,
+}
+
+/// Text set in the 8×8 public-domain bitmap font of the `font8x8` crate (one glyph per cell,
+/// rows top to bottom, bit i = column i from the left), laid on the floor.
+#[derive(Clone, Debug)]
+pub struct PrintedText {
+    lines: Vec<Vec<[u8; 8]>>,
+    /// Size of one font dot, mm.
+    dot: f64,
+    /// Floor position of the block's top-left corner.
+    top_left: [f64; 2],
+}
+
+/// Line pitch in dots: 8 for the glyph, 2 of leading.
+const LINE_PITCH: usize = 10;
+
+impl PrintedText {
+    pub fn new(text: &str, height_mm: f64, center_mm: [f64; 2]) -> Option<Self> {
+        use font8x8::UnicodeFonts;
+        if text.trim().is_empty() {
+            return None;
+        }
+        let lines: Vec<Vec<[u8; 8]>> = text
+            .lines()
+            .map(|l| {
+                l.chars()
+                    .map(|c| font8x8::BASIC_FONTS.get(c).unwrap_or([0; 8]))
+                    .collect()
+            })
+            .collect();
+        let dot = height_mm / 8.0;
+        let cols = lines.iter().map(Vec::len).max().unwrap_or(0) as f64 * 8.0;
+        let rows = (lines.len() * LINE_PITCH - (LINE_PITCH - 8)) as f64;
+        Some(Self {
+            lines,
+            dot,
+            top_left: [
+                center_mm[0] - 0.5 * cols * dot,
+                center_mm[1] + 0.5 * rows * dot,
+            ],
+        })
+    }
+
+    /// Whether the floor point (x, y) is inked.
+    pub fn inked(&self, x: f64, y: f64) -> bool {
+        let col = (x - self.top_left[0]) / self.dot;
+        let row = (self.top_left[1] - y) / self.dot;
+        if !(col >= 0.0 && row >= 0.0) {
+            return false;
+        }
+        let (col, row) = (col as usize, row as usize);
+        let (line, dy) = (row / LINE_PITCH, row % LINE_PITCH);
+        let (glyph, dx) = (col / 8, col % 8);
+        dy < 8
+            && self
+                .lines
+                .get(line)
+                .and_then(|l| l.get(glyph))
+                .is_some_and(|g| g[dy] >> dx & 1 == 1)
+    }
 }
 
 impl Floor {
     pub fn albedo_at(&self, p: DVec3) -> DVec3 {
+        if self.text.as_ref().is_some_and(|t| t.inked(p.x, p.y)) {
+            return self.line_albedo;
+        }
         if self.grid > 0.0 && self.line_width > 0.0 {
             let near = |v: f64| {
                 let f = (v / self.grid).rem_euclid(1.0) * self.grid;
@@ -203,6 +267,8 @@ pub struct Scene {
     pub floor: Option<Floor>,
     pub lights: Vec<RectLight>,
     pub dome: Dome,
+    /// What camera rays that escape see instead of the dome.
+    pub background: Option<DVec3>,
     pub width: u32,
     pub height: u32,
     pub max_depth: u32,
@@ -228,7 +294,10 @@ impl Scene {
         let right = forward.cross(DVec3::from(c.up)).normalize_or(DVec3::X);
         let rock = DQuat::from_axis_angle(right, c.rock_deg.to_radians());
         for (i, g) in desc.gems.iter().enumerate() {
-            let (unit, length) = g.cut.solid().map_err(|e| format!("gem.{i}.cut: {e}"))?;
+            let (unit, length) = g
+                .cut
+                .solid(g.material.lowest_index())
+                .map_err(|e| format!("gem.{i}.cut: {e}"))?;
             let [rx, ry, rz] = g.rotation_deg.map(f64::to_radians);
             let rot = rock * DQuat::from_euler(EulerRot::XYZ, rx, ry, rz);
             let solid = unit
@@ -254,6 +323,7 @@ impl Scene {
             grid: f.grid_mm,
             line_width: f.line_width_mm,
             line_albedo: DVec3::from(f.line_albedo),
+            text: PrintedText::new(&f.text, f.text_height_mm, f.text_center_mm),
         });
         let turn = desc.lighting.rotation_deg.to_radians();
         let lights: Vec<RectLight> = desc
@@ -310,6 +380,7 @@ impl Scene {
             gems,
             floor,
             lights,
+            background: desc.lighting.background.map(DVec3::from),
             dome: Dome {
                 model: d.model,
                 zenith: DVec3::from(d.zenith),

@@ -1,0 +1,620 @@
+//! Image-difference metrics for judging a render against a reference.
+//!
+//! * Perceptual: CIE 1976 L\*a\*b\* ([`xyz_to_lab`], [`srgb8_to_lab`]) and the CIEDE2000
+//!   colour difference ([`ciede2000`], [`mean_delta_e2000`]) of the *displayed* 8-bit sRGB
+//!   images (what [`crate::render::output::to_srgb8`] produces).
+//! * Radiometric: relative RMSE of linear RGB images ([`rel_rmse`]), RMSE of the
+//!   polarisation components of Stokes images ([`stokes_rmse`]), and the error of a render
+//!   estimated from two independent half-sample renders ([`noise_from_halves`]).
+//!
+//! All sums run in `f64`. Mismatched or empty inputs give a [`MetricError`], never a panic.
+
+use crate::spectrum::colour::{linear_srgb_to_xyz, srgb_decode};
+
+/// Why a metric could not be computed.
+#[derive(Debug, thiserror::Error, PartialEq, Eq)]
+pub enum MetricError {
+    /// The two images have different sizes (pixels, or bytes for 8-bit images).
+    #[error("image sizes differ: {test} vs {reference}")]
+    LengthMismatch { test: usize, reference: usize },
+    /// An 8-bit RGB buffer whose length is not a multiple of 3.
+    #[error("8-bit RGB buffer of {0} bytes is not a whole number of 3-byte pixels")]
+    NotRgb8(usize),
+    /// No pixels: the mean over pixels is undefined.
+    #[error("empty image")]
+    Empty,
+}
+
+// ---------------------------------------------------------------------------------------
+// CIELAB
+// ---------------------------------------------------------------------------------------
+
+/// `δ = 6/29`: the CIELAB junction, CIE 15:2004 §8.2.1 (the cube root is used above
+/// `δ³ = 216/24389 ≈ 0.008856`, the tangent line below).
+const LAB_DELTA: f64 = 6.0 / 29.0;
+
+/// The CIELAB companding function of CIE 15:2004 §8.2.1 (Eqs. 8.3–8.8 there):
+/// `f(t) = t^(1/3)` for `t > (6/29)³`, else `f(t) = (841/108)·t + 4/29`
+/// (`841/108 = (29/6)²/3`), the tangent line that meets the cube root with equal value
+/// and slope at `t = (6/29)³`.
+fn lab_f(t: f64) -> f64 {
+    if t > LAB_DELTA * LAB_DELTA * LAB_DELTA {
+        t.cbrt()
+    } else {
+        t / (3.0 * LAB_DELTA * LAB_DELTA) + 4.0 / 29.0
+    }
+}
+
+/// CIE 1976 L\*a\*b\* of tristimulus `xyz` relative to the reference white `white`
+/// (CIE 15:2004 §8.2.1):
+///
+/// `L* = 116·f(Y/Yn) − 16`, `a* = 500·[f(X/Xn) − f(Y/Yn)]`, `b* = 200·[f(Y/Yn) − f(Z/Zn)]`,
+/// with `f` the cube root above `(6/29)³` and the linear segment `(841/108)·t + 4/29` below.
+///
+/// Both XYZ triples must use the same scale (here white Y = 1). The white itself maps to
+/// `(100, 0, 0)`, black to `(0, 0, 0)`. A zero white component gives non-finite output.
+pub fn xyz_to_lab(xyz: [f64; 3], white: [f64; 3]) -> [f64; 3] {
+    let fx = lab_f(xyz[0] / white[0]);
+    let fy = lab_f(xyz[1] / white[1]);
+    let fz = lab_f(xyz[2] / white[2]);
+    [116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)]
+}
+
+/// The D65 white of the crate's sRGB → XYZ matrix: `linear_srgb_to_xyz([1, 1, 1])`
+/// (IEC 61966-2-1 matrix rows summed, ≈ (0.9505, 1, 1.0890)).
+fn d65_white() -> [f64; 3] {
+    linear_srgb_to_xyz([1.0, 1.0, 1.0])
+}
+
+/// L\*a\*b\* of an 8-bit sRGB colour: each byte `v` is decoded with the IEC 61966-2-1
+/// transfer function ([`srgb_decode`]`(v/255)`), converted to XYZ with the crate's
+/// IEC 61966-2-1 matrix ([`linear_srgb_to_xyz`]), then to L\*a\*b\* ([`xyz_to_lab`])
+/// relative to that matrix's white, `linear_srgb_to_xyz([1, 1, 1])` (D65), so
+/// (255, 255, 255) ↦ (100, 0, 0).
+pub fn srgb8_to_lab(rgb: [u8; 3]) -> [f64; 3] {
+    let lin = rgb.map(|v| srgb_decode(f64::from(v) / 255.0));
+    xyz_to_lab(linear_srgb_to_xyz(lin), d65_white())
+}
+
+// ---------------------------------------------------------------------------------------
+// CIEDE2000
+// ---------------------------------------------------------------------------------------
+
+/// `25⁷`, the constant of the chroma terms `G` and `R_C` of CIEDE2000.
+const POW25_7: f64 = 6_103_515_625.0;
+
+/// Hue angle `h' = atan2(b, a')` in degrees on `[0°, 360°)`, and `h' = 0` when
+/// `a' = b = 0` (Sharma, Wu & Dalal 2005, Eq. 7).
+fn hue_deg(b: f64, a_prime: f64) -> f64 {
+    if b == 0.0 && a_prime == 0.0 {
+        return 0.0;
+    }
+    let h = b.atan2(a_prime).to_degrees();
+    if h < 0.0 { h + 360.0 } else { h }
+}
+
+/// CIEDE2000 colour difference ΔE₀₀ of two CIELAB colours with the parametric factors
+/// `k_L = k_C = k_H = 1`, exactly as in G. Sharma, W. Wu & E. N. Dalal, "The CIEDE2000
+/// color-difference formula: implementation notes, supplementary test data, and
+/// mathematical observations", *Color Res. Appl.* 30(1), 21–30 (2005): Eq. 1 (the ΔE₀₀
+/// formula) evaluated by the three steps of Eqs. 2–22:
+///
+/// 1. `C*ᵢ = √(aᵢ² + bᵢ²)` (2), `C̄* = (C*₁ + C*₂)/2` (3),
+///    `G = ½·(1 − √(C̄*⁷/(C̄*⁷ + 25⁷)))` (4), `a'ᵢ = (1 + G)·aᵢ` (5),
+///    `C'ᵢ = √(a'ᵢ² + bᵢ²)` (6), `h'ᵢ = atan2(bᵢ, a'ᵢ)` in `[0°, 360°)`, and `h'ᵢ = 0` if
+///    `a'ᵢ = bᵢ = 0` (7).
+/// 2. `ΔL' = L₂ − L₁` (8), `ΔC' = C'₂ − C'₁` (9); `Δh' = 0` if `C'₁C'₂ = 0`, else
+///    `h'₂ − h'₁` wrapped by ∓360° when `|h'₂ − h'₁| > 180°` (10);
+///    `ΔH' = 2√(C'₁C'₂)·sin(Δh'/2)` (11).
+/// 3. `L̄' = (L₁ + L₂)/2` (12), `C̄' = (C'₁ + C'₂)/2` (13); `h̄' = h'₁ + h'₂` if
+///    `C'₁C'₂ = 0`, else `(h'₁ + h'₂)/2` when `|h'₁ − h'₂| ≤ 180°` and
+///    `(h'₁ + h'₂ ± 360°)/2` (+ when the sum is < 360°, − otherwise) when it is > 180° (14);
+///    `T = 1 − 0.17cos(h̄' − 30°) + 0.24cos(2h̄') + 0.32cos(3h̄' + 6°) − 0.20cos(4h̄' − 63°)`
+///    (15); `Δθ = 30°·exp(−((h̄' − 275°)/25°)²)` (16); `R_C = 2√(C̄'⁷/(C̄'⁷ + 25⁷))` (17);
+///    `S_L = 1 + 0.015(L̄' − 50)²/√(20 + (L̄' − 50)²)` (18); `S_C = 1 + 0.045C̄'` (19);
+///    `S_H = 1 + 0.015C̄'T` (20); `R_T = −sin(2Δθ)·R_C` (21);
+///    `ΔE₀₀ = √((ΔL'/S_L)² + (ΔC'/S_C)² + (ΔH'/S_H)² + R_T·(ΔC'/S_C)(ΔH'/S_H))` (22).
+///
+/// The predicate `|h'₂ − h'₁| > 180°` of (10) and (14) is decided from the exact sign of
+/// the angle between the two `(a', b)` vectors, not from the rounded difference of the two
+/// `atan2` results: for `h'₂ > h'₁` it holds iff the cross product
+/// `a'₁b₂ − b₁a'₂` is negative (and for `h'₂ < h'₁` iff it is positive). That is the same
+/// predicate in exact arithmetic, but exactly opposite hues (cross product exactly 0, as in
+/// Sharma's pairs 10 and 14) then always take the `≤ 180°` branch as the paper's exact
+/// arithmetic does, instead of falling to either side by one ulp of rounding.
+///
+/// The result is symmetric in its arguments and 0 for identical colours.
+pub fn ciede2000(lab1: [f64; 3], lab2: [f64; 3]) -> f64 {
+    let [l1, a1, b1] = lab1;
+    let [l2, a2, b2] = lab2;
+
+    // Step 1: C'ᵢ, h'ᵢ (Eqs. 2–7).
+    let c_mean_ab = 0.5 * (a1.hypot(b1) + a2.hypot(b2));
+    let c7 = c_mean_ab.powi(7);
+    let g = 0.5 * (1.0 - (c7 / (c7 + POW25_7)).sqrt());
+    let a1p = (1.0 + g) * a1;
+    let a2p = (1.0 + g) * a2;
+    let c1p = a1p.hypot(b1);
+    let c2p = a2p.hypot(b2);
+    let h1p = hue_deg(b1, a1p);
+    let h2p = hue_deg(b2, a2p);
+
+    // |h'₂ − h'₁| > 180°, decided from the sign of the cross product (see the doc comment).
+    let cross = a1p * b2 - b1 * a2p;
+    let wraps = (h2p > h1p && cross < 0.0) || (h2p < h1p && cross > 0.0);
+    let achromatic = c1p * c2p == 0.0;
+
+    // Step 2: ΔL', ΔC', ΔH' (Eqs. 8–11).
+    let dl = l2 - l1;
+    let dc = c2p - c1p;
+    let dh_deg = if achromatic {
+        0.0
+    } else if !wraps {
+        h2p - h1p
+    } else if h2p > h1p {
+        h2p - h1p - 360.0
+    } else {
+        h2p - h1p + 360.0
+    };
+    let dh = 2.0 * (c1p * c2p).sqrt() * (0.5 * dh_deg).to_radians().sin();
+
+    // Step 3: weights and ΔE₀₀ (Eqs. 12–22).
+    let l_mean = 0.5 * (l1 + l2);
+    let c_mean = 0.5 * (c1p + c2p);
+    let h_sum = h1p + h2p;
+    let h_mean = if achromatic {
+        h_sum
+    } else if !wraps {
+        0.5 * h_sum
+    } else if h_sum < 360.0 {
+        0.5 * (h_sum + 360.0)
+    } else {
+        0.5 * (h_sum - 360.0)
+    };
+    let cos_deg = |d: f64| d.to_radians().cos();
+    let t = 1.0 - 0.17 * cos_deg(h_mean - 30.0)
+        + 0.24 * cos_deg(2.0 * h_mean)
+        + 0.32 * cos_deg(3.0 * h_mean + 6.0)
+        - 0.20 * cos_deg(4.0 * h_mean - 63.0);
+    let d_theta = 30.0 * (-((h_mean - 275.0) / 25.0).powi(2)).exp();
+    let cm7 = c_mean.powi(7);
+    let r_c = 2.0 * (cm7 / (cm7 + POW25_7)).sqrt();
+    let l50 = (l_mean - 50.0).powi(2);
+    let s_l = 1.0 + 0.015 * l50 / (20.0 + l50).sqrt();
+    let s_c = 1.0 + 0.045 * c_mean;
+    let s_h = 1.0 + 0.015 * c_mean * t;
+    let r_t = -(2.0 * d_theta).to_radians().sin() * r_c;
+
+    let (tl, tc, th) = (dl / s_l, dc / s_c, dh / s_h);
+    // The sum is ≥ 0 in exact arithmetic (|R_T| < 2); clamp rounding below zero.
+    (tl * tl + tc * tc + th * th + r_t * tc * th)
+        .max(0.0)
+        .sqrt()
+}
+
+/// Mean CIEDE2000 ([`ciede2000`]) over the pixels of two 8-bit sRGB images (3 bytes per
+/// pixel, as [`crate::render::output::to_srgb8`] writes), each pixel converted with
+/// [`srgb8_to_lab`]: `(1/N)·Σₚ ΔE₀₀(Lab(aₚ), Lab(bₚ))`.
+///
+/// Errors: different lengths, a length that is not a multiple of 3, or no pixels.
+pub fn mean_delta_e2000(a: &[u8], b: &[u8]) -> Result<f64, MetricError> {
+    if a.len() != b.len() {
+        return Err(MetricError::LengthMismatch {
+            test: a.len(),
+            reference: b.len(),
+        });
+    }
+    if !a.len().is_multiple_of(3) {
+        return Err(MetricError::NotRgb8(a.len()));
+    }
+    if a.is_empty() {
+        return Err(MetricError::Empty);
+    }
+    // Decode each byte once: the same IEC 61966-2-1 decode as `srgb8_to_lab`.
+    let decode: Vec<f64> = (0..=255u8)
+        .map(|v| srgb_decode(f64::from(v) / 255.0))
+        .collect();
+    let white = d65_white();
+    let lab = |p: &[u8]| {
+        let lin = [
+            decode[usize::from(p[0])],
+            decode[usize::from(p[1])],
+            decode[usize::from(p[2])],
+        ];
+        xyz_to_lab(linear_srgb_to_xyz(lin), white)
+    };
+    let sum: f64 = a
+        .chunks_exact(3)
+        .zip(b.chunks_exact(3))
+        .map(|(pa, pb)| {
+            if pa == pb {
+                0.0
+            } else {
+                ciede2000(lab(pa), lab(pb))
+            }
+        })
+        .sum();
+    Ok(sum / (a.len() / 3) as f64)
+}
+
+// ---------------------------------------------------------------------------------------
+// Radiometric errors
+// ---------------------------------------------------------------------------------------
+
+fn check_sizes(test: usize, reference: usize) -> Result<(), MetricError> {
+    if test != reference {
+        Err(MetricError::LengthMismatch { test, reference })
+    } else if test == 0 {
+        Err(MetricError::Empty)
+    } else {
+        Ok(())
+    }
+}
+
+/// `rms / mean`, or `rms` itself when the mean is not positive (and finite).
+fn normalise(rms: f64, mean: f64) -> f64 {
+    if mean > 0.0 && mean.is_finite() {
+        rms / mean
+    } else {
+        rms
+    }
+}
+
+/// Relative RMSE of a linear RGB image against a reference of the same size:
+///
+/// `rel_rmse = √( (1/3N)·Σₚ Σₖ (tₚₖ − rₚₖ)² ) / ( (1/3N)·Σₚ Σₖ rₚₖ )`,
+///
+/// the RMS error over all pixels and channels divided by the reference's *mean* value
+/// (one global normaliser rather than a per-pixel `(t − r)/r`, so that dark or black
+/// reference pixels do not blow the figure up; it reads as "RMS error as a fraction of the
+/// image's mean brightness").
+///
+/// When the reference mean is not positive (an all-black reference) the **absolute** RMSE
+/// is returned instead, which is then 0 exactly when the images agree.
+///
+/// Errors: different lengths, or empty images.
+pub fn rel_rmse(test: &[[f32; 3]], reference: &[[f32; 3]]) -> Result<f64, MetricError> {
+    check_sizes(test.len(), reference.len())?;
+    let (mut se, mut sum) = (0.0f64, 0.0f64);
+    for (t, r) in test.iter().zip(reference) {
+        for k in 0..3 {
+            let d = f64::from(t[k]) - f64::from(r[k]);
+            se += d * d;
+            sum += f64::from(r[k]);
+        }
+    }
+    let n = 3.0 * test.len() as f64;
+    Ok(normalise((se / n).sqrt(), sum / n))
+}
+
+/// RMS error of the polarisation components of a Stokes image, as a fraction of intensity.
+/// Pixel element `4k + j` is the Stokes component `S_j` of colour channel `k`
+/// (`k = 0, 1, 2` = R, G, B; `j = 0..3`). For `j = 1, 2, 3` (entry `j − 1` of the result):
+///
+/// `e_j = √( (1/3N)·Σₚ Σₖ (S_j,test − S_j,ref)² ) / ( (1/3N)·Σₚ Σₖ S₀,ref )`,
+///
+/// the RMS difference over pixels and channels divided by the reference's mean intensity
+/// `S₀`, so `e₁ = 0.01` means a 1 % (of mean intensity) error in the linear polarisation
+/// `S₁`. As in [`rel_rmse`], a non-positive mean `S₀` gives the absolute RMS errors.
+///
+/// Errors: different lengths, or empty images.
+pub fn stokes_rmse(test: &[[f32; 12]], reference: &[[f32; 12]]) -> Result<[f64; 3], MetricError> {
+    check_sizes(test.len(), reference.len())?;
+    let mut se = [0.0f64; 3];
+    let mut s0_sum = 0.0f64;
+    for (t, r) in test.iter().zip(reference) {
+        for k in 0..3 {
+            s0_sum += f64::from(r[4 * k]);
+            for j in 1..4 {
+                let d = f64::from(t[4 * k + j]) - f64::from(r[4 * k + j]);
+                se[j - 1] += d * d;
+            }
+        }
+    }
+    let n = 3.0 * test.len() as f64;
+    let mean_s0 = s0_sum / n;
+    Ok(se.map(|s| normalise((s / n).sqrt(), mean_s0)))
+}
+
+/// Relative RMSE, against the (unknown) truth, of the average of two independent
+/// half-sample renders `a` and `b`, estimated from the halves alone.
+///
+/// Derivation: write `a = T + e_a`, `b = T + e_b` with `T` the truth and `e_a`, `e_b`
+/// independent, zero-mean errors of per-pixel variance `σ²` (the half-sample variance; it
+/// may differ between pixels, all statements then hold for the mean over pixels of `σ²`).
+/// Then
+///
+/// * `a − b = e_a − e_b` has `E[(a − b)²] = Var e_a + Var e_b = 2σ²`, so
+///   `RMS(a − b) ≈ √2·σ`;
+/// * the average `m = (a + b)/2 = T + (e_a + e_b)/2` has error variance
+///   `(σ² + σ²)/4 = σ²/2`, so `RMS(m − T) = σ/√2 = RMS(a − b)/2`.
+///
+/// Hence `rel_rmse(m, T) ≈ rel_rmse(a, b)/2`. The normalising mean is taken from `m`, the
+/// best available estimate of the truth's mean, which keeps the estimate symmetric in `a`
+/// and `b` (normalising by `b`'s mean instead changes it only by the noise in that mean).
+/// The RMS of the average of the halves is the RMS of a render with their combined samples.
+/// Only the variance is seen: a bias common to both halves (a systematically wrong
+/// estimator) does not show up here. When the mean of `m` is not positive, the absolute
+/// RMSE estimate `RMS(a − b)/2` is returned, as in [`rel_rmse`].
+///
+/// Errors: different lengths, or empty images.
+pub fn noise_from_halves(a: &[[f32; 3]], b: &[[f32; 3]]) -> Result<f64, MetricError> {
+    check_sizes(a.len(), b.len())?;
+    let (mut se, mut sum) = (0.0f64, 0.0f64);
+    for (pa, pb) in a.iter().zip(b) {
+        for k in 0..3 {
+            let (x, y) = (f64::from(pa[k]), f64::from(pb[k]));
+            se += (x - y) * (x - y);
+            sum += 0.5 * (x + y);
+        }
+    }
+    let n = 3.0 * a.len() as f64;
+    Ok(normalise(0.5 * (se / n).sqrt(), sum / n))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Table 1 of Sharma, Wu & Dalal (2005), all 34 pairs: `[L₁, a₁, b₁, L₂, a₂, b₂, ΔE₀₀]`.
+    const SHARMA_TABLE_1: [[f64; 7]; 34] = [
+        [50.0000, 2.6772, -79.7751, 50.0000, 0.0000, -82.7485, 2.0425],
+        [50.0000, 3.1571, -77.2803, 50.0000, 0.0000, -82.7485, 2.8615],
+        [50.0000, 2.8361, -74.0200, 50.0000, 0.0000, -82.7485, 3.4412],
+        [
+            50.0000, -1.3802, -84.2814, 50.0000, 0.0000, -82.7485, 1.0000,
+        ],
+        [
+            50.0000, -1.1848, -84.8006, 50.0000, 0.0000, -82.7485, 1.0000,
+        ],
+        [
+            50.0000, -0.9009, -85.5211, 50.0000, 0.0000, -82.7485, 1.0000,
+        ],
+        [50.0000, 0.0000, 0.0000, 50.0000, -1.0000, 2.0000, 2.3669],
+        [50.0000, -1.0000, 2.0000, 50.0000, 0.0000, 0.0000, 2.3669],
+        [50.0000, 2.4900, -0.0010, 50.0000, -2.4900, 0.0009, 7.1792],
+        [50.0000, 2.4900, -0.0010, 50.0000, -2.4900, 0.0010, 7.1792],
+        [50.0000, 2.4900, -0.0010, 50.0000, -2.4900, 0.0011, 7.2195],
+        [50.0000, 2.4900, -0.0010, 50.0000, -2.4900, 0.0012, 7.2195],
+        [50.0000, -0.0010, 2.4900, 50.0000, 0.0009, -2.4900, 4.8045],
+        [50.0000, -0.0010, 2.4900, 50.0000, 0.0010, -2.4900, 4.8045],
+        [50.0000, -0.0010, 2.4900, 50.0000, 0.0011, -2.4900, 4.7461],
+        [50.0000, 2.5000, 0.0000, 50.0000, 0.0000, -2.5000, 4.3065],
+        [50.0000, 2.5000, 0.0000, 73.0000, 25.0000, -18.0000, 27.1492],
+        [50.0000, 2.5000, 0.0000, 61.0000, -5.0000, 29.0000, 22.8977],
+        [50.0000, 2.5000, 0.0000, 56.0000, -27.0000, -3.0000, 31.9030],
+        [50.0000, 2.5000, 0.0000, 58.0000, 24.0000, 15.0000, 19.4535],
+        [50.0000, 2.5000, 0.0000, 50.0000, 3.1736, 0.5854, 1.0000],
+        [50.0000, 2.5000, 0.0000, 50.0000, 3.2972, 0.0000, 1.0000],
+        [50.0000, 2.5000, 0.0000, 50.0000, 1.8634, 0.5757, 1.0000],
+        [50.0000, 2.5000, 0.0000, 50.0000, 3.2592, 0.3350, 1.0000],
+        [
+            60.2574, -34.0099, 36.2677, 60.4626, -34.1751, 39.4387, 1.2644,
+        ],
+        [
+            63.0109, -31.0961, -5.8663, 62.8187, -29.7946, -4.0864, 1.2630,
+        ],
+        [61.2901, 3.7196, -5.3901, 61.4292, 2.2480, -4.9620, 1.8731],
+        [35.0831, -44.1164, 3.7933, 35.0232, -40.0716, 1.5901, 1.8645],
+        [
+            22.7233, 20.0904, -46.6940, 23.0331, 14.9730, -42.5619, 2.0373,
+        ],
+        [36.4612, 47.8580, 18.3852, 36.2715, 50.5065, 21.2231, 1.4146],
+        [90.8027, -2.0831, 1.4410, 91.1528, -1.6435, 0.0447, 1.4441],
+        [90.9257, -0.5406, -0.9208, 88.6381, -0.8985, -0.7239, 1.5381],
+        [6.7747, -0.2908, -2.4247, 5.8714, -0.0985, -2.2286, 0.6377],
+        [2.0776, 0.0795, -1.1350, 0.9033, -0.0636, -0.5514, 0.9082],
+    ];
+
+    fn pair(row: &[f64; 7]) -> ([f64; 3], [f64; 3]) {
+        ([row[0], row[1], row[2]], [row[3], row[4], row[5]])
+    }
+
+    #[test]
+    fn ciede2000_matches_all_34_sharma_pairs() {
+        for (i, row) in SHARMA_TABLE_1.iter().enumerate() {
+            let (p, q) = pair(row);
+            let de = ciede2000(p, q);
+            assert!(
+                (de - row[6]).abs() < 1e-4,
+                "Sharma pair {}: ΔE00 = {de:.6}, published {:.4}",
+                i + 1,
+                row[6]
+            );
+        }
+    }
+
+    #[test]
+    fn ciede2000_is_symmetric_and_zero_on_identity() {
+        for row in &SHARMA_TABLE_1 {
+            let (p, q) = pair(row);
+            assert!((ciede2000(p, q) - ciede2000(q, p)).abs() < 1e-12);
+            assert_eq!(ciede2000(p, p), 0.0);
+            assert_eq!(ciede2000(q, q), 0.0);
+        }
+        // Achromatic colours (a = b = 0, where h' = 0 by convention) must not give NaN.
+        assert_eq!(ciede2000([50.0, 0.0, 0.0], [50.0, 0.0, 0.0]), 0.0);
+        assert!(ciede2000([0.0, 0.0, 0.0], [100.0, 0.0, 0.0]).is_finite());
+    }
+
+    #[test]
+    fn ciede2000_opposite_hues_take_the_paper_branch() {
+        // Exactly opposite hues (|Δh'| = 180° exactly, pairs 10 and 14) in both orders.
+        for idx in [9, 13] {
+            let (p, q) = pair(&SHARMA_TABLE_1[idx]);
+            assert!((ciede2000(p, q) - SHARMA_TABLE_1[idx][6]).abs() < 1e-4);
+            assert!((ciede2000(q, p) - SHARMA_TABLE_1[idx][6]).abs() < 1e-4);
+        }
+    }
+
+    #[test]
+    fn lab_of_white_and_black() {
+        let w = d65_white();
+        let lab = xyz_to_lab(w, w);
+        for (got, want) in lab.iter().zip([100.0, 0.0, 0.0]) {
+            assert!((got - want).abs() < 1e-9, "{lab:?}");
+        }
+        let lab = xyz_to_lab([0.0; 3], w);
+        for got in lab {
+            assert!(got.abs() < 1e-12, "{lab:?}");
+        }
+        let lab = srgb8_to_lab([255, 255, 255]);
+        assert!((lab[0] - 100.0).abs() < 1e-9 && lab[1].abs() < 1e-9 && lab[2].abs() < 1e-9);
+    }
+
+    #[test]
+    fn lab_companding_is_continuous_at_the_junction() {
+        let t0 = LAB_DELTA.powi(3);
+        let below = t0 / (3.0 * LAB_DELTA * LAB_DELTA) + 4.0 / 29.0;
+        assert!((below - LAB_DELTA).abs() < 1e-15);
+        assert!((lab_f(t0 * (1.0 + 1e-12)) - lab_f(t0)).abs() < 1e-12);
+        // Y/Yn = 0.001 is on the linear segment: L* = 116·(841/108·0.001 + 4/29) − 16.
+        let lab = xyz_to_lab([0.0, 0.001, 0.0], [1.0, 1.0, 1.0]);
+        assert!((lab[0] - 903.296_296 * 0.001).abs() < 1e-6, "{lab:?}");
+    }
+
+    #[test]
+    fn srgb8_red_to_lab() {
+        // With the crate's four-decimal IEC 61966-2-1 matrix, sRGB red decodes to
+        // XYZ = (0.4124, 0.2126, 0.0193) and the white is (0.9505, 1.0000, 1.0890), so
+        // L* = 116·0.2126^(1/3) − 16 = 53.2329 etc. (checked independently in Python). The
+        // often quoted (53.2408, 80.0925, 67.2032) uses the longer matrix (Y_red = 0.212673)
+        // and differs from this crate's value by 0.008 in L*.
+        let lab = srgb8_to_lab([255, 0, 0]);
+        let want = [53.232_882, 80.105_327, 67.222_782];
+        for (g, w) in lab.iter().zip(want) {
+            assert!((g - w).abs() < 2e-3, "{lab:?}");
+        }
+    }
+
+    #[test]
+    fn mean_delta_e_of_images() {
+        let a = [10u8, 200, 30, 255, 255, 255, 0, 0, 0];
+        assert_eq!(mean_delta_e2000(&a, &a), Ok(0.0));
+        let b = [12u8, 190, 35, 255, 255, 255, 0, 0, 0];
+        let want = ciede2000(srgb8_to_lab([10, 200, 30]), srgb8_to_lab([12, 190, 35])) / 3.0;
+        let got = mean_delta_e2000(&a, &b).unwrap();
+        assert!(want > 0.5 && (got - want).abs() < 1e-12, "{got} vs {want}");
+        assert_eq!(
+            mean_delta_e2000(&a, &b[..6]),
+            Err(MetricError::LengthMismatch {
+                test: 9,
+                reference: 6
+            })
+        );
+        assert_eq!(
+            mean_delta_e2000(&a[..4], &b[..4]),
+            Err(MetricError::NotRgb8(4))
+        );
+        assert_eq!(mean_delta_e2000(&[], &[]), Err(MetricError::Empty));
+    }
+
+    #[test]
+    fn rel_rmse_basics() {
+        let r: Vec<[f32; 3]> = (0..50).map(|i| [0.1 * i as f32, 0.5, 2.0]).collect();
+        assert_eq!(rel_rmse(&r, &r), Ok(0.0));
+        // Uniformly 10 % brighter, on a uniform image (values exact in f32: 0.625·1.1 = 0.6875).
+        let r = vec![[0.625f32; 3]; 40];
+        let t = vec![[0.6875f32; 3]; 40];
+        assert!((rel_rmse(&t, &r).unwrap() - 0.1).abs() < 1e-9);
+        // An offset of 10 % of the mean on a non-uniform image (mean 1.25, offset 0.125).
+        let r = vec![[0.5f32, 2.0, 1.25]; 7];
+        let t = vec![[0.625f32, 2.125, 1.375]; 7];
+        assert!((rel_rmse(&t, &r).unwrap() - 0.1).abs() < 1e-9);
+        // All-black reference: the absolute RMSE.
+        let z = vec![[0.0f32; 3]; 4];
+        let t = vec![[0.5f32; 3]; 4];
+        assert!((rel_rmse(&t, &z).unwrap() - 0.5).abs() < 1e-12);
+        assert!(rel_rmse(&z, &z).unwrap() == 0.0);
+        assert_eq!(
+            rel_rmse(&t, &z[..3]),
+            Err(MetricError::LengthMismatch {
+                test: 4,
+                reference: 3
+            })
+        );
+        assert_eq!(rel_rmse(&[], &[]), Err(MetricError::Empty));
+    }
+
+    #[test]
+    fn stokes_rmse_components() {
+        let mut r = [0.0f32; 12];
+        for k in 0..3 {
+            r[4 * k] = 1.0;
+        }
+        let reference = vec![r; 10];
+        let mut t = r;
+        for k in 0..3 {
+            t[4 * k + 1] = 0.125; // S1 off by 1/8 of S0 in every channel
+            t[4 * k + 3] = if k == 0 { 0.25 } else { 0.0 }; // S3 off in R only
+        }
+        let test = vec![t; 10];
+        let e = stokes_rmse(&test, &reference).unwrap();
+        assert!((e[0] - 0.125).abs() < 1e-12, "{e:?}");
+        assert_eq!(e[1], 0.0);
+        assert!((e[2] - 0.25 / 3f64.sqrt()).abs() < 1e-12, "{e:?}");
+        assert_eq!(stokes_rmse(&reference, &reference), Ok([0.0; 3]));
+        assert!(stokes_rmse(&test, &reference[..9]).is_err());
+    }
+
+    /// SplitMix64 (Steele, Lea & Flood, "Fast splittable pseudorandom number generators",
+    /// OOPSLA 2014): a deterministic test-noise source.
+    struct SplitMix64(u64);
+
+    impl SplitMix64 {
+        fn next_u64(&mut self) -> u64 {
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^ (z >> 31)
+        }
+
+        fn uniform(&mut self) -> f64 {
+            (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+        }
+
+        /// Approximately standard normal: Irwin–Hall, the sum of 12 uniforms minus 6
+        /// (mean 0, variance 12·(1/12) = 1).
+        fn gaussian(&mut self) -> f64 {
+            (0..12).map(|_| self.uniform()).sum::<f64>() - 6.0
+        }
+    }
+
+    #[test]
+    fn noise_from_halves_estimates_the_true_error() {
+        let mut rng = SplitMix64(0x5EED);
+        let n = 100_000;
+        let mut truth = Vec::with_capacity(n);
+        let (mut a, mut b) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        for i in 0..n {
+            let t = [
+                0.05 + (i % 317) as f64 / 317.0,
+                0.5,
+                2.0 - (i % 101) as f64 / 101.0,
+            ];
+            // Heteroscedastic, Monte-Carlo-like: σ ∝ √T.
+            let sa = t.map(|v| v + 0.2 * v.sqrt() * rng.gaussian());
+            let sb = t.map(|v| v + 0.2 * v.sqrt() * rng.gaussian());
+            truth.push(t.map(|v| v as f32));
+            a.push(sa.map(|v| v as f32));
+            b.push(sb.map(|v| v as f32));
+        }
+        let avg: Vec<[f32; 3]> = a
+            .iter()
+            .zip(&b)
+            .map(|(x, y)| [0, 1, 2].map(|k| 0.5 * (x[k] + y[k])))
+            .collect();
+        let true_err = rel_rmse(&avg, &truth).unwrap();
+        let est = noise_from_halves(&a, &b).unwrap();
+        assert!(true_err > 0.05, "{true_err}");
+        assert!(
+            (est / true_err - 1.0).abs() < 0.05,
+            "estimate {est} vs true {true_err}"
+        );
+        // Symmetric in the halves, and equal to rel_rmse(a, b)/2 up to the normaliser's noise.
+        assert_eq!(est, noise_from_halves(&b, &a).unwrap());
+        assert!((est / (0.5 * rel_rmse(&a, &b).unwrap()) - 1.0).abs() < 0.01);
+        assert!(noise_from_halves(&a, &b[1..]).is_err());
+    }
+}
