@@ -198,6 +198,20 @@ pub fn ciede2000(lab1: [f64; 3], lab2: [f64; 3]) -> f64 {
 ///
 /// Errors: different lengths, a length that is not a multiple of 3, or no pixels.
 pub fn mean_delta_e2000(a: &[u8], b: &[u8]) -> Result<f64, MetricError> {
+    Ok(delta_e2000_stats(a, b)?.mean)
+}
+
+/// Mean and root-mean-square of the per-pixel CIEDE2000 between two 8-bit sRGB images.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DeltaEStats {
+    pub mean: f64,
+    /// sqrt((1/N)·Σₚ ΔE₀₀²): squared differences add (bias² + noise²) where means do not, which
+    /// is what separating a bias floor from Monte Carlo noise needs.
+    pub rms: f64,
+}
+
+/// Per-pixel CIEDE2000 statistics over two 8-bit sRGB images (see [`mean_delta_e2000`]).
+pub fn delta_e2000_stats(a: &[u8], b: &[u8]) -> Result<DeltaEStats, MetricError> {
     if a.len() != b.len() {
         return Err(MetricError::LengthMismatch {
             test: a.len(),
@@ -223,7 +237,7 @@ pub fn mean_delta_e2000(a: &[u8], b: &[u8]) -> Result<f64, MetricError> {
         ];
         xyz_to_lab(linear_srgb_to_xyz(lin), white)
     };
-    let sum: f64 = a
+    let (sum, sum2) = a
         .chunks_exact(3)
         .zip(b.chunks_exact(3))
         .map(|(pa, pb)| {
@@ -233,8 +247,12 @@ pub fn mean_delta_e2000(a: &[u8], b: &[u8]) -> Result<f64, MetricError> {
                 ciede2000(lab(pa), lab(pb))
             }
         })
-        .sum();
-    Ok(sum / (a.len() / 3) as f64)
+        .fold((0.0, 0.0), |(s, s2), d| (s + d, s2 + d * d));
+    let n = (a.len() / 3) as f64;
+    Ok(DeltaEStats {
+        mean: sum / n,
+        rms: (sum2 / n).sqrt(),
+    })
 }
 
 // ---------------------------------------------------------------------------------------
@@ -350,6 +368,151 @@ pub fn noise_from_halves(a: &[[f32; 3]], b: &[[f32; 3]]) -> Result<f64, MetricEr
     }
     let n = 3.0 * a.len() as f64;
     Ok(normalise(0.5 * (se / n).sqrt(), sum / n))
+}
+
+/// The display S-CIELAB assumes: a 96 dpi monitor seen from 60 cm, about 39.5 pixels per degree
+/// of visual angle (1 px = 0.0265 cm subtends 0.0253°). Noise per pixel does not depend on the
+/// render's resolution, so the error of an image seen 1:1 on such a screen is the error a user
+/// of the viewer sees.
+pub const DISPLAY_SAMPLES_PER_DEGREE: f64 = 39.5;
+
+/// S-CIELAB's opponent space, Poirson & Wandell (1993), from CIE XYZ: luminance, red–green,
+/// blue–yellow (the `xyz2opp` matrix of the reference implementation, Zhang & Wandell 1997).
+const XYZ_TO_OPP: [[f64; 3]; 3] = [
+    [0.2787336, 0.7218031, -0.1065520],
+    [-0.4487736, 0.2898056, 0.0771569],
+    [0.0859513, -0.5899859, 0.5011089],
+];
+
+/// Spatial filters per opponent channel: (full width at half maximum in degrees, weight) of
+/// each Gaussian (Zhang & Wandell 1997, `separableFilters`). The eye resolves chroma far worse
+/// than luminance, so chromatic noise is blurred away first.
+const OPP_FILTERS: [&[(f64, f64)]; 3] = [
+    &[(0.05, 1.00327), (0.225, 0.114416), (7.0, -0.117686)],
+    &[(0.0685, 0.616725), (0.826, 0.383275)],
+    &[(0.0920, 0.567885), (0.6451, 0.432115)],
+];
+
+fn invert3(m: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let c = |r: usize, k: usize| {
+        let (r1, r2) = ((r + 1) % 3, (r + 2) % 3);
+        let (k1, k2) = ((k + 1) % 3, (k + 2) % 3);
+        m[r1][k1] * m[r2][k2] - m[r1][k2] * m[r2][k1]
+    };
+    let det = m[0][0] * c(0, 0) + m[0][1] * c(0, 1) + m[0][2] * c(0, 2);
+    std::array::from_fn(|i| std::array::from_fn(|j| c(j, i) / det))
+}
+
+fn mat3(m: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
+    std::array::from_fn(|i| m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2])
+}
+
+/// One normalised 1-D Gaussian of full width at half maximum `fwhm_px`, truncated at 3σ or at
+/// `limit` taps each side.
+fn gaussian_taps(fwhm_px: f64, limit: usize) -> Vec<f64> {
+    let sigma = (fwhm_px / (2.0 * (2.0 * std::f64::consts::LN_2).sqrt())).max(1e-3);
+    let radius = ((3.0 * sigma).ceil() as usize).min(limit);
+    let taps: Vec<f64> = (0..=2 * radius)
+        .map(|i| {
+            let x = i as f64 - radius as f64;
+            (-0.5 * x * x / (sigma * sigma)).exp()
+        })
+        .collect();
+    let sum: f64 = taps.iter().sum();
+    taps.into_iter().map(|t| t / sum).collect()
+}
+
+/// Separable convolution with clamped edges.
+fn blur(plane: &[f64], width: usize, height: usize, taps: &[f64]) -> Vec<f64> {
+    let r = (taps.len() / 2) as isize;
+    let at = |i: isize, n: usize| i.clamp(0, n as isize - 1) as usize;
+    let mut tmp = vec![0.0; plane.len()];
+    for y in 0..height {
+        for x in 0..width {
+            tmp[y * width + x] = taps
+                .iter()
+                .enumerate()
+                .map(|(k, t)| t * plane[y * width + at(x as isize + k as isize - r, width)])
+                .sum();
+        }
+    }
+    let mut out = vec![0.0; plane.len()];
+    for y in 0..height {
+        for x in 0..width {
+            out[y * width + x] = taps
+                .iter()
+                .enumerate()
+                .map(|(k, t)| t * tmp[at(y as isize + k as isize - r, height) * width + x])
+                .sum();
+        }
+    }
+    out
+}
+
+/// S-CIELAB (Zhang & Wandell, "A spatial extension of CIELAB for digital color-image
+/// reproduction", J. SID 5(1):61, 1997): each image is taken to the opponent space, each channel
+/// filtered with its sum of Gaussians (scaled to `samples_per_degree`), taken back to XYZ and
+/// to CIELAB, and CIEDE2000 is taken per pixel. It compares images as the eye sees them at that
+/// viewing distance: Monte Carlo noise finer than the eye resolves (above all chromatic noise)
+/// counts for what it is worth to a viewer, bias for all of it.
+pub fn scielab_delta_e2000(
+    a: &[u8],
+    b: &[u8],
+    width: usize,
+    height: usize,
+    samples_per_degree: f64,
+) -> Result<DeltaEStats, MetricError> {
+    if a.len() != b.len() {
+        return Err(MetricError::LengthMismatch {
+            test: a.len(),
+            reference: b.len(),
+        });
+    }
+    if a.is_empty() {
+        return Err(MetricError::Empty);
+    }
+    if a.len() != 3 * width * height {
+        return Err(MetricError::NotRgb8(a.len()));
+    }
+    let opp_to_xyz = invert3(XYZ_TO_OPP);
+    let decode: Vec<f64> = (0..=255u8)
+        .map(|v| srgb_decode(f64::from(v) / 255.0))
+        .collect();
+    let limit = width.max(height);
+    let filtered = |img: &[u8]| -> Vec<[f64; 3]> {
+        let opp: Vec<[f64; 3]> = img
+            .chunks_exact(3)
+            .map(|p| {
+                let lin = [0, 1, 2].map(|k| decode[usize::from(p[k])]);
+                mat3(&XYZ_TO_OPP, linear_srgb_to_xyz(lin))
+            })
+            .collect();
+        let mut out = vec![[0.0; 3]; opp.len()];
+        for (c, filters) in OPP_FILTERS.iter().enumerate() {
+            let plane: Vec<f64> = opp.iter().map(|o| o[c]).collect();
+            // The weights of each channel sum to 1: the filter keeps the mean colour.
+            let wsum: f64 = filters.iter().map(|f| f.1).sum();
+            for &(fwhm_deg, w) in filters.iter() {
+                let taps = gaussian_taps(fwhm_deg * samples_per_degree, limit);
+                for (o, v) in out.iter_mut().zip(blur(&plane, width, height, &taps)) {
+                    o[c] += w / wsum * v;
+                }
+            }
+        }
+        out.into_iter().map(|o| mat3(&opp_to_xyz, o)).collect()
+    };
+    let (fa, fb) = (filtered(a), filtered(b));
+    let white = d65_white();
+    let (sum, sum2) = fa
+        .iter()
+        .zip(&fb)
+        .map(|(x, y)| ciede2000(xyz_to_lab(*x, white), xyz_to_lab(*y, white)))
+        .fold((0.0, 0.0), |(s, s2), d| (s + d, s2 + d * d));
+    let n = (width * height) as f64;
+    Ok(DeltaEStats {
+        mean: sum / n,
+        rms: (sum2 / n).sqrt(),
+    })
 }
 
 #[cfg(test)]
@@ -616,5 +779,49 @@ mod tests {
         assert_eq!(est, noise_from_halves(&b, &a).unwrap());
         assert!((est / (0.5 * rel_rmse(&a, &b).unwrap()) - 1.0).abs() < 0.01);
         assert!(noise_from_halves(&a, &b[1..]).is_err());
+    }
+
+    #[test]
+    fn scielab_keeps_flat_images_and_forgives_fine_chroma_noise() {
+        let (w, h) = (48, 48);
+        let flat: Vec<u8> = (0..w * h).flat_map(|_| [120u8, 140, 90]).collect();
+        // A flat image is unchanged by the filters: its ΔE against itself is 0 and against a
+        // uniformly different flat image equals the plain per-pixel ΔE.
+        let same = scielab_delta_e2000(&flat, &flat, w, h, 39.5).unwrap();
+        assert!(same.mean.abs() < 1e-9, "{same:?}");
+        let other: Vec<u8> = (0..w * h).flat_map(|_| [130u8, 140, 90]).collect();
+        let plain = mean_delta_e2000(&flat, &other).unwrap();
+        let spatial = scielab_delta_e2000(&flat, &other, w, h, 39.5).unwrap();
+        assert!(
+            (spatial.mean - plain).abs() < 0.02 * plain,
+            "{} vs {plain}",
+            spatial.mean
+        );
+        // Pixel-scale red/green checkerboard noise of zero mean: large per pixel, far smaller
+        // once filtered as the eye sees it.
+        let checker: Vec<u8> = (0..w * h)
+            .flat_map(|i| {
+                if (i % w + i / w) % 2 == 0 {
+                    [140u8, 130, 90]
+                } else {
+                    [100u8, 150, 90]
+                }
+            })
+            .collect();
+        let plain = mean_delta_e2000(&flat, &checker).unwrap();
+        let spatial = scielab_delta_e2000(&flat, &checker, w, h, 39.5).unwrap();
+        assert!(spatial.mean < 0.5 * plain, "{} vs {plain}", spatial.mean);
+        assert!(scielab_delta_e2000(&flat, &checker[3..], w, h, 39.5).is_err());
+    }
+
+    #[test]
+    fn opponent_matrix_inverts() {
+        let inv = invert3(XYZ_TO_OPP);
+        for i in 0..3 {
+            for j in 0..3 {
+                let v: f64 = (0..3).map(|k| XYZ_TO_OPP[i][k] * inv[k][j]).sum();
+                assert!((v - f64::from(u8::from(i == j))).abs() < 1e-12);
+            }
+        }
     }
 }

@@ -3,5 +3,7 @@
 //! independent half-sample renders) and log–log SVG charts of error against time or
 //! parameter ([`plot`]).
 
+pub mod chart;
 pub mod metrics;
 pub mod plot;
+pub mod reference;

@@ -65,6 +65,34 @@ pub enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Render a converged full-model reference (spectral, polarized, full o/e, pleochroic,
+    /// bounce limit 64) to EXR with S0–S3, as two halves that state its noise.
+    Reference {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Output file (.exr keeps the Stokes channels; .png is the displayed image).
+        #[arg(long)]
+        out: PathBuf,
+        /// Samples per pixel, split over the two halves.
+        #[arg(long, default_value_t = 4096)]
+        spp: u32,
+    },
+    /// Chart error against render time for every model choice of the chart scenes and write
+    /// docs/speed-vs-accuracy.md with its SVG charts.
+    Chart {
+        /// A reduced run (small images, few samples, one switch at a time), for CI.
+        #[arg(long)]
+        quick: bool,
+        /// Directory holding the scene files.
+        #[arg(long, default_value = "scenes")]
+        scenes: PathBuf,
+        /// Where the report and charts/ go.
+        #[arg(long, default_value = "docs")]
+        out: PathBuf,
+        /// Render threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
     /// Measure throughput: preview latency, first full pass, paths/s and segments/s.
     Bench {
         #[command(flatten)]
@@ -90,6 +118,13 @@ pub fn main() -> ExitCode {
             quiet,
         }) => render_cmd(&scene, &out, spp, time, quiet),
         Some(Command::Bench { scene, spp, json }) => bench_cmd(&scene, spp, json),
+        Some(Command::Reference { scene, out, spp }) => reference_cmd(&scene, &out, spp),
+        Some(Command::Chart {
+            quick,
+            scenes,
+            out,
+            threads,
+        }) => chart_cmd(quick, &scenes, &out, threads),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -316,6 +351,78 @@ fn render_cmd(
             film.stats.paths.paths as f64 / elapsed / 1e6
         );
     }
+    Ok(())
+}
+
+fn reference_cmd(args: &SceneArgs, out: &Path, spp: u32) -> Result<()> {
+    use crate::accuracy::reference;
+    let desc = load_desc(&args.scene, &args.set)?;
+    let mut desc = desc;
+    if let Some(w) = args.width {
+        desc.render.width = w;
+    }
+    if let Some(h) = args.height {
+        desc.render.height = h;
+    }
+    if let Some(s) = args.seed {
+        desc.render.seed = s;
+    }
+    let pool = pool(args.threads)?;
+    let r = reference::render_reference(&desc, spp, &pool).map_err(anyhow::Error::msg)?;
+    let full = reference::full_model(&desc);
+    output::save_image(
+        out,
+        r.width,
+        r.height,
+        &r.colour(),
+        Some(&r.stokes),
+        r.exposure_ev,
+        &png_metadata(&full, r.spp),
+    )?;
+    println!(
+        "wrote {} ({}×{}, {} spp in {:.1} s); noise: rel. RMSE {:.5}, ΔE2000 {:.4}",
+        out.display(),
+        r.width,
+        r.height,
+        r.spp,
+        r.seconds,
+        r.noise_rel_rmse,
+        r.noise_delta_e
+    );
+    Ok(())
+}
+
+fn chart_cmd(quick: bool, scenes: &Path, out: &Path, threads: Option<usize>) -> Result<()> {
+    use crate::accuracy::chart;
+    let cfg = if quick {
+        chart::ChartConfig::quick()
+    } else {
+        chart::ChartConfig::full()
+    };
+    let pool = pool(threads)?;
+    let command = format!(
+        "gemscope chart{}{}",
+        if quick { " --quick" } else { "" },
+        if out == Path::new("docs") {
+            String::new()
+        } else {
+            format!(" --out {}", out.display())
+        }
+    );
+    let run = chart::run(scenes, out, &cfg, &command, &pool, |m| eprintln!("{m}"))?;
+    for s in &run.scenes {
+        if let Some(a) = s.auto() {
+            println!(
+                "{:18} auto = {:40} floor ΔE {:.3}, beyond the full model {:.3}",
+                s.name, a.label, a.floor_delta_e, a.excess_delta_e
+            );
+        }
+    }
+    println!(
+        "wrote {} in {:.0} s",
+        out.join("speed-vs-accuracy.md").display(),
+        run.total_seconds
+    );
     Ok(())
 }
 

@@ -5,7 +5,9 @@ pub mod convex;
 pub mod cuts;
 pub mod fancy;
 pub mod gemcad;
+pub mod mesh;
 pub mod ray;
 
 pub use convex::{ConvexSolid, FacetPlane, SolidError};
+pub use mesh::{MeshError, MeshHit, MeshReport, ObjOptions, TriMesh};
 pub use ray::Ray;

@@ -1,0 +1,822 @@
+//! The speed-against-accuracy chart: every model choice of every chart scene, rendered at
+//! doubling sample counts and measured against a full-model reference, so that each
+//! simplification shows what it costs (its bias floor) and what it saves (time per sample).
+//!
+//! Every render is made of two independent halves, so that each point of a curve splits its
+//! error into noise and bias (see [`measure`]); the bias at the last point is the choice's
+//! *bias floor*, what no number of samples removes. Colour error is CIEDE2000 after S-CIELAB's
+//! spatial filtering ([`metrics::scielab_delta_e2000`]): per-pixel ΔE of a Monte Carlo image
+//! is dominated by chromatic noise the eye does not resolve, which would hide every bias.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::materials::{AbsorptionModel, CrystalModel, Models};
+use crate::render::film::Film;
+use crate::render::output::{colour, to_srgb8};
+use crate::scene::Scene;
+use crate::scene::description::{AbsorptionSwitch, ColourSwitch, CrystalSwitch, SceneDesc, Switch};
+
+use super::metrics;
+use super::plot::{self, Series};
+use super::reference::{self, REFERENCE_DEPTH, Reference};
+
+/// Sizes and sample counts of one chart run.
+#[derive(Clone, Debug, Serialize)]
+pub struct ChartConfig {
+    pub width: u32,
+    pub height: u32,
+    pub reference_spp: u32,
+    /// The last sample count of every curve (a power of two).
+    pub max_spp: u32,
+    /// Bounce limits swept with the full model.
+    pub depths: Vec<u32>,
+    /// Birefringences for the ordinary-only sweep on the tourmaline.
+    pub delta_n: Vec<f64>,
+    pub delta_n_spp: u32,
+    /// Render the full factorial of model switches (otherwise one switch at a time).
+    pub factorial: bool,
+}
+
+impl ChartConfig {
+    /// What `docs/speed-vs-accuracy.md` is made with.
+    pub fn full() -> Self {
+        Self {
+            width: 128,
+            height: 128,
+            reference_spp: 4096,
+            max_spp: 256,
+            depths: vec![4, 8, 16, 32, 64],
+            delta_n: vec![0.0, 0.005, 0.01, 0.02, 0.04, 0.07, 0.1, 0.15, 0.2],
+            delta_n_spp: 1024,
+            factorial: true,
+        }
+    }
+
+    /// A reduced run for CI: small images, few samples, one switch at a time.
+    pub fn quick() -> Self {
+        Self {
+            width: 40,
+            height: 40,
+            reference_spp: 1024,
+            max_spp: 64,
+            depths: vec![4, 16],
+            delta_n: vec![0.0, 0.05, 0.2],
+            delta_n_spp: 256,
+            factorial: false,
+        }
+    }
+}
+
+/// One model choice: the four switches and a bounce limit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct Choice {
+    pub spectral: bool,
+    pub polarized: bool,
+    pub crystal: CrystalModel,
+    pub absorption: AbsorptionModel,
+    pub depth: u32,
+}
+
+impl Choice {
+    fn of(models: Models, depth: u32) -> Self {
+        Self {
+            spectral: models.spectral,
+            polarized: models.polarized,
+            crystal: models.crystal,
+            absorption: models.absorption,
+            depth,
+        }
+    }
+
+    pub fn label(&self) -> String {
+        format!(
+            "{} {} {} {} d{}",
+            if self.spectral { "spectral" } else { "RGB" },
+            if self.polarized { "pol" } else { "unpol" },
+            match self.crystal {
+                CrystalModel::IsotropicMean => "iso-mean",
+                CrystalModel::OrdinaryOnly => "o-only",
+                CrystalModel::Full => "o/e",
+            },
+            match self.absorption {
+                AbsorptionModel::Isotropic => "iso-abs",
+                AbsorptionModel::Pleochroic => "pleo",
+            },
+            self.depth
+        )
+    }
+
+    fn apply(&self, desc: &SceneDesc) -> SceneDesc {
+        let mut d = desc.clone();
+        d.render.colour = if self.spectral {
+            ColourSwitch::Spectral
+        } else {
+            ColourSwitch::Rgb
+        };
+        d.render.polarization = if self.polarized {
+            Switch::On
+        } else {
+            Switch::Off
+        };
+        d.render.crystal = match self.crystal {
+            CrystalModel::IsotropicMean => CrystalSwitch::IsotropicMean,
+            CrystalModel::OrdinaryOnly => CrystalSwitch::OrdinaryOnly,
+            CrystalModel::Full => CrystalSwitch::Full,
+        };
+        d.render.absorption = match self.absorption {
+            AbsorptionModel::Isotropic => AbsorptionSwitch::Isotropic,
+            AbsorptionModel::Pleochroic => AbsorptionSwitch::Pleochroic,
+        };
+        d.render.max_depth = self.depth;
+        d
+    }
+}
+
+/// What a scene's stones make distinct: a crystal model only matters for a birefringent stone,
+/// an absorption model only for a pleochroic one. Choices equal after this are the same render.
+fn effective(scene: &Scene, c: Choice) -> Choice {
+    let birefringent = scene.gems.iter().any(|g| g.stone.birefringent());
+    let pleochroic = scene.gems.iter().any(|g| g.stone.pleochroic());
+    Choice {
+        crystal: if birefringent {
+            c.crystal
+        } else {
+            CrystalModel::IsotropicMean
+        },
+        absorption: if pleochroic {
+            c.absorption
+        } else {
+            AbsorptionModel::Isotropic
+        },
+        ..c
+    }
+}
+
+/// One measurement on a curve.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Point {
+    pub spp: u32,
+    pub seconds: f64,
+    /// Relative RMSE of linear colour against the truth (reference noise removed).
+    pub rel_rmse: f64,
+    /// Mean per-pixel ΔE2000 of the displayed image.
+    pub delta_e: f64,
+    /// RMS S-CIELAB ΔE2000 of the displayed image against the truth (the reference's noise
+    /// removed), seen 1:1 on a 96 dpi screen from 60 cm: what the chart draws.
+    pub rms_delta_e: f64,
+    /// The part of it that is this render's noise …
+    pub noise_delta_e: f64,
+    /// … and the part that is bias, which no number of samples removes.
+    pub bias_delta_e: f64,
+    /// Bias in the relative RMSE of linear colour.
+    pub bias_rel_rmse: f64,
+    /// S1, S2, S3 error as a fraction of the mean intensity (polarized renders only).
+    pub stokes: Option<[f64; 3]>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Curve {
+    pub choice: Choice,
+    pub label: String,
+    pub auto: bool,
+    pub points: Vec<Point>,
+    pub seconds_per_spp: f64,
+    /// RMS ΔE2000 that remains at infinite samples.
+    pub floor_delta_e: f64,
+    pub floor_rel_rmse: f64,
+    /// The floor beyond that of the full model at the reference's bounce limit, measured the
+    /// same way (√(floor² − control floor²)): the control is unbiased, so whatever floor it
+    /// shows is the estimate's own residual (noise not yet in the linear regime, clipping of
+    /// fireflies), and this is what the simplification itself costs.
+    pub excess_delta_e: f64,
+    /// Seconds to reach an RMS ΔE below 1, and whether that was extrapolated from the fit.
+    pub time_to_delta_e_1: Option<(f64, bool)>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct SceneChart {
+    pub name: String,
+    pub reference_spp: u32,
+    pub reference_seconds: f64,
+    pub reference_noise_delta_e: f64,
+    pub reference_noise_rel_rmse: f64,
+    pub curves: Vec<Curve>,
+    /// Why the auto mode chose its models (from the scene's resolution).
+    pub auto_reasons: Vec<String>,
+}
+
+impl SceneChart {
+    pub fn auto(&self) -> Option<&Curve> {
+        self.curves.iter().find(|c| c.auto)
+    }
+}
+
+/// Renders one choice as two independent halves (different seeds) at 1+1, 2+2 … samples up to
+/// `max_spp` in all, and measures the average against the reference after each doubling.
+///
+/// Squared errors add: E|T − R|² = bias² + var T + var R, for T the test average and R the
+/// reference (Veach, thesis, 1997, §2.4, for the variance of a Monte Carlo mean). The halves
+/// give var T (|A − B|²/4), the reference's halves give var R, so every point carries both its
+/// error against the truth, √(E|T − R|² − var R), and its bias, √(E|T − R|² − var T − var R),
+/// without any fit. This holds for any error that is a sum of squares of small differences:
+/// the linear RMSE exactly, the RMS S-CIELAB ΔE to first order.
+fn measure(
+    desc: &SceneDesc,
+    reference: &Reference,
+    max_spp: u32,
+    pool: &rayon::ThreadPool,
+) -> Result<Vec<Point>, String> {
+    let scene_a = Scene::build(desc)?;
+    let mut other = desc.clone();
+    other.render.seed = desc.render.seed ^ 0x5EED_0F0B;
+    let scene_b = Scene::build(&other)?;
+    let ref_colour = reference.colour();
+    let ref_display = reference.display();
+    let polarized = scene_a.models.polarized;
+    let (w, h) = (reference.width as usize, reference.height as usize);
+    let err = |e: metrics::MetricError| e.to_string();
+    let spatial = |x: &[u8], y: &[u8]| {
+        metrics::scielab_delta_e2000(x, y, w, h, metrics::DISPLAY_SAMPLES_PER_DEGREE)
+            .map(|d| d.rms * d.rms)
+            .map_err(err)
+    };
+    let mut films = [
+        Film::new(scene_a.width, scene_a.height),
+        Film::new(scene_b.width, scene_b.height),
+    ];
+    let never = || false;
+    let mut seconds = 0.0;
+    let mut points = Vec::new();
+    let ref_noise2 = reference.noise_rms_delta_e.powi(2);
+    let ref_rel2 = reference.noise_rel_rmse.powi(2);
+    while 2 * films[0].spp < max_spp {
+        let n = films[0].spp.max(1);
+        let t = Instant::now();
+        for (film, scene) in films.iter_mut().zip([&scene_a, &scene_b]) {
+            pool.install(|| film.add_wave(scene, n, &never));
+        }
+        seconds += t.elapsed().as_secs_f64();
+        let (sa, sb) = (films[0].mean(), films[1].mean());
+        let stokes: Vec<_> = sa
+            .iter()
+            .zip(&sb)
+            .map(|(x, y)| std::array::from_fn(|i| 0.5 * (x[i] + y[i])))
+            .collect();
+        let (ca, cb) = (
+            colour(&sa, reference.polarizer_deg),
+            colour(&sb, reference.polarizer_deg),
+        );
+        let c = colour(&stokes, reference.polarizer_deg);
+        let shown = to_srgb8(&c, reference.exposure_ev);
+        let d2 = spatial(&shown, &ref_display)?;
+        let noise2 = 0.25
+            * spatial(
+                &to_srgb8(&ca, reference.exposure_ev),
+                &to_srgb8(&cb, reference.exposure_ev),
+            )?;
+        let rel = metrics::rel_rmse(&c, &ref_colour).map_err(err)?;
+        let rel_noise2 = metrics::noise_from_halves(&ca, &cb).map_err(err)?.powi(2);
+        points.push(Point {
+            spp: 2 * films[0].spp,
+            seconds,
+            rel_rmse: (rel * rel - ref_rel2).max(0.0).sqrt(),
+            delta_e: metrics::mean_delta_e2000(&shown, &ref_display).map_err(err)?,
+            rms_delta_e: (d2 - ref_noise2).max(0.0).sqrt(),
+            noise_delta_e: noise2.sqrt(),
+            bias_delta_e: (d2 - noise2 - ref_noise2).max(0.0).sqrt(),
+            bias_rel_rmse: (rel * rel - rel_noise2 - ref_rel2).max(0.0).sqrt(),
+            stokes: if polarized {
+                Some(metrics::stokes_rmse(&stokes, &reference.stokes).map_err(err)?)
+            } else {
+                None
+            },
+        });
+    }
+    Ok(points)
+}
+
+/// The choices charted for a scene: the factorial of the four switches (or each switch turned
+/// down from the full model alone) at the scene's bounce limit, the full model at each bounce
+/// limit, and the auto mode's choice; duplicates (choices the scene's stones do not tell apart)
+/// rendered once.
+fn choices(
+    desc: &SceneDesc,
+    cfg: &ChartConfig,
+) -> Result<(Vec<Choice>, Choice, Vec<String>), String> {
+    let auto_scene = Scene::build(desc)?;
+    let depth = desc.render.max_depth;
+    let auto = effective(&auto_scene, Choice::of(auto_scene.models, depth));
+    let full = Choice::of(Models::FULL, depth);
+    let mut raw = Vec::new();
+    if cfg.factorial {
+        for spectral in [false, true] {
+            for polarized in [false, true] {
+                for crystal in [
+                    CrystalModel::IsotropicMean,
+                    CrystalModel::OrdinaryOnly,
+                    CrystalModel::Full,
+                ] {
+                    for absorption in [AbsorptionModel::Isotropic, AbsorptionModel::Pleochroic] {
+                        raw.push(Choice {
+                            spectral,
+                            polarized,
+                            crystal,
+                            absorption,
+                            depth,
+                        });
+                    }
+                }
+            }
+        }
+    } else {
+        raw.push(full);
+        raw.push(Choice {
+            spectral: false,
+            ..full
+        });
+        raw.push(Choice {
+            polarized: false,
+            ..full
+        });
+        raw.push(Choice {
+            crystal: CrystalModel::OrdinaryOnly,
+            ..full
+        });
+        raw.push(Choice {
+            crystal: CrystalModel::IsotropicMean,
+            ..full
+        });
+        raw.push(Choice {
+            absorption: AbsorptionModel::Isotropic,
+            ..full
+        });
+        raw.push(Choice {
+            spectral: false,
+            polarized: false,
+            crystal: CrystalModel::IsotropicMean,
+            absorption: AbsorptionModel::Isotropic,
+            depth,
+        });
+    }
+    for d in cfg.depths.iter().copied().chain([REFERENCE_DEPTH]) {
+        raw.push(Choice { depth: d, ..full });
+    }
+    raw.push(auto);
+    let mut out: Vec<Choice> = Vec::new();
+    for c in raw {
+        let e = effective(&auto_scene, c);
+        if !out.contains(&e) {
+            out.push(e);
+        }
+    }
+    Ok((out, auto, auto_scene.model_reasons.clone()))
+}
+
+/// Charts one scene.
+pub fn chart_scene(
+    name: &str,
+    desc: &SceneDesc,
+    cfg: &ChartConfig,
+    pool: &rayon::ThreadPool,
+    mut progress: impl FnMut(&str),
+) -> Result<SceneChart, String> {
+    let mut desc = desc.clone();
+    desc.render.width = cfg.width;
+    desc.render.height = cfg.height;
+    progress(&format!("{name}: reference, {} spp", cfg.reference_spp));
+    let reference = reference::render_reference(&desc, cfg.reference_spp, pool)?;
+    let (list, auto, auto_reasons) = choices(&desc, cfg)?;
+    let mut curves = Vec::new();
+    for (i, choice) in list.iter().enumerate() {
+        progress(&format!(
+            "{name}: {}/{} {}",
+            i + 1,
+            list.len(),
+            choice.label()
+        ));
+        let points = measure(&choice.apply(&desc), &reference, cfg.max_spp, pool)?;
+        let last = points.last().copied().ok_or("no samples rendered")?;
+        let seconds_per_spp = last.seconds / last.spp as f64;
+        let (floor_delta_e, floor_rel_rmse) = (last.bias_delta_e, last.bias_rel_rmse);
+        // Noise² falls as 1/N: bias² + noise²(N_last)·N_last/N = 1 at N below.
+        let time_to_delta_e_1 = time_to_one(&points).map(|t| (t, false)).or_else(|| {
+            (floor_delta_e < 1.0).then(|| {
+                let n =
+                    last.noise_delta_e.powi(2) * last.spp as f64 / (1.0 - floor_delta_e.powi(2));
+                (n * seconds_per_spp, true)
+            })
+        });
+        curves.push(Curve {
+            choice: *choice,
+            label: choice.label(),
+            auto: *choice == auto,
+            points,
+            seconds_per_spp,
+            floor_delta_e,
+            floor_rel_rmse,
+            excess_delta_e: 0.0,
+            time_to_delta_e_1,
+        });
+    }
+    let control = effective(
+        &Scene::build(&desc)?,
+        Choice::of(Models::FULL, REFERENCE_DEPTH),
+    );
+    let control_floor = curves
+        .iter()
+        .find(|c| c.choice == control)
+        .map_or(0.0, |c| c.floor_delta_e);
+    for c in &mut curves {
+        c.excess_delta_e = (c.floor_delta_e.powi(2) - control_floor.powi(2))
+            .max(0.0)
+            .sqrt();
+    }
+    Ok(SceneChart {
+        name: name.to_string(),
+        reference_spp: reference.spp,
+        reference_seconds: reference.seconds,
+        reference_noise_delta_e: reference.noise_rms_delta_e,
+        reference_noise_rel_rmse: reference.noise_rel_rmse,
+        curves,
+        auto_reasons,
+    })
+}
+
+/// Time at which a curve first reaches RMS ΔE < 1, interpolated log–log between its samples.
+fn time_to_one(points: &[Point]) -> Option<f64> {
+    let i = points.iter().position(|p| p.rms_delta_e < 1.0)?;
+    if i == 0 {
+        return Some(points[0].seconds);
+    }
+    let (a, b) = (points[i - 1], points[i]);
+    let f = a.rms_delta_e.ln() / (a.rms_delta_e.ln() - b.rms_delta_e.ln());
+    Some((a.seconds.ln() + f * (b.seconds.ln() - a.seconds.ln())).exp())
+}
+
+/// The ordinary-only (and isotropic-mean) approximation's error against birefringence on the
+/// tourmaline: n_e = n_o − Δn, everything else as in the scene. Returns per Δn: (Δn, ΔE of
+/// ordinary-only, ΔE of isotropic-mean), noise removed in quadrature.
+pub fn delta_n_sweep(
+    desc: &SceneDesc,
+    cfg: &ChartConfig,
+    pool: &rayon::ThreadPool,
+    mut progress: impl FnMut(&str),
+) -> Result<Vec<(f64, f64, f64)>, String> {
+    let mut base = reference::full_model(desc);
+    base.render.width = cfg.width;
+    base.render.height = cfg.height;
+    base.render.max_depth = desc.render.max_depth;
+    let mut out = Vec::new();
+    for &dn in &cfg.delta_n {
+        progress(&format!("Δn = {dn}"));
+        let mut d = base.clone();
+        for g in &mut d.gems {
+            g.material.expand();
+            g.material.n_e = g.material.n_o - dn;
+        }
+        let reference = reference::render_halves(&d, cfg.delta_n_spp, pool)?;
+        let mut errors = [0.0; 2];
+        for (k, crystal) in [CrystalSwitch::OrdinaryOnly, CrystalSwitch::IsotropicMean]
+            .into_iter()
+            .enumerate()
+        {
+            let mut t = d.clone();
+            t.render.crystal = crystal;
+            let test = reference::render_halves(&t, cfg.delta_n_spp, pool)?;
+            let de = metrics::scielab_delta_e2000(
+                &test.display(),
+                &reference.display(),
+                cfg.width as usize,
+                cfg.height as usize,
+                metrics::DISPLAY_SAMPLES_PER_DEGREE,
+            )
+            .map_err(|e| e.to_string())?
+            .rms;
+            errors[k] =
+                (de * de - reference.noise_rms_delta_e.powi(2) - test.noise_rms_delta_e.powi(2))
+                    .max(0.0)
+                    .sqrt();
+        }
+        out.push((dn, errors[0], errors[1]));
+    }
+    Ok(out)
+}
+
+/// The scenes of the chart, by file stem under `scenes/`.
+pub const CHART_SCENES: [&str; 6] = [
+    "tourmaline",
+    "diamond",
+    "calcite-rhomb",
+    "tourmaline-tongs",
+    "polariscope",
+    "sapphire-oval",
+];
+
+/// Everything one `gemscope chart` run produced.
+#[derive(Debug, Serialize)]
+pub struct ChartRun {
+    pub config: ChartConfig,
+    pub command: String,
+    pub machine: String,
+    pub date: String,
+    pub total_seconds: f64,
+    pub scenes: Vec<SceneChart>,
+    pub delta_n: Vec<(f64, f64, f64)>,
+}
+
+/// Runs the whole chart: every chart scene from `scenes_dir`, the Δn sweep, and writes the SVGs
+/// and `speed-vs-accuracy.md` into `out_dir` (charts under `out_dir/charts`).
+pub fn run(
+    scenes_dir: &Path,
+    out_dir: &Path,
+    cfg: &ChartConfig,
+    command: &str,
+    pool: &rayon::ThreadPool,
+    mut progress: impl FnMut(&str),
+) -> anyhow::Result<ChartRun> {
+    let t = Instant::now();
+    let mut scenes = Vec::new();
+    let mut tourmaline = None;
+    for name in CHART_SCENES {
+        let path = scenes_dir.join(format!("{name}.toml"));
+        let desc = crate::scene::load_file(&path, &[])?;
+        if name == "tourmaline" {
+            tourmaline = Some(desc.clone());
+        }
+        scenes.push(
+            chart_scene(name, &desc, cfg, pool, &mut progress)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?,
+        );
+    }
+    let tourmaline = tourmaline.ok_or_else(|| anyhow::anyhow!("no tourmaline scene"))?;
+    let delta_n =
+        delta_n_sweep(&tourmaline, cfg, pool, &mut progress).map_err(anyhow::Error::msg)?;
+    let run = ChartRun {
+        config: cfg.clone(),
+        command: command.to_string(),
+        machine: machine(pool.current_num_threads()),
+        date: today(),
+        total_seconds: t.elapsed().as_secs_f64(),
+        scenes,
+        delta_n,
+    };
+    write(&run, out_dir)?;
+    Ok(run)
+}
+
+fn machine(threads: usize) -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    format!("{cpu}, {threads} render threads")
+}
+
+/// Today's UTC date (civil-from-days, H. Hinnant, "chrono-Compatible Low-Level Date
+/// Algorithms", 2013).
+fn today() -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let z = (secs / 86_400) as i64 + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!("{y:04}-{m:02}-{d:02}")
+}
+
+fn fmt_time(t: Option<(f64, bool)>) -> String {
+    match t {
+        None => "never (floor ≥ 1)".into(),
+        Some((s, false)) => format!("{s:.3} s"),
+        Some((s, true)) => format!("≈ {s:.3} s (extrapolated)"),
+    }
+}
+
+/// Writes the charts and the report.
+pub fn write(run: &ChartRun, out_dir: &Path) -> anyhow::Result<()> {
+    let charts = out_dir.join("charts");
+    std::fs::create_dir_all(&charts)?;
+    let mut md = String::new();
+    let cfg = &run.config;
+    writeln!(md, "# Speed against accuracy\n")?;
+    writeln!(
+        md,
+        "Generated by `{}` on {} ({}); the whole run took {:.0} s. Every number below is the \
+         one that run measured; rerun the command to regenerate this page and its charts.\n",
+        run.command, run.date, run.machine, run.total_seconds
+    )?;
+    writeln!(
+        md,
+        "**Method.** Each scene is rendered at {}×{} px. The reference is the full model \
+         (spectral, polarized, full o/e, pleochroic) at bounce limit {REFERENCE_DEPTH}, {} spp, \
+         rendered as two independent halves whose difference gives its own noise. Each model \
+         choice is rendered at 1, 2, 4 … {} spp; after each doubling its per-pixel CIEDE2000 \
+         (on the displayed 8-bit image, through the scene's polarizer if it has one) and \
+         relative RMSE (linear colour, normalised by the reference's mean) are measured against \
+         the reference, with the render's wall time. Colour error is the **RMS S-CIELAB \
+         ΔE2000** (Zhang & Wandell 1997: the image filtered as the eye sees it 1:1 on a 96 dpi \
+         screen from 60 cm, then CIEDE2000 per pixel); plain per-pixel ΔE is dominated by \
+         chromatic Monte Carlo noise finer than the eye resolves, and is in the tables only. \
+         Each render is two independent halves: their difference gives its noise, the \
+         reference's halves give the reference's, and since squared errors add (bias² + \
+         noise²), every point yields its error against the truth and its **bias**. The bias \
+         at {} spp is the **bias floor**, what no number of samples removes. **Time to ΔE < \
+         1** is read off the curve (interpolated), or extrapolated with noise² ∝ 1/N when the \
+         last point is still above 1 and the floor below it. \
+         The auto mode's choice is drawn thick and marked (auto). A choice that the scene's \
+         stones cannot tell apart from another (e.g. o-only on an isotropic diamond) is \
+         rendered once. Model labels: colour (RGB/spectral), polarization (unpol/pol), crystal \
+         (iso-mean / o-only / o/e), absorption (iso-abs / pleo), bounce limit (dN).\n",
+        cfg.width, cfg.height, cfg.reference_spp, cfg.max_spp, cfg.max_spp
+    )?;
+    let mut all_ok = true;
+    for s in &run.scenes {
+        let svg = charts.join(format!("{}.svg", s.name));
+        let series: Vec<Series> = s
+            .curves
+            .iter()
+            .map(|c| Series {
+                label: c.label.clone(),
+                points: c
+                    .points
+                    .iter()
+                    .map(|p| (p.seconds, p.rms_delta_e))
+                    .collect(),
+                highlight: c.auto,
+            })
+            .collect();
+        plot::error_vs_time_svg(
+            &svg,
+            &format!("{}: RMS ΔE2000 against render time", s.name),
+            "wall time (s)",
+            "RMS ΔE2000 vs reference",
+            &series,
+            Some((1.0, "ΔE = 1")),
+        )?;
+        writeln!(md, "## {}\n", s.name)?;
+        writeln!(md, "![{} chart](charts/{}.svg)\n", s.name, s.name)?;
+        writeln!(
+            md,
+            "Reference: {} spp in {:.1} s, its own noise RMS ΔE {:.3}, rel. RMSE {:.4}. Auto mode: {}.\n",
+            s.reference_spp,
+            s.reference_seconds,
+            s.reference_noise_delta_e,
+            s.reference_noise_rel_rmse,
+            s.auto_reasons.join("; ")
+        )?;
+        let polarized = s
+            .curves
+            .iter()
+            .any(|c| c.points.iter().any(|p| p.stokes.is_some()));
+        write!(
+            md,
+            "| model | ms/spp | mean / RMS ΔE at {} spp | time to ΔE < 1 | ΔE floor | excess over full | rel. RMSE floor |",
+            cfg.max_spp
+        )?;
+        if polarized {
+            write!(md, " S1/S2/S3 error at {} spp |", cfg.max_spp)?;
+        }
+        writeln!(md)?;
+        writeln!(
+            md,
+            "|---|---|---|---|---|---|---|{}",
+            if polarized { "---|" } else { "" }
+        )?;
+        let mut sorted: Vec<&Curve> = s.curves.iter().collect();
+        sorted.sort_by(|a, b| a.seconds_per_spp.total_cmp(&b.seconds_per_spp));
+        for c in sorted {
+            let last = c.points.last();
+            write!(
+                md,
+                "| {}{} | {:.2} | {:.3} / {:.3} | {} | {:.3} | {:.3} | {:.4} |",
+                c.label,
+                if c.auto { " **(auto)**" } else { "" },
+                c.seconds_per_spp * 1e3,
+                last.map_or(f64::NAN, |p| p.delta_e),
+                last.map_or(f64::NAN, |p| p.rms_delta_e),
+                fmt_time(c.time_to_delta_e_1),
+                c.floor_delta_e,
+                c.excess_delta_e,
+                c.floor_rel_rmse
+            )?;
+            if polarized {
+                match last.and_then(|p| p.stokes) {
+                    Some([a, b, c]) => write!(md, " {a:.4} / {b:.4} / {c:.4} |")?,
+                    None => write!(md, " (unpolarized) |")?,
+                }
+            }
+            writeln!(md)?;
+        }
+        if let Some(a) = s.auto() {
+            let ok = a.excess_delta_e < 1.0;
+            all_ok &= ok;
+            writeln!(
+                md,
+                "\nAuto chose **{}**: bias floor ΔE {:.3}, {:.3} beyond the full model's — {}.\n",
+                a.label,
+                a.floor_delta_e,
+                a.excess_delta_e,
+                if ok {
+                    "below 1, invisible"
+                } else {
+                    "VISIBLE (≥ 1): auto picks too simple a model here"
+                }
+            )?;
+        }
+    }
+    // Ordinary-only against Δn.
+    let svg = charts.join("ordinary-only-vs-delta-n.svg");
+    let mk = |label: &str, k: usize| Series {
+        label: label.into(),
+        points: run
+            .delta_n
+            .iter()
+            .map(|p| (p.0, if k == 0 { p.1 } else { p.2 }))
+            .collect(),
+        highlight: false,
+    };
+    plot::line_chart_svg(
+        &svg,
+        "tourmaline: error of the simplified crystal models against birefringence",
+        "birefringence Δn = n_o − n_e",
+        "RMS ΔE2000 vs full o/e",
+        &[mk("ordinary-only", 0), mk("isotropic mean", 1)],
+        false,
+        Some((1.0, "ΔE = 1")),
+    )?;
+    writeln!(md, "## Ordinary-only against birefringence\n")?;
+    writeln!(
+        md,
+        "The seed paper's approximation (and Guy & Soler's, SIGGRAPH 2004) follows the ordinary \
+         ray only. On the tourmaline scene with n_e = n_o − Δn (everything else as in the \
+         scene, {} spp per render, each rendered as two halves so that both noises are removed \
+         in quadrature):\n",
+        cfg.delta_n_spp
+    )?;
+    writeln!(
+        md,
+        "![ordinary-only against Δn](charts/ordinary-only-vs-delta-n.svg)\n"
+    )?;
+    writeln!(
+        md,
+        "| Δn | ΔE ordinary-only | ΔE isotropic mean |\n|---|---|---|"
+    )?;
+    for (dn, o, i) in &run.delta_n {
+        writeln!(md, "| {dn} | {o:.3} | {i:.3} |")?;
+    }
+    let crossing = run
+        .delta_n
+        .windows(2)
+        .find(|w| w[0].1 < 1.0 && w[1].1 >= 1.0)
+        .map(|w| w[0].0 + (1.0 - w[0].1) / (w[1].1 - w[0].1) * (w[1].0 - w[0].0));
+    writeln!(
+        md,
+        "\n{}\n",
+        match crossing {
+            Some(dn) => format!(
+                "Ordinary-only stops being good enough (ΔE ≥ 1) at Δn ≈ {dn:.3} on this scene \
+                 (linear interpolation between the sweep's points). Tourmaline itself (Δn ≈ 0.02) \
+                 lies {} that.",
+                if dn > 0.02 { "below" } else { "above" }
+            ),
+            None if run.delta_n.iter().all(|p| p.1 < 1.0) =>
+                "Ordinary-only stays below ΔE 1 over the whole sweep on this scene.".into(),
+            None => "Ordinary-only is above ΔE 1 from the first non-zero Δn of the sweep.".into(),
+        }
+    )?;
+    writeln!(
+        md,
+        "Auto mode check: {}.",
+        if all_ok {
+            "on every chart scene the auto choice's bias beyond the full model's is below ΔE 1"
+        } else {
+            "FAILED on at least one scene (see above)"
+        }
+    )?;
+    crate::render::output::write_atomic(&out_dir.join("speed-vs-accuracy.md"), md.as_bytes())?;
+    crate::render::output::write_atomic(
+        &charts.join("chart-data.json"),
+        serde_json::to_string_pretty(run)?.as_bytes(),
+    )?;
+    Ok(())
+}
+
+/// Where `gemscope chart` writes by default.
+pub fn default_out_dir() -> PathBuf {
+    PathBuf::from("docs")
+}

@@ -1,0 +1,121 @@
+//! Converged reference renders: the full model (spectral, polarized, full o/e, pleochroic) with a
+//! deep bounce limit, rendered as two independent halves so that the reference states its own
+//! noise (the halves differ only by noise; see [`metrics::noise_from_halves`]).
+
+use std::time::Instant;
+
+use crate::render::film::{Film, PixelStokes};
+use crate::render::output::{colour, to_srgb8};
+use crate::scene::Scene;
+use crate::scene::description::{AbsorptionSwitch, ColourSwitch, CrystalSwitch, SceneDesc, Switch};
+
+use super::metrics::{self, MetricError};
+
+/// The bounce limit of a reference: deep enough that nothing visible is cut off in our scenes
+/// (the depth sweep of the chart shows how little changes from 32 on).
+pub const REFERENCE_DEPTH: u32 = 64;
+
+/// The scene with every physical model switched to its most complete form.
+pub fn full_model(desc: &SceneDesc) -> SceneDesc {
+    let mut d = desc.clone();
+    d.render.polarization = Switch::On;
+    d.render.colour = ColourSwitch::Spectral;
+    d.render.crystal = CrystalSwitch::Full;
+    d.render.absorption = AbsorptionSwitch::Pleochroic;
+    d.render.max_depth = REFERENCE_DEPTH;
+    d
+}
+
+/// A reference image with its noise.
+pub struct Reference {
+    pub width: u32,
+    pub height: u32,
+    pub spp: u32,
+    /// Mean Stokes image of both halves.
+    pub stokes: Vec<PixelStokes>,
+    /// Relative RMSE of `stokes` against the truth, estimated from the halves.
+    pub noise_rel_rmse: f64,
+    /// Mean ΔE2000 between the halves, halved: the displayed reference's own ΔE noise.
+    pub noise_delta_e: f64,
+    /// The same for the RMS of the S-CIELAB ΔE2000 ([`metrics::scielab_delta_e2000`]).
+    pub noise_rms_delta_e: f64,
+    pub seconds: f64,
+    /// The camera polarizer and exposure its displayed image uses.
+    pub polarizer_deg: Option<f64>,
+    pub exposure_ev: f64,
+}
+
+impl Reference {
+    pub fn colour(&self) -> Vec<[f32; 3]> {
+        colour(&self.stokes, self.polarizer_deg)
+    }
+
+    pub fn display(&self) -> Vec<u8> {
+        to_srgb8(&self.colour(), self.exposure_ev)
+    }
+}
+
+/// Renders the full-model reference of `desc` with `spp` samples per pixel on `pool`.
+pub fn render_reference(
+    desc: &SceneDesc,
+    spp: u32,
+    pool: &rayon::ThreadPool,
+) -> Result<Reference, String> {
+    render_halves(&full_model(desc), spp, pool)
+}
+
+/// Renders `desc` as it stands in two independent halves of `spp / 2` samples (different
+/// seeds) and averages them, keeping the noise estimate.
+pub fn render_halves(
+    full: &SceneDesc,
+    spp: u32,
+    pool: &rayon::ThreadPool,
+) -> Result<Reference, String> {
+    let desc = full;
+    let half_spp = (spp / 2).max(1);
+    let t = Instant::now();
+    let mut halves = Vec::new();
+    for k in 0..2 {
+        let mut d = full.clone();
+        d.render.seed = desc.render.seed.wrapping_mul(2).wrapping_add(k + 1_000_003);
+        let scene = Scene::build(&d)?;
+        let mut film = Film::new(scene.width, scene.height);
+        let never = || false;
+        while film.spp < half_spp {
+            let n = (half_spp - film.spp).min(64);
+            pool.install(|| film.add_wave(&scene, n, &never));
+        }
+        halves.push(film.mean());
+    }
+    let seconds = t.elapsed().as_secs_f64();
+    let (a, b) = (&halves[0], &halves[1]);
+    let stokes: Vec<PixelStokes> = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| std::array::from_fn(|i| 0.5 * (x[i] + y[i])))
+        .collect();
+    let polarizer_deg = desc.camera.polarizer_deg;
+    let exposure_ev = desc.render.exposure_ev;
+    let err = |e: MetricError| e.to_string();
+    let (ca, cb) = (colour(a, polarizer_deg), colour(b, polarizer_deg));
+    let noise_rel_rmse = metrics::noise_from_halves(&ca, &cb).map_err(err)?;
+    // |a − b| has √2 times the noise of one half, the average of the halves 1/√2 times it.
+    let (da, db) = (to_srgb8(&ca, exposure_ev), to_srgb8(&cb, exposure_ev));
+    let plain = metrics::delta_e2000_stats(&da, &db).map_err(err)?;
+    let (w, h) = (desc.render.width as usize, desc.render.height as usize);
+    let spatial = metrics::scielab_delta_e2000(&da, &db, w, h, metrics::DISPLAY_SAMPLES_PER_DEGREE)
+        .map_err(err)?;
+    let (noise_delta_e, noise_rms_delta_e) = (0.5 * plain.mean, 0.5 * spatial.rms);
+    Ok(Reference {
+        width: full.render.width,
+        height: full.render.height,
+        spp: 2 * half_spp,
+        stokes,
+        noise_rel_rmse,
+        noise_delta_e,
+        noise_rms_delta_e,
+        seconds,
+        polarizer_deg,
+        exposure_ev,
+    })
+}
