@@ -159,6 +159,12 @@ pub fn load_desc(path: &Path, overrides: &[String]) -> Result<SceneDesc> {
     {
         return scene_for_design(path, overrides);
     }
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("obj"))
+    {
+        return scene_for_mesh(path, overrides);
+    }
     if path.as_os_str() == "default" {
         return Ok(scene::parse(
             scene::DEFAULT_SCENE_TOML,
@@ -185,30 +191,61 @@ pub fn scene_for_design(path: &Path, overrides: &[String]) -> Result<SceneDesc> 
         .iter()
         .map(|p| [p.normal.x, p.normal.y, p.normal.z, p.d])
         .collect();
+    let cut = Cut::Facets(Facets {
+        source: path.display().to_string(),
+        planes,
+    });
+    stone_scene(
+        path,
+        cut,
+        design.index_of_refraction.unwrap_or(1.54),
+        overrides,
+    )
+}
+
+/// An OBJ mesh shown like a design: a clear stone (n = 1.54) resting just above the paper.
+/// The mesh is checked and repaired on loading; a broken one is refused with what is wrong.
+pub fn scene_for_mesh(path: &Path, overrides: &[String]) -> Result<SceneDesc> {
+    use crate::geometry::cuts::{Cut, MeshCut};
+    let (mesh, report) =
+        crate::geometry::mesh::load_obj(path, &crate::geometry::ObjOptions::default())?;
+    eprintln!("{}: {report}", path.display());
+    let cut = Cut::Mesh(MeshCut {
+        file: path.display().to_string(),
+        smooth: false,
+        vertices: mesh.positions().iter().map(|p| p.to_array()).collect(),
+        triangles: mesh.triangles().to_vec(),
+    });
+    stone_scene(path, cut, 1.54, overrides)
+}
+
+/// The built-in studio with its stone replaced by `cut`, a clear stone of index `n`, table up,
+/// resting 0.2 mm above the paper; `overrides` applied on top.
+fn stone_scene(
+    path: &Path,
+    cut: crate::geometry::cuts::Cut,
+    n: f64,
+    overrides: &[String],
+) -> Result<SceneDesc> {
     let mut desc = scene::default_desc();
-    let n = design.index_of_refraction.unwrap_or(1.54);
     let gem = desc
         .gems
         .first_mut()
         .ok_or_else(|| anyhow::anyhow!("the built-in scene has no stone"))?;
-    gem.cut = Cut::Facets(Facets {
-        source: path.display().to_string(),
-        planes,
-    });
-    let (unit, length) = gem.cut.solid(gem.material.lowest_index())?;
-    let lowest = unit
-        .facet_polygons()
-        .iter()
-        .flatten()
-        .map(|v| v.z)
-        .fold(f64::INFINITY, f64::min);
-    gem.position_mm[2] = -lowest * gem.size_mm / length + 0.2;
     gem.material = crate::scene::description::MaterialDesc {
         n: None,
         n_o: n,
         n_e: n,
         ..Default::default()
     };
+    gem.cut = cut;
+    let (unit, length) = gem.cut.shape(n)?;
+    let lowest = unit
+        .vertices()
+        .iter()
+        .map(|v| v.z)
+        .fold(f64::INFINITY, f64::min);
+    gem.position_mm[2] = -lowest * gem.size_mm / length + 0.2;
     // Re-apply overrides on top (through the TOML path, so keys are checked as usual).
     let toml = toml::to_string(&desc)?;
     Ok(scene::parse(&toml, &path.display().to_string(), overrides)?)

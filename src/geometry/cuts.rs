@@ -12,8 +12,12 @@ use std::f64::consts::{PI, TAU};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
+use std::sync::Arc;
+
 use super::convex::{ConvexSolid, FacetPlane, SolidError};
 use super::fancy::{FancyBrilliant, Outline};
+use super::mesh::{MeshReport, ObjOptions, TriMesh};
+use super::shape::Shape;
 
 /// Crown (bezel) and pavilion main angles, degrees from the girdle plane, that cutters use for a
 /// stone of refractive index `n`.
@@ -68,6 +72,8 @@ pub enum Cut {
     Slab(Slab),
     /// A cleavage rhombohedron (calcite), resting on a face.
     Rhombohedron(Rhombohedron),
+    /// A closed triangle mesh (an imported OBJ); convex ones become exact facet planes.
+    Mesh(MeshCut),
     /// Any convex design given by its facet planes `[n_x, n_y, n_z, d]` (n·x ≤ d), e.g. an
     /// imported GemCad `.asc` design.
     Facets(Facets),
@@ -80,6 +86,66 @@ pub struct Facets {
     #[serde(default)]
     pub source: String,
     pub planes: Vec<[f64; 4]>,
+}
+
+/// A closed triangle mesh, in the file's own units and frame (centred on its bounding box; the
+/// stone's `size_mm` scales its longest horizontal dimension).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshCut {
+    /// The OBJ file, relative to the scene file, read when the scene is loaded (unless
+    /// `vertices` are given inline, as an exported scene carries them).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub file: String,
+    /// Interpolate area-weighted vertex normals instead of flat facets. Off by default: gem
+    /// facets are flat, and interpolated normals would fake a curvature the stone does not have.
+    #[serde(default)]
+    pub smooth: bool,
+    #[serde(default)]
+    pub vertices: Vec<[f64; 3]>,
+    /// Vertex indices, three per triangle, any consistent or inconsistent winding (repaired).
+    #[serde(default)]
+    pub triangles: Vec<[usize; 3]>,
+}
+
+impl MeshCut {
+    /// The repaired mesh, centred on its bounding box, with its report.
+    pub fn mesh(&self) -> Result<(TriMesh, MeshReport), CutError> {
+        if self.vertices.is_empty() {
+            return Err(CutError::Mesh(if self.file.is_empty() {
+                "the mesh has no vertices".into()
+            } else {
+                format!("{} was not loaded", self.file)
+            }));
+        }
+        let pts: Vec<DVec3> = self.vertices.iter().map(|v| DVec3::from(*v)).collect();
+        let (lo, hi) = pts.iter().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+        );
+        let centre = 0.5 * (lo + hi);
+        let pts = pts.into_iter().map(|p| p - centre).collect();
+        TriMesh::from_triangles(
+            pts,
+            self.triangles.clone(),
+            None,
+            &ObjOptions {
+                smooth: self.smooth,
+            },
+        )
+        .map_err(|e| CutError::Mesh(e.to_string()))
+    }
+
+    /// The shape: exact planes when the mesh is convex and flat-shaded, the BVH otherwise.
+    pub fn shape(&self) -> Result<Shape, CutError> {
+        let (mesh, _) = self.mesh()?;
+        if !mesh.is_smooth()
+            && let Some(planes) = mesh.to_planes()
+        {
+            return Ok(Shape::Convex(ConvexSolid::new(planes)?));
+        }
+        Ok(Shape::Mesh(Arc::new(mesh)))
+    }
 }
 
 impl Facets {
@@ -101,8 +167,24 @@ impl Facets {
 }
 
 impl Cut {
-    /// The solid at unit width, and its longest girdle dimension (to scale by the stone size).
-    /// `n` is the stone's (lowest) refractive index, which sets the angles a design leaves out.
+    /// The stone's shape in its own frame, and its longest girdle dimension (to scale by the
+    /// stone size). `n` is the stone's (lowest) index, which sets the angles a design leaves out.
+    pub fn shape(&self, n: f64) -> Result<(Shape, f64), CutError> {
+        if let Cut::Mesh(m) = self {
+            let shape = m.shape()?;
+            let reach = shape
+                .vertices()
+                .iter()
+                .map(|v| v.x.abs().max(v.y.abs()))
+                .fold(0.0, f64::max);
+            return Ok((shape, 2.0 * reach));
+        }
+        let (s, length) = self.solid(n)?;
+        Ok((Shape::Convex(s), length))
+    }
+
+    /// The convex solid at unit width, and its longest girdle dimension (see [`Cut::shape`]);
+    /// an error for a non-convex mesh.
     pub fn solid(&self, n: f64) -> Result<(ConvexSolid, f64), CutError> {
         let fancy = |c: &FancyBrilliant, o: Outline| -> Result<(ConvexSolid, f64), CutError> {
             Ok((c.solid(o, n)?, c.resolved(o, n).length_to_width))
@@ -113,6 +195,18 @@ impl Cut {
             Cut::Oval(c) => fancy(c, Outline::Oval),
             Cut::Cushion(c) => fancy(c, Outline::Cushion),
             Cut::Pear(c) => fancy(c, Outline::Pear),
+            Cut::Mesh(m) => match m.shape()? {
+                Shape::Convex(s) => {
+                    let reach = s
+                        .facet_polygons()
+                        .iter()
+                        .flatten()
+                        .map(|v| v.x.abs().max(v.y.abs()))
+                        .fold(0.0, f64::max);
+                    Ok((s, 2.0 * reach))
+                }
+                Shape::Mesh(_) => Err(CutError::Mesh("the mesh is not convex".into())),
+            },
             Cut::Slab(c) => Ok((c.solid()?, c.length_to_width.max(1.0))),
             // Sized by its face-to-face thickness, the dimension the double image scales with.
             Cut::Rhombohedron(c) => Ok((c.solid()?, c.thickness[0])),
@@ -141,6 +235,8 @@ pub enum CutError {
     },
     #[error("the proportions do not close a solid: {0}")]
     Solid(#[from] SolidError),
+    #[error("{0}")]
+    Mesh(String),
 }
 
 pub(super) fn check(

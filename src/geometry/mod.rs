@@ -7,7 +7,9 @@ pub mod fancy;
 pub mod gemcad;
 pub mod mesh;
 pub mod ray;
+pub mod shape;
 
 pub use convex::{ConvexSolid, FacetPlane, SolidError};
 pub use mesh::{MeshError, MeshHit, MeshReport, ObjOptions, TriMesh};
 pub use ray::Ray;
+pub use shape::{Shape, ShapeHit};

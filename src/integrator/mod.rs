@@ -34,7 +34,8 @@ pub struct PathStats {
 }
 
 enum Hit {
-    Gem(usize, f64, usize),
+    /// Gem index, distance, outward normal.
+    Gem(usize, f64, DVec3),
     Floor(f64),
     Light(usize),
 }
@@ -48,7 +49,7 @@ fn nearest(scene: &Scene, ray: &Ray, skip_gem: Option<usize>) -> Option<Hit> {
         }
         if let Some(h) = gem.solid.enter(ray, t_best) {
             t_best = h.t;
-            best = Some(Hit::Gem(i, h.t, h.facet));
+            best = Some(Hit::Gem(i, h.t, h.normal));
         }
     }
     if let Some(f) = &scene.floor
@@ -200,7 +201,7 @@ fn trace<T: Transport>(
                 &stone.absorb(models, state, ray.dir, hit.t, &channels.wavelengths(scene)),
                 -ray.dir,
             );
-            let n_out = gem.solid.normal(hit.facet);
+            let n_out = hit.normal;
             let Some(it) = stone.from_inside(models, state, ray.dir, n_out, rng.next_f64()) else {
                 break;
             };
@@ -219,7 +220,9 @@ fn trace<T: Transport>(
                 Some(s) => inside = Some((g, s)),
                 None => {
                     inside = None;
-                    skip_gem = Some(g);
+                    // A convex stone cannot be met again; a concave mesh can (its own
+                    // queries step past the point just left).
+                    skip_gem = gem.solid.is_convex().then_some(g);
                 }
             }
             count_emission = true;
@@ -250,9 +253,8 @@ fn trace<T: Transport>(
                     }
                     break;
                 }
-                Hit::Gem(g, t, facet) => {
+                Hit::Gem(g, t, n) => {
                     let gem = &scene.gems[g];
-                    let n = gem.solid.normal(facet);
                     let spectral = channels.0.map(|w| gem.stone.at_wavelengths(&w.lambda));
                     let stone = spectral.as_ref().map_or(&gem.stone, |s| &s.hero);
                     let Some(it) = stone.from_outside(
@@ -277,7 +279,7 @@ fn trace<T: Transport>(
                     ray = Ray::new(ray.at(t), it.dir);
                     match it.inside {
                         Some(s) => inside = Some((g, s)),
-                        None => skip_gem = Some(g),
+                        None => skip_gem = gem.solid.is_convex().then_some(g),
                     }
                     count_emission = true;
                 }

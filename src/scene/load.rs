@@ -39,11 +39,22 @@ pub fn load_file(path: &Path, overrides: &[String]) -> Result<SceneDesc, SceneEr
         key: None,
         message: format!("cannot read the file: {e}"),
     })?;
-    parse(&source, &file, overrides)
+    parse_in(&source, &file, overrides, path.parent())
 }
 
-/// Parses scene text. `file` only names the source in errors.
+/// Parses scene text. `file` only names the source in errors; mesh files are looked up
+/// relative to the working directory.
 pub fn parse(source: &str, file: &str, overrides: &[String]) -> Result<SceneDesc, SceneError> {
+    parse_in(source, file, overrides, None)
+}
+
+/// Parses scene text whose mesh files (`cut.file`) are relative to `base`.
+pub fn parse_in(
+    source: &str,
+    file: &str,
+    overrides: &[String],
+    base: Option<&Path>,
+) -> Result<SceneDesc, SceneError> {
     let err = |line: Option<usize>, key: Option<String>, message: String| SceneError {
         file: file.to_string(),
         line,
@@ -73,13 +84,32 @@ pub fn parse(source: &str, file: &str, overrides: &[String]) -> Result<SceneDesc
         // Re-serialised values carry no spans: the key is found by name instead.
         root.try_into().map_err(located)?
     };
+    let mut desc = desc;
+    for (i, g) in desc.gems.iter_mut().enumerate() {
+        if let crate::geometry::cuts::Cut::Mesh(m) = &mut g.cut
+            && m.vertices.is_empty()
+            && !m.file.is_empty()
+        {
+            let key = format!("gem.{i}.cut.file");
+            let path = base.map_or_else(|| Path::new(&m.file).to_path_buf(), |b| b.join(&m.file));
+            let opts = crate::geometry::ObjOptions { smooth: m.smooth };
+            let (mesh, _) = crate::geometry::mesh::load_obj(&path, &opts).map_err(|e| {
+                err(
+                    find_path_line(source, &key),
+                    Some(key.clone()),
+                    e.to_string(),
+                )
+            })?;
+            m.vertices = mesh.positions().iter().map(|p| p.to_array()).collect();
+            m.triangles = mesh.triangles().to_vec();
+        }
+    }
     // Validate before expanding the shorthands, so an error names the key that was written.
     let problems = validate(&desc);
     if let Some((key, message)) = problems.into_iter().next() {
         let line = find_path_line(source, &key);
         return Err(err(line, Some(key), message));
     }
-    let mut desc = desc;
     for g in &mut desc.gems {
         g.material.expand();
     }
@@ -286,7 +316,7 @@ pub fn validate(desc: &SceneDesc) -> Vec<(String, String)> {
             k("material.axis_azimuth_deg"),
             "must be finite",
         );
-        if let Err(e) = g.cut.solid(m.lowest_index()) {
+        if let Err(e) = g.cut.shape(m.lowest_index()) {
             need(false, k("cut"), &e.to_string());
         }
     }

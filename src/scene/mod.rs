@@ -6,7 +6,7 @@ pub mod load;
 
 use glam::{DQuat, DVec3, EulerRot};
 
-use crate::geometry::{ConvexSolid, Ray};
+use crate::geometry::{Ray, Shape};
 use crate::materials::{AbsorptionModel, CrystalModel, Models, Stone};
 pub use description::SceneDesc;
 use description::{AbsorptionSwitch, ColourSwitch, CrystalSwitch, Switch};
@@ -99,7 +99,7 @@ impl Camera {
 
 #[derive(Clone, Debug)]
 pub struct Gem {
-    pub solid: ConvexSolid,
+    pub solid: Shape,
     pub stone: Stone,
 }
 
@@ -296,7 +296,7 @@ impl Scene {
         for (i, g) in desc.gems.iter().enumerate() {
             let (unit, length) = g
                 .cut
-                .solid(g.material.lowest_index())
+                .shape(g.material.lowest_index())
                 .map_err(|e| format!("gem.{i}.cut: {e}"))?;
             let [rx, ry, rz] = g.rotation_deg.map(f64::to_radians);
             let rot = rock * DQuat::from_euler(EulerRot::XYZ, rx, ry, rz);
@@ -520,16 +520,12 @@ fn coherence(
         Coherence::Thick => return (false, Some("thick (set): separate o and e rays".into())),
         Coherence::Auto => {}
     }
-    let verts: Vec<DVec3> = gem
+    let verts = gem.solid.vertices();
+    let thickness = gem
         .solid
-        .facet_polygons()
-        .iter()
-        .flatten()
-        .copied()
-        .collect();
-    let thickness = (0..gem.solid.facet_count())
-        .map(|f| {
-            let n = gem.solid.normal(f);
+        .face_normals()
+        .into_iter()
+        .map(|n| {
             let (lo, hi) = verts
                 .iter()
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
@@ -613,9 +609,10 @@ mod tests {
         let rocked = Scene::build(&d).expect("rocked");
         // The table normal turns by 20° and stays perpendicular to the camera's right axis.
         let table = |s: &Scene| {
-            (0..s.gems[0].solid.facet_count())
-                .find(|&i| s.gems[0].solid.facet_name(i) == "table")
-                .map(|i| s.gems[0].solid.normal(i))
+            let solid = s.gems[0].solid.as_convex().expect("convex");
+            (0..solid.facet_count())
+                .find(|&i| solid.facet_name(i) == "table")
+                .map(|i| solid.normal(i))
                 .expect("table")
         };
         let angle = table(&flat).angle_between(table(&rocked)).to_degrees();

@@ -1,0 +1,119 @@
+//! The surface of a stone as the renderer sees it: an exact convex solid of facet planes (every
+//! generated cut, every GemCad design, every convex mesh), or a closed triangle mesh behind a
+//! BVH for the non-convex ones. Both answer the same two questions, where a ray from outside
+//! enters and where a ray from inside leaves, with the outward normal there.
+
+use std::sync::Arc;
+
+use glam::{DQuat, DVec3};
+
+use super::convex::ConvexSolid;
+use super::mesh::{ObjOptions, TriMesh};
+use super::ray::Ray;
+
+#[derive(Clone, Debug)]
+pub enum Shape {
+    Convex(ConvexSolid),
+    Mesh(Arc<TriMesh>),
+}
+
+/// Where a ray meets the surface, and the outward (shading) normal there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShapeHit {
+    pub t: f64,
+    pub normal: DVec3,
+}
+
+impl Shape {
+    /// The first point where a ray from outside enters, with 0 < t < `t_max`.
+    pub fn enter(&self, ray: &Ray, t_max: f64) -> Option<ShapeHit> {
+        match self {
+            Shape::Convex(s) => s.enter(ray, t_max).map(|h| ShapeHit {
+                t: h.t,
+                normal: s.normal(h.facet),
+            }),
+            Shape::Mesh(m) => m.enter(ray, t_max).map(|h| ShapeHit {
+                t: h.t,
+                normal: m.shading_normal(h.tri, h.b1, h.b2),
+            }),
+        }
+    }
+
+    /// Where a ray from inside (or starting on the surface, heading in) leaves.
+    pub fn exit(&self, ray: &Ray) -> Option<ShapeHit> {
+        match self {
+            Shape::Convex(s) => s.exit(ray).map(|h| ShapeHit {
+                t: h.t,
+                normal: s.normal(h.facet),
+            }),
+            Shape::Mesh(m) => m.exit(ray).map(|h| ShapeHit {
+                t: h.t,
+                normal: m.shading_normal(h.tri, h.b1, h.b2),
+            }),
+        }
+    }
+
+    /// A ray that has left a convex stone cannot meet it again.
+    pub fn is_convex(&self) -> bool {
+        matches!(self, Shape::Convex(_))
+    }
+
+    pub fn bounding_sphere(&self) -> (DVec3, f64) {
+        match self {
+            Shape::Convex(s) => s.bounding_sphere(),
+            Shape::Mesh(m) => m.bounding_sphere(),
+        }
+    }
+
+    /// The corner points of the surface.
+    pub fn vertices(&self) -> Vec<DVec3> {
+        match self {
+            Shape::Convex(s) => s.facet_polygons().iter().flatten().copied().collect(),
+            Shape::Mesh(m) => m.positions().to_vec(),
+        }
+    }
+
+    /// Outward normals of the flat faces (one per facet or triangle).
+    pub fn face_normals(&self) -> Vec<DVec3> {
+        match self {
+            Shape::Convex(s) => (0..s.facet_count()).map(|i| s.normal(i)).collect(),
+            Shape::Mesh(m) => (0..m.triangle_count()).map(|i| m.normal(i)).collect(),
+        }
+    }
+
+    /// The same shape scaled about the origin, rotated, then translated.
+    pub fn transformed(
+        &self,
+        scale: f64,
+        rotation: DQuat,
+        translation: DVec3,
+    ) -> Result<Self, String> {
+        match self {
+            Shape::Convex(s) => s
+                .transformed(scale, rotation, translation)
+                .map(Shape::Convex)
+                .map_err(|e| e.to_string()),
+            Shape::Mesh(m) => {
+                let pts = m
+                    .positions()
+                    .iter()
+                    .map(|p| rotation * (*p * scale) + translation)
+                    .collect();
+                let opts = ObjOptions {
+                    smooth: m.is_smooth(),
+                };
+                TriMesh::from_triangles(pts, m.triangles().to_vec(), None, &opts)
+                    .map(|(m, _)| Shape::Mesh(Arc::new(m)))
+                    .map_err(|e| e.to_string())
+            }
+        }
+    }
+
+    /// The convex solid, if the stone is one.
+    pub fn as_convex(&self) -> Option<&ConvexSolid> {
+        match self {
+            Shape::Convex(s) => Some(s),
+            Shape::Mesh(_) => None,
+        }
+    }
+}
