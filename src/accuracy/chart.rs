@@ -568,7 +568,7 @@ pub fn run(
     Ok(run)
 }
 
-fn machine(threads: usize) -> String {
+pub(crate) fn machine(threads: usize) -> String {
     let cpu = std::fs::read_to_string("/proc/cpuinfo")
         .ok()
         .and_then(|s| {
@@ -583,7 +583,7 @@ fn machine(threads: usize) -> String {
 
 /// Today's UTC date (civil-from-days, H. Hinnant, "chrono-Compatible Low-Level Date
 /// Algorithms", 2013).
-fn today() -> String {
+pub(crate) fn today() -> String {
     let secs = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_secs());

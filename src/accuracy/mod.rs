@@ -7,3 +7,4 @@ pub mod chart;
 pub mod metrics;
 pub mod plot;
 pub mod reference;
+pub mod stability;

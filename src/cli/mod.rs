@@ -93,6 +93,19 @@ pub enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
+    /// Run the stability sweep (grazing and critical angles, degenerate axes, extreme indices,
+    /// absorptions, bounce limits, sizes …) and write docs/stability.md.
+    Stability {
+        /// Smaller renders (what `cargo test` runs).
+        #[arg(long)]
+        quick: bool,
+        /// Where stability.md goes.
+        #[arg(long, default_value = "docs")]
+        out: PathBuf,
+        /// Render threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
     /// Measure throughput: preview latency, first full pass, paths/s and segments/s.
     Bench {
         #[command(flatten)]
@@ -125,6 +138,11 @@ pub fn main() -> ExitCode {
             out,
             threads,
         }) => chart_cmd(quick, &scenes, &out, threads),
+        Some(Command::Stability {
+            quick,
+            out,
+            threads,
+        }) => stability_cmd(quick, &out, threads),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -426,6 +444,45 @@ fn reference_cmd(args: &SceneArgs, out: &Path, spp: u32) -> Result<()> {
         r.noise_rel_rmse,
         r.noise_delta_e
     );
+    Ok(())
+}
+
+fn stability_cmd(quick: bool, out: &Path, threads: Option<usize>) -> Result<()> {
+    use crate::accuracy::{chart, stability};
+    let pool = pool(threads)?;
+    let effort = if quick {
+        stability::Effort::quick()
+    } else {
+        stability::Effort::full()
+    };
+    let t = Instant::now();
+    let cases = stability::run(effort, &pool);
+    let total = t.elapsed().as_secs_f64();
+    for c in &cases {
+        println!(
+            "{} {:70} {}",
+            if c.passed { "pass" } else { "FAIL" },
+            c.name,
+            c.measured
+        );
+    }
+    let command = format!("gemscope stability{}", if quick { " --quick" } else { "" });
+    let md = stability::markdown(
+        &cases,
+        &command,
+        &chart::machine(pool.current_num_threads()),
+        &chart::today(),
+        total,
+    );
+    std::fs::create_dir_all(out)?;
+    output::write_atomic(&out.join("stability.md"), md.as_bytes())?;
+    let failed = cases.iter().filter(|c| !c.passed).count();
+    if failed > 0 {
+        anyhow::bail!(
+            "{failed} stability case(s) failed; see {}",
+            out.join("stability.md").display()
+        );
+    }
     Ok(())
 }
 

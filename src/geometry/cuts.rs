@@ -27,7 +27,7 @@ use super::shape::Shape;
 /// (n ≥ 2.4: 34.5°/40.75°; "Diamond Design", 1919). Whatever the chart says, the pavilion is
 /// kept 2° above the critical angle asin(1/n), so that light entering the table square-on is
 /// totally reflected by the pavilion instead of leaking out of it (the reason cutters steepen
-/// pavilions for low-index stones), up to 65°.
+/// pavilions for low-index stones), up to 50°.
 pub fn angles_for_index(n: f64) -> (f64, f64) {
     const CHART: [(f64, f64, f64); 5] = [
         (1.54, 42.0, 43.0),
@@ -50,10 +50,11 @@ pub fn angles_for_index(n: f64) -> (f64, f64) {
             pav = p0 + t * (p1 - p0);
         }
     }
-    // Below n ≈ 1.12 no pavilion clears the critical angle (it tends to 90°): cap it where the
-    // cuts still close, and the stone simply leaks light, as such a stone would.
+    // Below n ≈ 1.35 the pavilion would have to be steeper than 50°, and the stone (its depth
+    // growing as tan θ) deeper than wide: cap it there, and the stone simply leaks light, as a
+    // stone of such a low index does whatever its cut.
     let critical = (1.0 / n).asin().to_degrees();
-    (crown, pav.max(critical + 2.0).min(65.0))
+    (crown, pav.max(critical + 2.0).min(50.0))
 }
 
 /// The cut of a stone: which design and its proportions.
@@ -843,7 +844,7 @@ mod tests {
         assert_eq!(angles_for_index(2.42), (34.5, 40.75));
         let mut last_pavilion = f64::INFINITY;
         for i in 0..=100 {
-            let n = 1.3 + 1.2 * i as f64 / 100.0;
+            let n = 1.36 + 1.1 * i as f64 / 100.0;
             let (crown, pav) = angles_for_index(n);
             let critical = (1.0 / n).asin().to_degrees();
             assert!(pav >= critical + 2.0 - 1e-12, "n = {n}: pavilion {pav}");
@@ -854,8 +855,8 @@ mod tests {
         // Quartz: the chart's 43°; fluorite (n = 1.43) is steepened to clear its 44.4° critical angle.
         assert_eq!(angles_for_index(1.54).1, 43.0);
         assert!(angles_for_index(1.43).1 > 46.3);
-        // An almost invisible stone: capped so the cut still closes.
-        assert_eq!(angles_for_index(1.0001).1, 65.0);
+        // An almost invisible stone: capped so the stone stays shallower than wide.
+        assert_eq!(angles_for_index(1.0001).1, 50.0);
         // An explicit angle wins over the index default.
         let rb = RoundBrilliant {
             pavilion_angle_deg: Some(41.0),

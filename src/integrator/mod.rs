@@ -316,12 +316,19 @@ fn trace<T: Transport>(
                 }
             }
         }
+        // Russian roulette on the throughput alone (pbrt-v4 §13.1.4): a path still carrying all
+        // its light is never killed. A fixed survival cap (say 0.95) would multiply the weight
+        // of every survivor by 1/0.95 per bounce, and in a clear high-index stone, which traps
+        // light by total internal reflection for hundreds of bounces, that makes the variance
+        // infinite (the stability sweep's white furnace at n = 3 showed it).
         if depth >= 3 {
-            let q = beta.throughput().max_element().min(0.95);
-            if !(q > 0.0) || rng.next_f64() >= q {
+            let q = beta.throughput().max_element().min(1.0);
+            if !(q > 0.0) || (q < 1.0 && rng.next_f64() >= q) {
                 break;
             }
-            beta.scale(1.0 / q);
+            if q < 1.0 {
+                beta.scale(1.0 / q);
+            }
         }
     }
     channels.into_rgb(l)

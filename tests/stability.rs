@@ -1,0 +1,20 @@
+//! The reduced stability sweep (`gemscope stability --quick`): every case where renderers
+//! break must stay finite, conserve (or never create) energy and be continuous.
+
+use gemscope::accuracy::stability::{Effort, run};
+
+#[test]
+fn every_stability_case_passes() {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .expect("pool");
+    let cases = run(Effort::quick(), &pool);
+    assert!(cases.len() >= 14, "{} cases", cases.len());
+    let failed: Vec<String> = cases
+        .iter()
+        .filter(|c| !c.passed)
+        .map(|c| format!("{}: {}", c.name, c.measured))
+        .collect();
+    assert!(failed.is_empty(), "{failed:#?}");
+}
