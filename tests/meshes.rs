@@ -32,6 +32,7 @@ file = "{file}"
 model = "iso"
 zenith = [1.0, 1.0, 1.0]
 ground = [1.0, 1.0, 1.0]
+head_shadow_deg = 0.0
 "#
     )
 }

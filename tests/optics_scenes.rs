@@ -244,6 +244,7 @@ line_albedo = [0.0, 0.0, 0.0]
 zenith = [1.0, 1.0, 1.0]
 horizon = [1.0, 1.0, 1.0]
 ground = [0.0, 0.0, 0.0]
+head_shadow_deg = 0.0
 "#;
     let (scene, stokes) = render(toml, 48);
     assert!(

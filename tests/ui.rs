@@ -1,5 +1,6 @@
 //! The viewer's logic through its real widgets (egui_kittest, no GPU needed): sliders restart
-//! the render with the new value, exposure does not, export writes a decodable PNG.
+//! the render with the new value, exposure does not, export writes a decodable PNG; the "Cut"
+//! section switches styles and applies only cuts that build.
 #![cfg(feature = "gui")]
 
 use eframe::egui::accesskit::Role;
@@ -251,4 +252,295 @@ fn edited_state_survives_a_restart_and_defaults_reset_it() {
         h.state().state.view,
         gemscope::render::views::ViewMode::Colour
     );
+}
+
+// ---- The "Cut" section ----------------------------------------------------------------------
+
+use gemscope::geometry::cuts::Cut;
+
+/// Picks a style in the "Cut style" combo box, as a user would.
+fn pick_cut_style(h: &mut Harness<'static, GemscopeApp>, style: &str) {
+    h.get_by_role_and_label(Role::ComboBox, "Cut style").click();
+    h.run();
+    h.get_by_label(style).click();
+    h.run();
+}
+
+/// Clicks the "from index" box of the slider labelled `slider` (the one just under it).
+fn click_from_index_of(h: &mut Harness<'static, GemscopeApp>, slider: &str) {
+    let y = h
+        .get_by_role_and_label(Role::Slider, slider)
+        .rect()
+        .center()
+        .y;
+    h.get_all_by_label("from index")
+        .find(|b| (1.0..30.0).contains(&(b.rect().center().y - y)))
+        .unwrap_or_else(|| panic!("no from-index box under {slider}"))
+        .click();
+    h.run();
+}
+
+/// Clicks the widget labelled `label` on the row at height `y`.
+fn click_on_row(h: &mut Harness<'static, GemscopeApp>, label: &str, y: f32) {
+    h.get_all_by_label(label)
+        .find(|n| (n.rect().center().y - y).abs() < 4.0)
+        .unwrap_or_else(|| panic!("no {label} on the row"))
+        .click();
+    h.run();
+}
+
+fn generation(h: &Harness<'static, GemscopeApp>) -> u64 {
+    h.state().latest().expect("snapshot").generation
+}
+
+#[test]
+fn cut_style_combo_switches_the_first_gem_to_an_oval_of_the_same_size() {
+    let mut h = harness();
+    h.run();
+    let before = generation(&h);
+    let size = h.state().state.desc.gems[0].size_mm;
+    pick_cut_style(&mut h, "Oval");
+    let gem = &h.state().state.desc.gems[0];
+    let Cut::Oval(oval) = &gem.cut else {
+        panic!("not an oval: {:?}", gem.cut)
+    };
+    assert_eq!(*oval, Default::default(), "the style's default design");
+    assert_eq!(gem.size_mm, size, "switching keeps the stone's size");
+    assert_eq!(h.state().restarts, 1);
+    assert!(generation(&h) > before, "the render restarted");
+    // The render now shows the oval.
+    let snap = h.state().latest().expect("snapshot");
+    assert!(matches!(snap.scene.desc.gems[0].cut, Cut::Oval(_)));
+    // The oval's own sliders are there (and the emerald's tiers are gone).
+    h.get_by_role_and_label(Role::Slider, "Upper-half angle (°)");
+    h.get_by_role_and_label(Role::Slider, "Length / width");
+    assert!(
+        h.query_by_role_and_label(Role::Slider, "Crown tier 1 (°)")
+            .is_none()
+    );
+    assert!(
+        h.query_by_role_and_label(Role::Slider, "Squareness")
+            .is_none()
+    );
+    pick_cut_style(&mut h, "Cushion");
+    assert!(matches!(h.state().state.desc.gems[0].cut, Cut::Cushion(_)));
+    h.get_by_role_and_label(Role::Slider, "Squareness");
+    assert_eq!(h.state().restarts, 2);
+}
+
+#[test]
+fn round_brilliant_pavilion_follows_the_index_until_unticked_then_the_slider_sets_it() {
+    let mut h = harness();
+    h.run();
+    pick_cut_style(&mut h, "Round brilliant");
+    assert!(matches!(
+        h.state().state.desc.gems[0].cut,
+        Cut::RoundBrilliant(_)
+    ));
+    let restarts = h.state().restarts;
+    let n = h.state().state.desc.gems[0].material.lowest_index();
+    let index_pavilion = gemscope::geometry::cuts::angles_for_index(n).1;
+    // While "from index" is ticked the slider is disabled: setting it changes nothing.
+    h.get_by_role_and_label(Role::Slider, "Pavilion angle (°)")
+        .set_value_accesskit(45.0);
+    h.run();
+    let pavilion = |h: &Harness<'static, GemscopeApp>| match &h.state().state.desc.gems[0].cut {
+        Cut::RoundBrilliant(rb) => rb.pavilion_angle_deg,
+        other => panic!("{other:?}"),
+    };
+    assert_eq!(pavilion(&h), None);
+    assert_eq!(h.state().restarts, restarts);
+    // Unticking stores the angle the index gave.
+    click_from_index_of(&mut h, "Pavilion angle (°)");
+    assert_eq!(pavilion(&h), Some(index_pavilion));
+    let restarts = h.state().restarts;
+    let before = generation(&h);
+    h.get_by_role_and_label(Role::Slider, "Pavilion angle (°)")
+        .set_value_accesskit(45.0);
+    h.run();
+    assert_eq!(pavilion(&h), Some(45.0));
+    assert_eq!(h.state().restarts, restarts + 1);
+    assert!(generation(&h) > before);
+    assert!(
+        h.query_by_label_contains("pavilion below the critical angle")
+            .is_none()
+    );
+    // Below the critical angle (asin(1/1.62) = 38.1°) the line under the sliders warns.
+    h.get_by_role_and_label(Role::Slider, "Pavilion angle (°)")
+        .set_value_accesskit(30.0);
+    h.run();
+    assert_eq!(pavilion(&h), Some(30.0));
+    h.get_by_label_contains("critical angle 38.1°");
+    h.get_by_label_contains("pavilion below the critical angle: light leaks through the back");
+    // Ticking it again gives the angle back to the index.
+    click_from_index_of(&mut h, "Pavilion angle (°)");
+    assert_eq!(pavilion(&h), None);
+}
+
+#[test]
+fn a_cut_that_does_not_close_shows_why_and_the_last_good_scene_stays() {
+    let mut h = harness();
+    h.run();
+    pick_cut_style(&mut h, "Round brilliant");
+    // Short stars are fine on their own …
+    h.get_by_role_and_label(Role::Slider, "Star length (%)")
+        .set_value_accesskit(5.0);
+    h.run();
+    let good = h.state().state.desc.gems[0].cut.clone();
+    let Cut::RoundBrilliant(rb) = &good else {
+        panic!("{good:?}")
+    };
+    assert_eq!(rb.star_length, 0.05);
+    let restarts = h.state().restarts;
+    let before = generation(&h);
+    let good_scene = std::sync::Arc::clone(h.state().scene());
+    // … but with a 90 % table the stars cannot meet the bezels: no solid.
+    h.get_by_role_and_label(Role::Slider, "Table (% of width)")
+        .set_value_accesskit(90.0);
+    h.run();
+    h.run();
+    h.get_by_label_contains("do not close a solid");
+    assert_eq!(h.state().restarts, restarts, "no restart with a broken cut");
+    assert_eq!(generation(&h), before);
+    assert!(std::sync::Arc::ptr_eq(h.state().scene(), &good_scene));
+    assert_eq!(
+        h.state().state.desc.gems[0].cut,
+        good,
+        "the scene keeps the cut that built"
+    );
+    assert!(h.state().state.message.is_none());
+    // The slider keeps the user's value, so it can be moved back.
+    let Some(Cut::RoundBrilliant(pending)) = h.state().state.cut_edit.pending() else {
+        panic!("no pending edit")
+    };
+    assert_eq!(pending.table, 0.9);
+    assert!(h.state().state.cut_edit.error().is_some());
+    // Other parameters still render (with the last good cut).
+    h.get_by_role_and_label(Role::Slider, "n_o")
+        .set_value_accesskit(1.7);
+    h.run();
+    assert_eq!(h.state().restarts, restarts + 1);
+    assert!(
+        h.state().state.message.is_none(),
+        "{:?}",
+        h.state().state.message
+    );
+    assert_eq!(h.state().scene().gems[0].stone.n_o, 1.7);
+    // Moving the table back to where it built clears the error; the scene already has that
+    // cut, so nothing restarts. Longer stars then take a wide table again.
+    h.get_by_role_and_label(Role::Slider, "Table (% of width)")
+        .set_value_accesskit(53.0);
+    h.run();
+    h.run();
+    assert!(h.query_by_label_contains("do not close a solid").is_none());
+    assert!(h.state().state.cut_edit.pending().is_none());
+    assert_eq!(h.state().state.desc.gems[0].cut, good);
+    assert_eq!(h.state().restarts, restarts + 1);
+    h.get_by_role_and_label(Role::Slider, "Star length (%)")
+        .set_value_accesskit(50.0);
+    h.run();
+    h.get_by_role_and_label(Role::Slider, "Table (% of width)")
+        .set_value_accesskit(90.0);
+    h.run();
+    let Cut::RoundBrilliant(rb) = &h.state().state.desc.gems[0].cut else {
+        panic!()
+    };
+    assert_eq!((rb.table, rb.star_length), (0.9, 0.5));
+    assert_eq!(h.state().restarts, restarts + 3);
+}
+
+#[test]
+fn submitting_an_out_of_range_cut_is_refused_with_its_key() {
+    // What the sliders call on every frame, driven directly with a value no slider can reach.
+    let mut app = app();
+    let gem = &mut app.state.desc.gems[0];
+    let good = gem.cut.clone();
+    let bad = Cut::Emerald(gemscope::geometry::cuts::EmeraldCut {
+        table: 2.0,
+        ..Default::default()
+    });
+    let mut edit = gemscope::app::CutEdit::default();
+    assert!(!edit.submit(gem, bad.clone()));
+    assert_eq!(gem.cut, good);
+    assert_eq!(edit.pending(), Some(&bad));
+    assert!(
+        edit.error().is_some_and(|e| e.contains("table")),
+        "{:?}",
+        edit.error()
+    );
+    // The scene's own cut is accepted again (nothing to restart) and the edit is dropped.
+    assert!(!edit.submit(gem, good.clone()));
+    assert!(edit.pending().is_none() && edit.error().is_none());
+    let oval = Cut::Oval(Default::default());
+    assert!(edit.submit(gem, oval.clone()));
+    assert_eq!(gem.cut, oval);
+}
+
+#[test]
+fn emerald_tiers_are_added_and_removed_once_unticked() {
+    let mut h = harness();
+    h.run();
+    // The built-in scene is an emerald cut with three explicit tiers each way.
+    let tiers = |h: &Harness<'static, GemscopeApp>| match &h.state().state.desc.gems[0].cut {
+        Cut::Emerald(e) => (e.crown_angles_deg.clone(), e.pavilion_angles_deg.clone()),
+        other => panic!("{other:?}"),
+    };
+    assert_eq!(tiers(&h).0.map(|t| t.len()), Some(3));
+    let y = h.get_by_label("Crown tiers").rect().center().y;
+    click_on_row(&mut h, "+", y);
+    assert_eq!(tiers(&h).0.map(|t| t.len()), Some(4));
+    h.get_by_role_and_label(Role::Slider, "Crown tier 4 (°)")
+        .set_value_accesskit(20.0);
+    h.run();
+    assert_eq!(tiers(&h).0.and_then(|t| t.get(3).copied()), Some(20.0));
+    assert_eq!(h.state().restarts, 2);
+    click_on_row(&mut h, "−", y);
+    assert_eq!(tiers(&h).0.map(|t| t.len()), Some(3));
+    assert_eq!(h.state().restarts, 3);
+    // Ticking "from index" hands the tiers to the index; the sliders show them, disabled.
+    click_on_row(&mut h, "from index", y);
+    assert_eq!(tiers(&h).0, None);
+    h.get_by_role_and_label(Role::Slider, "Crown tier 3 (°)");
+    assert!(
+        h.query_by_role_and_label(Role::Slider, "Crown tier 4 (°)")
+            .is_none()
+    );
+    assert_eq!(tiers(&h).1.map(|t| t.len()), Some(3), "pavilion untouched");
+}
+
+#[test]
+fn an_imported_design_is_described_and_can_be_replaced() {
+    let mut h = harness();
+    h.run();
+    drop_file(&mut h, "assets/designs/round-brilliant-96.asc");
+    let Cut::Facets(f) = &h.state().state.desc.gems[0].cut else {
+        panic!("not imported")
+    };
+    let text = format!("imported design ({} facets, ", f.planes.len());
+    h.get_by_label_contains(&text);
+    h.get_by_label_contains("replaces the imported design");
+    h.get_by_role_and_label(Role::Slider, "Size (mm)");
+    assert!(
+        h.query_by_role_and_label(Role::Slider, "Table (% of width)")
+            .is_none()
+    );
+    let restarts = h.state().restarts;
+    pick_cut_style(&mut h, "Slab");
+    assert!(matches!(h.state().state.desc.gems[0].cut, Cut::Slab(_)));
+    assert_eq!(h.state().restarts, restarts + 1);
+    h.get_by_role_and_label(Role::Slider, "Thickness (% of width)")
+        .set_value_accesskit(20.0);
+    h.run();
+    let Cut::Slab(s) = &h.state().state.desc.gems[0].cut else {
+        panic!()
+    };
+    assert!((s.thickness - 0.2).abs() < 1e-12, "{}", s.thickness);
+    pick_cut_style(&mut h, "Calcite rhomb");
+    h.get_by_role_and_label(Role::Slider, "Axis to face (°)")
+        .set_value_accesskit(40.0);
+    h.run();
+    let Cut::Rhombohedron(r) = &h.state().state.desc.gems[0].cut else {
+        panic!()
+    };
+    assert_eq!(r.axis_to_face_deg, 40.0);
 }

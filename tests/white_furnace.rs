@@ -28,6 +28,7 @@ style = "{cut}"
 model = "iso"
 zenith = [1.0, 1.0, 1.0]
 ground = [1.0, 1.0, 1.0]
+head_shadow_deg = 0.0
 "#
     );
     let (_, stokes) = common::render(&toml, 16);

@@ -45,13 +45,13 @@ impl ChartConfig {
     /// What `docs/speed-vs-accuracy.md` is made with.
     pub fn full() -> Self {
         Self {
-            width: 128,
-            height: 128,
-            reference_spp: 4096,
-            max_spp: 256,
+            width: 96,
+            height: 96,
+            reference_spp: 2048,
+            max_spp: 128,
             depths: vec![4, 8, 16, 32, 64],
-            delta_n: vec![0.0, 0.005, 0.01, 0.02, 0.04, 0.07, 0.1, 0.15, 0.2],
-            delta_n_spp: 1024,
+            delta_n: vec![0.0, 0.01, 0.02, 0.05, 0.1, 0.15, 0.2],
+            delta_n_spp: 512,
             factorial: true,
         }
     }

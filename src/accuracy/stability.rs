@@ -126,6 +126,7 @@ rotation_deg = [10.0, 20.0, 30.0]
 model = "iso"
 zenith = [1.0, 1.0, 1.0]
 ground = [1.0, 1.0, 1.0]
+head_shadow_deg = 0.0
 "#,
             size = effort.size,
             depth = self.max_depth,
@@ -671,7 +672,7 @@ fn floor_image(
         format!("[[gem]]\nsize_mm = 10.0\nposition_mm = [0.0, 0.0, 8.0]\n[gem.cut]\nstyle = \"round-brilliant\"\n[gem.material]\n{m}\n")
     });
     let toml = format!(
-        "[render]\nwidth = {s}\nheight = {s}\nseed = {seed}\n[camera]\nposition_mm = [0.0, -30.0, 30.0]\nlook_at_mm = [0.0, 0.0, 0.0]\nfov_deg = 25.0\n{gem}[floor]\ngrid_mm = 2.0\nline_width_mm = 0.3\n[lighting.dome]\nmodel = \"iso\"\nzenith = [1.0, 1.0, 1.0]\n",
+        "[render]\nwidth = {s}\nheight = {s}\nseed = {seed}\n[camera]\nposition_mm = [0.0, -30.0, 30.0]\nlook_at_mm = [0.0, 0.0, 0.0]\nfov_deg = 25.0\n{gem}[floor]\ngrid_mm = 2.0\nline_width_mm = 0.3\n[lighting.dome]\nmodel = \"iso\"\nzenith = [1.0, 1.0, 1.0]\nhead_shadow_deg = 0.0\n",
         s = effort.size
     );
     let desc = parse(&toml, "stability.toml", &[]).map_err(|e| e.to_string())?;

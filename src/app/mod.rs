@@ -18,6 +18,9 @@ use crate::scene::description::{
 };
 use crate::scene::{Scene, SceneDesc};
 
+mod cut_panel;
+pub use cut_panel::CutEdit;
+
 /// How the viewer gets its pixels.
 pub enum Renderer {
     /// Background workers (the real viewer).
@@ -50,6 +53,8 @@ pub struct ViewerState {
     /// "Defaults" was clicked (handled by the app after the panels).
     pub reset_requested: bool,
     pub message: Option<String>,
+    /// The "Cut" section's edit of the first stone's cut (kept while it does not build).
+    pub cut_edit: CutEdit,
 }
 
 pub struct GemscopeApp {
@@ -138,6 +143,7 @@ impl GemscopeApp {
                 paused: false,
                 reset_requested: false,
                 message: None,
+                cut_edit: CutEdit::default(),
             },
             renderer,
             restarts: 0,
@@ -481,6 +487,7 @@ impl GemscopeApp {
                 self.state.original = desc.clone();
                 self.state.desc = desc;
                 self.state.source = Some(path.to_path_buf());
+                self.state.cut_edit = CutEdit::default();
                 self.restart();
                 self.state.message = Some(format!("opened {}", path.display()));
             }
@@ -690,6 +697,7 @@ fn controls(ui: &mut egui::Ui, state: &mut ViewerState, reasons: &[String]) -> b
                     .text("Size (mm)"),
             )
             .changed();
+        changed |= cut_panel::show(ui, gem, &mut state.cut_edit);
     }
     ui.separator();
     ui.label("Polarizer (display only: turning it never restarts)");
@@ -969,6 +977,7 @@ impl GemscopeApp {
         self.state.original = desc.clone();
         self.state.desc = desc;
         self.state.source = None;
+        self.state.cut_edit = CutEdit::default();
         self.state.view = ViewMode::Colour;
         self.state.polarizer_angle = 0.0;
         self.restart();

@@ -652,7 +652,7 @@ fn plane_through_outward(a: DVec3, b: DVec3, c: DVec3, name: &str) -> FacetPlane
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     fn count(solid: &ConvexSolid, prefix: &str) -> usize {

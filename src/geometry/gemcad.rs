@@ -211,7 +211,12 @@ impl Design {
         let mut planes = Vec::new();
         for (k, t) in self.tiers.iter().enumerate() {
             let a = t.angle_deg.to_radians();
-            let z = if t.angle_deg < 0.0 { -a.cos() } else { a.cos() };
+            // The sign says pavilion; `-0` is a flat bottom facet (a culet table, a plate).
+            let z = if t.angle_deg.is_sign_negative() {
+                -a.cos()
+            } else {
+                a.cos()
+            };
             let name = t.name.clone().unwrap_or_else(|| format!("tier {}", k + 1));
             for &idx in &t.indices {
                 let phi = sense * std::f64::consts::TAU * (idx - self.offset) / gear;
@@ -227,6 +232,66 @@ impl Design {
     /// The stone, or why the facets do not close one.
     pub fn solid(&self) -> Result<ConvexSolid, SolidError> {
         ConvexSolid::new(self.planes())
+    }
+
+    /// A design that cuts `solid`: one tier per group of facets with the same angle, distance
+    /// and name, each facet at its azimuth on a `gear`-tooth index gear (fractional indices
+    /// where a facet falls between teeth, which [`parse`] reads back exactly). The angle is the
+    /// facet's inclination to the girdle plane, negative below it (pavilion), as in GemCad.
+    pub fn from_solid(
+        solid: &ConvexSolid,
+        gear: i64,
+        n: Option<f64>,
+        headers: Vec<String>,
+    ) -> Self {
+        let teeth = gear.unsigned_abs().max(1) as f64;
+        let mut tiers: Vec<Tier> = Vec::new();
+        for p in solid.planes() {
+            let mut angle = p.normal.z.abs().clamp(0.0, 1.0).acos().to_degrees();
+            if p.normal.z < 0.0 {
+                // −0 for a flat bottom: the sign alone marks the pavilion side.
+                angle = -angle;
+            }
+            let horizontal = p.normal.x.hypot(p.normal.y);
+            let index = if horizontal < 1e-12 {
+                0.0
+            } else {
+                let phi = p
+                    .normal
+                    .y
+                    .atan2(p.normal.x)
+                    .rem_euclid(std::f64::consts::TAU);
+                let i = phi / std::f64::consts::TAU * teeth;
+                // Snap to a tooth when within rounding of it.
+                if (i - i.round()).abs() < 1e-9 {
+                    i.round().rem_euclid(teeth)
+                } else {
+                    i
+                }
+            };
+            let name = Some(p.name.replace(char::is_whitespace, "-"));
+            match tiers.iter_mut().find(|t| {
+                (t.angle_deg - angle).abs() < 1e-9
+                    && (t.distance - p.d).abs() < 1e-12
+                    && t.name == name
+            }) {
+                Some(t) => t.indices.push(index),
+                None => tiers.push(Tier {
+                    angle_deg: angle,
+                    distance: p.d,
+                    indices: vec![index],
+                    name,
+                    instructions: None,
+                }),
+            }
+        }
+        Design {
+            gear,
+            offset: 0.0,
+            index_of_refraction: n,
+            headers,
+            tiers,
+        }
     }
 
     /// Writes the design back as `.asc` text (what [`parse`] reads).
@@ -260,6 +325,35 @@ impl Design {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    #[test]
+    fn every_generated_cut_round_trips_through_asc() {
+        use crate::geometry::cuts::tests::every_cut;
+        for cut in every_cut() {
+            let (solid, _) = cut.solid(1.62).expect("cut");
+            let design = Design::from_solid(&solid, 96, Some(1.62), vec!["test".into()]);
+            let text = design.to_asc();
+            let back = parse(&text).expect("parses its own output");
+            let again = back.solid().expect("closes");
+            assert_eq!(again.facet_count(), solid.facet_count(), "{cut:?}");
+            assert!(
+                (again.volume() - solid.volume()).abs() < 1e-12 * solid.volume(),
+                "{cut:?}: {} vs {}",
+                again.volume(),
+                solid.volume()
+            );
+            // Tiers group the facets, so the order changes; every plane must come back.
+            let back_planes = again.planes();
+            for b in solid.planes() {
+                assert!(
+                    back_planes
+                        .iter()
+                        .any(|a| a.normal.distance(b.normal) < 1e-12 && (a.d - b.d).abs() < 1e-12),
+                    "{cut:?}: plane {b:?} lost"
+                );
+            }
+        }
+    }
 
     /// A standard round brilliant on a 96 gear, written as GemCad does (index lists wrapped).
     const BRILLIANT: &str = "GemCad 5.0

@@ -369,7 +369,8 @@ pub struct DomeDesc {
     pub horizon: [f64; 3],
     pub ground: [f64; 3],
     /// Half-angle of the observer's head shadow: the dome is dark within this cone around the
-    /// direction from the scene's centre to the camera (0 disables it).
+    /// direction from the scene's centre to the camera (0 disables it; 10° by default, as in
+    /// cutters' ISO/COS renders).
     pub head_shadow_deg: f64,
 }
 
@@ -389,7 +390,8 @@ impl Default for DomeDesc {
             zenith: [0.25, 0.25, 0.27],
             horizon: [0.05, 0.05, 0.05],
             ground: [0.02, 0.02, 0.02],
-            head_shadow_deg: 0.0,
+            // Real viewing: the observer's head hides about this much of the sky behind them.
+            head_shadow_deg: 10.0,
         }
     }
 }
