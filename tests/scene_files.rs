@@ -27,7 +27,7 @@ fn every_shipped_scene_loads_and_renders_without_nan() {
             count += 1;
         }
     }
-    assert!(count >= 1);
+    assert!(count >= 10, "{count} scenes");
     // The compiled-in default is the same file.
     assert_eq!(
         default_desc(),
@@ -107,4 +107,30 @@ fn overrides_set_keys_and_report_bad_paths() {
     assert!(e.message.contains("key=value"), "{e}");
     let e = parse(src, "d", &["gem.0.material.n=abc".into()]).expect_err("type");
     assert!(e.message.contains("invalid type"), "{e}");
+}
+
+/// Every design and mesh we ship opens as a scene (as the viewer and `render` open them) and
+/// renders without a NaN.
+#[test]
+fn every_shipped_design_and_mesh_opens_and_renders() {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .expect("pool");
+    let mut count = 0;
+    for dir in ["assets/designs", "assets/meshes"] {
+        for entry in std::fs::read_dir(dir).expect(dir) {
+            let path = entry.expect("entry").path();
+            let desc = gemscope::cli::load_desc(
+                &path,
+                &["render.width=8".into(), "render.height=8".into()],
+            )
+            .unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
+            let scene = Scene::build(&desc).expect("build");
+            let film = render_film(&scene, 1, &pool, |_| {});
+            assert_eq!(film.stats.bad_samples, 0, "{}", path.display());
+            count += 1;
+        }
+    }
+    assert!(count >= 7, "{count} files");
 }

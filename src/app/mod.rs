@@ -477,8 +477,8 @@ impl GemscopeApp {
         );
     }
 
-    /// Loads a scene (`.toml`) or a GemCad design (`.asc`); on failure the previous scene stays
-    /// and the error is shown.
+    /// Loads a scene (`.toml`), a GemCad design (`.asc`) or a mesh (`.obj`); on failure the
+    /// previous scene stays and the error is shown.
     pub fn open(&mut self, path: &std::path::Path) {
         match crate::cli::load_desc(path, &[])
             .and_then(|d| Scene::build(&d).map(|_| d).map_err(anyhow::Error::msg))
@@ -503,7 +503,7 @@ impl GemscopeApp {
             .collapsible(false)
             .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
             .show(ctx, |ui| {
-                ui.label("A scene (.toml) or a GemCad design (.asc); files can also be dropped on the window.");
+                ui.label("A scene (.toml), a GemCad design (.asc) or a mesh (.obj); files can also be dropped on the window.");
                 ui.horizontal(|ui| {
                     let label = ui.label("File");
                     ui.add(egui::TextEdit::singleline(&mut self.state.open_path).desired_width(260.0))

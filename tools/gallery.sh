@@ -1,0 +1,19 @@
+#!/bin/sh
+# Renders every image of docs/gallery.md (480×360, 128 spp). Run from the repository root after
+# `cargo build --release`; about ten minutes on two cores.
+set -e
+g=target/release/gemscope
+out=docs/gallery
+mkdir -p "$out"
+for s in scenes/*.toml; do
+    name=$(basename "$s" .toml)
+    "$g" render "$s" --out "$out/$name.png" --spp 128 --width 480 --height 360 --quiet
+done
+for scene in calcite-plate calcite-rhomb; do
+    for p in 0 90; do
+        "$g" render "scenes/$scene.toml" --out "$out/$scene-pol$p.png" --spp 128 --width 480 \
+            --height 360 --quiet --set camera.polarizer_deg=$p
+    done
+done
+"$g" render assets/meshes/star-prism.obj --out "$out/star-prism-mesh.png" --spp 128 --width 480 \
+    --height 360 --quiet
