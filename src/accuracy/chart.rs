@@ -237,13 +237,8 @@ fn measure(
     let ref_colour = reference.colour();
     let ref_display = reference.display();
     let polarized = scene_a.models.polarized;
-    let (w, h) = (reference.width as usize, reference.height as usize);
     let err = |e: metrics::MetricError| e.to_string();
-    let spatial = |x: &[u8], y: &[u8]| {
-        metrics::scielab_delta_e2000(x, y, w, h, metrics::DISPLAY_SAMPLES_PER_DEGREE)
-            .map(|d| d.rms * d.rms)
-            .map_err(err)
-    };
+    let field = &reference.field;
     let mut films = [
         Film::new(scene_a.width, scene_a.height),
         Film::new(scene_b.width, scene_b.height),
@@ -272,12 +267,8 @@ fn measure(
         );
         let c = colour(&stokes, reference.polarizer_deg);
         let shown = to_srgb8(&c, reference.exposure_ev);
-        let d2 = spatial(&shown, &ref_display)?;
-        let noise2 = 0.25
-            * spatial(
-                &to_srgb8(&ca, reference.exposure_ev),
-                &to_srgb8(&cb, reference.exposure_ev),
-            )?;
+        let d2 = field.mean_square(&c, &ref_colour).map_err(err)?;
+        let noise2 = 0.25 * field.mean_square(&ca, &cb).map_err(err)?;
         let rel = metrics::rel_rmse(&c, &ref_colour).map_err(err)?;
         let rel_noise2 = metrics::noise_from_halves(&ca, &cb).map_err(err)?.powi(2);
         points.push(Point {
@@ -487,17 +478,12 @@ pub fn delta_n_sweep(
             let mut t = d.clone();
             t.render.crystal = crystal;
             let test = reference::render_halves(&t, cfg.delta_n_spp, pool)?;
-            let de = metrics::scielab_delta_e2000(
-                &test.display(),
-                &reference.display(),
-                cfg.width as usize,
-                cfg.height as usize,
-                metrics::DISPLAY_SAMPLES_PER_DEGREE,
-            )
-            .map_err(|e| e.to_string())?
-            .rms;
+            let de2 = reference
+                .field
+                .mean_square(&test.colour(), &reference.colour())
+                .map_err(|e| e.to_string())?;
             errors[k] =
-                (de * de - reference.noise_rms_delta_e.powi(2) - test.noise_rms_delta_e.powi(2))
+                (de2 - reference.noise_rms_delta_e.powi(2) - test.noise_rms_delta_e.powi(2))
                     .max(0.0)
                     .sqrt();
         }
@@ -630,14 +616,21 @@ pub fn write(run: &ChartRun, out_dir: &Path) -> anyhow::Result<()> {
          relative RMSE (linear colour, normalised by the reference's mean) are measured against \
          the reference, with the render's wall time. Colour error is the **RMS S-CIELAB \
          ΔE2000** (Zhang & Wandell 1997: the image filtered as the eye sees it 1:1 on a 96 dpi \
-         screen from 60 cm, then CIEDE2000 per pixel); plain per-pixel ΔE is dominated by \
-         chromatic Monte Carlo noise finer than the eye resolves, and is in the tables only. \
+         screen from 60 cm, then CIEDE2000 per pixel), linearised at the reference (the \
+         quadratic form of ΔE2000 for small differences, the display's clipping included), so \
+         that squared errors add exactly; plain per-pixel ΔE, dominated by chromatic Monte \
+         Carlo noise finer than the eye resolves, is in the tables only. \
          Each render is two independent halves: their difference gives its noise, the \
          reference's halves give the reference's, and since squared errors add (bias² + \
          noise²), every point yields its error against the truth and its **bias**. The bias \
          at {} spp is the **bias floor**, what no number of samples removes. **Time to ΔE < \
          1** is read off the curve (interpolated), or extrapolated with noise² ∝ 1/N when the \
-         last point is still above 1 and the floor below it. \
+         last point is still above 1 and the floor below it. The floor is an estimate: a \
+         difference of noisy squares, exact on average but itself noisy where fireflies are \
+         (the diamond). The full model at the reference's bounce limit is unbiased by \
+         construction, so its estimated floor is the **resolution** of the estimate; the \
+         column *excess over full* (√(floor² − resolution²)) is what a choice costs beyond it, \
+         and is what the auto check uses. \
          The auto mode's choice is drawn thick and marked (auto). A choice that the scene's \
          stones cannot tell apart from another (e.g. o-only on an isotropic diamond) is \
          rendered once. Model labels: colour (RGB/spectral), polarization (unpol/pol), crystal \

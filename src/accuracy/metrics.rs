@@ -515,6 +515,131 @@ pub fn scielab_delta_e2000(
     })
 }
 
+/// Colour differences to one reference image, linearised at the reference: the quadratic form
+/// q(d) = lim_{s→0} [ΔE₀₀(Lab(X), Lab(X + s·dX)) / s]², with X the reference's S-CIELAB-filtered
+/// colour and dX the filtered difference of the *displayed* images to first order (a channel
+/// the display clips at the reference contributes nothing).
+///
+/// Why: Monte Carlo images are noisy, and to split an error into bias and noise the metric's
+/// squares must add, E q(T − R) = q(bias) + E q(noise_T) + E q(noise_R), which holds exactly for
+/// a quadratic form and not for ΔE itself (curved in Lab, and the display clips fireflies). Near
+/// the differences that matter (ΔE ≈ 1, what CIEDE2000 was fitted to) the two agree.
+pub struct DeltaEField {
+    width: usize,
+    height: usize,
+    samples_per_degree: f64,
+    scale: f64,
+    /// Display-slope mask per pixel and channel: 1 where the reference is not clipped.
+    slope: Vec<[f64; 3]>,
+    /// The reference's filtered XYZ and its Lab.
+    xyz: Vec<[f64; 3]>,
+    lab: Vec<[f64; 3]>,
+}
+
+impl DeltaEField {
+    /// `reference`: linear RGB, shown at `2^exposure_ev`, as the eye sees it at
+    /// `samples_per_degree` ([`DISPLAY_SAMPLES_PER_DEGREE`]).
+    pub fn new(
+        reference: &[[f32; 3]],
+        width: usize,
+        height: usize,
+        samples_per_degree: f64,
+        exposure_ev: f64,
+    ) -> Result<Self, MetricError> {
+        if reference.is_empty() {
+            return Err(MetricError::Empty);
+        }
+        if reference.len() != width * height {
+            return Err(MetricError::LengthMismatch {
+                test: reference.len(),
+                reference: width * height,
+            });
+        }
+        let scale = 2f64.powf(exposure_ev);
+        let shown: Vec<[f64; 3]> = reference
+            .iter()
+            .map(|p| p.map(|c| (f64::from(c) * scale).clamp(0.0, 1.0)))
+            .collect();
+        let slope = reference
+            .iter()
+            .map(|p| p.map(|c| if f64::from(c) * scale < 1.0 { 1.0 } else { 0.0 }))
+            .collect();
+        let mut field = Self {
+            width,
+            height,
+            samples_per_degree,
+            scale,
+            slope,
+            xyz: Vec::new(),
+            lab: Vec::new(),
+        };
+        field.xyz = field.filter(&shown);
+        let white = d65_white();
+        field.lab = field.xyz.iter().map(|x| xyz_to_lab(*x, white)).collect();
+        Ok(field)
+    }
+
+    /// S-CIELAB filtering of a linear-RGB image, to XYZ.
+    fn filter(&self, rgb: &[[f64; 3]]) -> Vec<[f64; 3]> {
+        let opp_to_xyz = invert3(XYZ_TO_OPP);
+        let opp: Vec<[f64; 3]> = rgb
+            .iter()
+            .map(|p| mat3(&XYZ_TO_OPP, linear_srgb_to_xyz(*p)))
+            .collect();
+        let limit = self.width.max(self.height);
+        let mut out = vec![[0.0; 3]; opp.len()];
+        for (c, filters) in OPP_FILTERS.iter().enumerate() {
+            let plane: Vec<f64> = opp.iter().map(|o| o[c]).collect();
+            let wsum: f64 = filters.iter().map(|f| f.1).sum();
+            for &(fwhm_deg, w) in filters.iter() {
+                let taps = gaussian_taps(fwhm_deg * self.samples_per_degree, limit);
+                for (o, v) in out
+                    .iter_mut()
+                    .zip(blur(&plane, self.width, self.height, &taps))
+                {
+                    o[c] += w / wsum * v;
+                }
+            }
+        }
+        out.into_iter().map(|o| mat3(&opp_to_xyz, o)).collect()
+    }
+
+    /// Mean over pixels of q(a − b): the mean square linearised ΔE2000 between two linear
+    /// images (a test and the reference, or two independent halves).
+    pub fn mean_square(&self, a: &[[f32; 3]], b: &[[f32; 3]]) -> Result<f64, MetricError> {
+        if a.len() != b.len() || a.len() != self.xyz.len() {
+            return Err(MetricError::LengthMismatch {
+                test: a.len(),
+                reference: self.xyz.len(),
+            });
+        }
+        let diff: Vec<[f64; 3]> = a
+            .iter()
+            .zip(b)
+            .zip(&self.slope)
+            .map(|((x, y), m)| {
+                std::array::from_fn(|k| m[k] * self.scale * (f64::from(x[k]) - f64::from(y[k])))
+            })
+            .collect();
+        let d_xyz = self.filter(&diff);
+        let white = d65_white();
+        // A small step keeps ΔE00 in its quadratic regime; relative to white (Y = 1).
+        const S: f64 = 1e-5;
+        let sum: f64 = self
+            .xyz
+            .iter()
+            .zip(&self.lab)
+            .zip(&d_xyz)
+            .map(|((x, lab), d)| {
+                let moved = std::array::from_fn(|k| x[k] + S * d[k]);
+                let de = ciede2000(*lab, xyz_to_lab(moved, white)) / S;
+                de * de
+            })
+            .sum();
+        Ok(sum / self.xyz.len() as f64)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -823,5 +948,66 @@ mod tests {
                 assert!((v - f64::from(u8::from(i == j))).abs() < 1e-12);
             }
         }
+    }
+
+    #[test]
+    fn linearised_delta_e_adds_in_squares_and_matches_small_differences() {
+        let (w, h) = (32, 32);
+        let base: Vec<[f32; 3]> = (0..w * h)
+            .map(|i| [0.2 + 0.3 * (i % w) as f32 / w as f32, 0.3, 0.15])
+            .collect();
+        let field = DeltaEField::new(&base, w, h, 39.5, 0.0).unwrap();
+        // A uniform small shift: its linearised ΔE agrees with the S-CIELAB ΔE of the images.
+        let shifted: Vec<[f32; 3]> = base.iter().map(|p| [p[0] * 1.02, p[1], p[2]]).collect();
+        let lin = field.mean_square(&shifted, &base).unwrap().sqrt();
+        let direct = |x: &[[f32; 3]]| -> Vec<u8> {
+            x.iter()
+                .flat_map(|p| {
+                    p.map(|c| {
+                        (crate::spectrum::colour::srgb_encode(f64::from(c)) * 255.0).round() as u8
+                    })
+                })
+                .collect()
+        };
+        let spatial = scielab_delta_e2000(&direct(&shifted), &direct(&base), w, h, 39.5)
+            .unwrap()
+            .rms;
+        assert!(
+            (lin - spatial).abs() < 0.25 * spatial + 0.1,
+            "{lin} vs {spatial}"
+        );
+        // Squares add: q(b + n) = q(b) + q(n) + 2⟨b, n⟩, and for independent zero-mean n the
+        // cross term averages away; with n ⟂ b exactly (checkerboard against a constant) the
+        // identity holds pixel by pixel.
+        let noise: Vec<[f32; 3]> = (0..w * h)
+            .map(|i| {
+                let s = if (i % w + i / w) % 2 == 0 {
+                    0.01
+                } else {
+                    -0.01
+                };
+                [0.0, s, 0.0]
+            })
+            .collect();
+        let add = |x: &[[f32; 3]], d: &[[f32; 3]]| -> Vec<[f32; 3]> {
+            x.iter()
+                .zip(d)
+                .map(|(p, q)| [p[0] + q[0], p[1] + q[1], p[2] + q[2]])
+                .collect()
+        };
+        let q_b = field.mean_square(&shifted, &base).unwrap();
+        let noisy = add(&base, &noise);
+        let q_n = field.mean_square(&noisy, &base).unwrap();
+        let both = add(&shifted, &noise);
+        let q_bn = field.mean_square(&both, &base).unwrap();
+        assert!(
+            (q_bn - (q_b + q_n)).abs() < 0.05 * (q_b + q_n),
+            "{q_bn} vs {q_b} + {q_n}"
+        );
+        // Clipped reference pixels do not count.
+        let bright = vec![[4.0f32, 4.0, 4.0]; w * h];
+        let f2 = DeltaEField::new(&bright, w, h, 39.5, 0.0).unwrap();
+        let brighter = vec![[8.0f32, 8.0, 8.0]; w * h];
+        assert_eq!(f2.mean_square(&brighter, &bright).unwrap(), 0.0);
     }
 }

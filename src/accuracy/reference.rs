@@ -37,8 +37,10 @@ pub struct Reference {
     pub noise_rel_rmse: f64,
     /// Mean ΔE2000 between the halves, halved: the displayed reference's own ΔE noise.
     pub noise_delta_e: f64,
-    /// The same for the RMS of the S-CIELAB ΔE2000 ([`metrics::scielab_delta_e2000`]).
+    /// The RMS linearised S-CIELAB ΔE2000 of its noise ([`metrics::DeltaEField`]).
     pub noise_rms_delta_e: f64,
+    /// Colour differences to this reference.
+    pub field: metrics::DeltaEField,
     pub seconds: f64,
     /// The camera polarizer and exposure its displayed image uses.
     pub polarizer_deg: Option<f64>,
@@ -103,9 +105,16 @@ pub fn render_halves(
     let (da, db) = (to_srgb8(&ca, exposure_ev), to_srgb8(&cb, exposure_ev));
     let plain = metrics::delta_e2000_stats(&da, &db).map_err(err)?;
     let (w, h) = (desc.render.width as usize, desc.render.height as usize);
-    let spatial = metrics::scielab_delta_e2000(&da, &db, w, h, metrics::DISPLAY_SAMPLES_PER_DEGREE)
-        .map_err(err)?;
-    let (noise_delta_e, noise_rms_delta_e) = (0.5 * plain.mean, 0.5 * spatial.rms);
+    let field = metrics::DeltaEField::new(
+        &colour(&stokes, polarizer_deg),
+        w,
+        h,
+        metrics::DISPLAY_SAMPLES_PER_DEGREE,
+        exposure_ev,
+    )
+    .map_err(err)?;
+    let noise_delta_e = 0.5 * plain.mean;
+    let noise_rms_delta_e = (0.25 * field.mean_square(&ca, &cb).map_err(err)?).sqrt();
     Ok(Reference {
         width: full.render.width,
         height: full.render.height,
@@ -114,6 +123,7 @@ pub fn render_halves(
         noise_rel_rmse,
         noise_delta_e,
         noise_rms_delta_e,
+        field,
         seconds,
         polarizer_deg,
         exposure_ev,
