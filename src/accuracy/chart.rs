@@ -12,7 +12,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::materials::{AbsorptionModel, CrystalModel, Models};
 use crate::render::film::Film;
@@ -25,7 +25,7 @@ use super::plot::{self, Series};
 use super::reference::{self, REFERENCE_DEPTH, Reference};
 
 /// Sizes and sample counts of one chart run.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct ChartConfig {
     pub width: u32,
     pub height: u32,
@@ -72,7 +72,7 @@ impl ChartConfig {
 }
 
 /// One model choice: the four switches and a bounce limit.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Choice {
     pub spectral: bool,
     pub polarized: bool,
@@ -157,7 +157,7 @@ fn effective(scene: &Scene, c: Choice) -> Choice {
 }
 
 /// One measurement on a curve.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct Point {
     pub spp: u32,
     pub seconds: f64,
@@ -178,7 +178,7 @@ pub struct Point {
     pub stokes: Option<[f64; 3]>,
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Curve {
     pub choice: Choice,
     pub label: String,
@@ -197,7 +197,7 @@ pub struct Curve {
     pub time_to_delta_e_1: Option<(f64, bool)>,
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SceneChart {
     pub name: String,
     pub reference_spp: u32,
@@ -503,7 +503,7 @@ pub const CHART_SCENES: [&str; 6] = [
 ];
 
 /// Everything one `gemscope chart` run produced.
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, Deserialize)]
 pub struct ChartRun {
     pub config: ChartConfig,
     pub command: String,
@@ -807,6 +807,18 @@ pub fn write(run: &ChartRun, out_dir: &Path) -> anyhow::Result<()> {
         serde_json::to_string_pretty(run)?.as_bytes(),
     )?;
     Ok(())
+}
+
+/// Redraws the report and charts of an earlier run from its `charts/chart-data.json` (the
+/// numbers are that run's; only the presentation is made again).
+pub fn replot(out_dir: &Path) -> anyhow::Result<ChartRun> {
+    let path = out_dir.join("charts").join("chart-data.json");
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
+    let run: ChartRun =
+        serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    write(&run, out_dir)?;
+    Ok(run)
 }
 
 /// Where `gemscope chart` writes by default.

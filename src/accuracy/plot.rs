@@ -22,7 +22,10 @@ use plotters::prelude::*;
 type BackendCoord = (i32, i32);
 
 /// Chart size in pixels (width, height).
-pub const CHART_SIZE: (u32, u32) = (900, 600);
+pub const CHART_SIZE: (u32, u32) = (1240, 640);
+
+/// Width of the plot; the legend gets the rest, beside it, so that it never hides a curve.
+const PLOT_WIDTH: u32 = 860;
 
 /// Factor by which a logarithmic axis range extends beyond the data on both ends.
 const LOG_PAD: f64 = 1.5;
@@ -307,7 +310,8 @@ where
 {
     let root = SVGBackend::with_string(svg, CHART_SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(render_err)?;
-    let mut ctx = ChartBuilder::on(&root)
+    let (plot_area, legend_area) = root.split_horizontally(PLOT_WIDTH);
+    let mut ctx = ChartBuilder::on(&plot_area)
         .caption(chart.title, ("sans-serif", 22))
         .margin(16)
         .x_label_area_size(50)
@@ -324,6 +328,7 @@ where
         .draw()
         .map_err(render_err)?;
 
+    let mut legend: Vec<(&str, LineLook)> = Vec::new();
     for Line {
         label,
         points: pts,
@@ -332,14 +337,13 @@ where
     {
         let look = *look;
         let line = look.line_style();
-        let anno = if look.dashed {
+        if look.dashed {
             ctx.draw_series(DashedLineSeries::new(pts.iter().copied(), 10, 6, line))
         } else {
             ctx.draw_series(LineSeries::new(pts.iter().copied(), line))
         }
         .map_err(render_err)?;
-        anno.label(label.as_str())
-            .legend(move |c| look.legend_glyph(c));
+        legend.push((label.as_str(), look));
         // A lone point draws no line: give it a marker so that it shows.
         let radius = if look.marker > 0 {
             look.marker
@@ -364,18 +368,27 @@ where
             5,
             look.line_style(),
         ))
-        .map_err(render_err)?
-        .label(label)
-        .legend(move |c| look.legend_glyph(c));
+        .map_err(render_err)?;
+        legend.push((label, look));
     }
 
-    ctx.configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.5))
-        .label_font(("sans-serif", 13))
-        .draw()
-        .map_err(render_err)?;
+    // The legend, beside the plot: one row per series, spaced to fit the height.
+    let rows = legend.len().max(1) as i32;
+    let step = ((CHART_SIZE.1 as i32 - 60) / rows).clamp(10, 20);
+    let font_px = (step - 4).clamp(9, 13);
+    for (i, (label, look)) in legend.iter().enumerate() {
+        let y = 40 + step * i as i32;
+        legend_area
+            .draw(&look.legend_glyph((8, y)).into_dyn())
+            .map_err(render_err)?;
+        legend_area
+            .draw(&Text::new(
+                label.to_string(),
+                (44, y - font_px / 2 - 1),
+                ("sans-serif", font_px),
+            ))
+            .map_err(render_err)?;
+    }
     root.present().map_err(render_err)?;
     Ok(())
 }
@@ -442,7 +455,7 @@ fn chart_svg(
 }
 
 /// Write a log–log line chart (e.g. error against render time) of `series` to `path` as a
-/// 900×600 SVG.
+/// 1240×640 SVG (plot on the left, legend beside it).
 ///
 /// Both axes are logarithmic, spanning the drawable data padded by a factor 1.5 at each
 /// end (`[min/1.5, max·1.5]`); points with a non-finite or non-positive coordinate are

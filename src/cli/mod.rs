@@ -83,6 +83,9 @@ pub enum Command {
         /// A reduced run (small images, few samples, one switch at a time), for CI.
         #[arg(long)]
         quick: bool,
+        /// Redraw the report and charts from the last run's charts/chart-data.json.
+        #[arg(long, conflicts_with = "quick")]
+        replot: bool,
         /// Directory holding the scene files.
         #[arg(long, default_value = "scenes")]
         scenes: PathBuf,
@@ -142,10 +145,17 @@ pub fn main() -> ExitCode {
         Some(Command::Design { scene, out }) => design_cmd(&scene, &out),
         Some(Command::Chart {
             quick,
+            replot,
             scenes,
             out,
             threads,
-        }) => chart_cmd(quick, &scenes, &out, threads),
+        }) => {
+            if replot {
+                crate::accuracy::chart::replot(&out).map(|_| ())
+            } else {
+                chart_cmd(quick, &scenes, &out, threads)
+            }
+        }
         Some(Command::Stability {
             quick,
             out,
