@@ -700,7 +700,7 @@ pub fn markdown(cases: &[Case], command: &str, machine: &str, date: &str, total:
             "| {} | {} | {} | {} |\n",
             c.name,
             c.could_fail,
-            c.measured.replace('|', "/"),
+            c.measured.replace('|', "\\|"),
             if c.passed { "pass" } else { "**FAIL**" }
         ));
     }

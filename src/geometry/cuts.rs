@@ -173,12 +173,8 @@ impl Cut {
     pub fn shape(&self, n: f64) -> Result<(Shape, f64), CutError> {
         if let Cut::Mesh(m) = self {
             let shape = m.shape()?;
-            let reach = shape
-                .vertices()
-                .iter()
-                .map(|v| v.x.abs().max(v.y.abs()))
-                .fold(0.0, f64::max);
-            return Ok((shape, 2.0 * reach));
+            let length = girdle_length(shape.vertices().iter());
+            return Ok((shape, length));
         }
         let (s, length) = self.solid(n)?;
         Ok((Shape::Convex(s), length))
@@ -198,13 +194,8 @@ impl Cut {
             Cut::Pear(c) => fancy(c, Outline::Pear),
             Cut::Mesh(m) => match m.shape()? {
                 Shape::Convex(s) => {
-                    let reach = s
-                        .facet_polygons()
-                        .iter()
-                        .flatten()
-                        .map(|v| v.x.abs().max(v.y.abs()))
-                        .fold(0.0, f64::max);
-                    Ok((s, 2.0 * reach))
+                    let length = girdle_length(s.facet_polygons().iter().flatten());
+                    Ok((s, length))
                 }
                 Shape::Mesh(_) => Err(CutError::Mesh("the mesh is not convex".into())),
             },
@@ -213,17 +204,19 @@ impl Cut {
             Cut::Rhombohedron(c) => Ok((c.solid()?, c.thickness[0])),
             Cut::Facets(c) => {
                 let s = c.solid()?;
-                // The longest girdle dimension: twice the largest horizontal reach.
-                let reach = s
-                    .facet_polygons()
-                    .iter()
-                    .flatten()
-                    .map(|v| v.x.abs().max(v.y.abs()))
-                    .fold(0.0, f64::max);
-                Ok((s, 2.0 * reach))
+                let length = girdle_length(s.facet_polygons().iter().flatten());
+                Ok((s, length))
             }
         }
     }
+}
+
+/// The longest girdle dimension of a stone centred on the origin: twice its largest horizontal
+/// reach along x or y (what `size_mm` scales for imported designs and meshes).
+fn girdle_length<'a>(vertices: impl Iterator<Item = &'a DVec3>) -> f64 {
+    2.0 * vertices
+        .map(|v| v.x.abs().max(v.y.abs()))
+        .fold(0.0, f64::max)
 }
 
 #[derive(Debug, thiserror::Error, PartialEq)]
