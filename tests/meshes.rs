@@ -8,35 +8,6 @@ use gemscope::cli::load_desc;
 use gemscope::geometry::Shape;
 use gemscope::scene::{Scene, parse};
 
-fn furnace_toml(file: &str, n: &str, polarization: &str) -> String {
-    format!(
-        r#"
-[render]
-width = 32
-height = 32
-max_depth = 1000
-polarization = "{polarization}"
-[camera]
-position_mm = [0.0, -30.0, 20.0]
-look_at_mm = [0.0, 0.0, 0.0]
-fov_deg = 25.0
-[[gem]]
-size_mm = 10.0
-rotation_deg = [10.0, 20.0, 30.0]
-[gem.cut]
-style = "mesh"
-file = "{file}"
-[gem.material]
-{n}
-[lighting.dome]
-model = "iso"
-zenith = [1.0, 1.0, 1.0]
-ground = [1.0, 1.0, 1.0]
-head_shadow_deg = 0.0
-"#
-    )
-}
-
 /// A path that loses its way inside a leaky mesh (no exit found) ends dark, one that slips
 /// through an edge skips its Fresnel weights: either breaks the white furnace.
 #[test]
@@ -46,17 +17,14 @@ fn a_non_convex_mesh_vanishes_in_a_uniform_environment() {
         ("n = 2.4", "on"),
         ("n_o = 1.658\nn_e = 1.486\naxis_polar_deg = 40.0", "on"),
     ] {
-        let toml = furnace_toml("assets/meshes/star-prism.obj", n, pol);
+        let cut = "style = \"mesh\"\nfile = \"assets/meshes/star-prism.obj\"";
+        let toml = common::furnace_toml(cut, n, pol);
         let (scene, stokes) = common::render(&toml, 128);
         assert!(
             matches!(scene.gems[0].solid, Shape::Mesh(_)),
             "not convex: BVH"
         );
-        let v: Vec<f64> = stokes
-            .iter()
-            .flat_map(|p| [p[0] as f64, p[4] as f64, p[8] as f64])
-            .collect();
-        let (mean, sigma) = common::mean_and_sigma(&v);
+        let (v, mean, sigma) = common::pixel_means(&stokes);
         assert!(
             (mean - 1.0).abs() < 4.0 * sigma + 2e-4,
             "{n}: {mean} ± {sigma}"

@@ -6,37 +6,10 @@
 mod common;
 
 fn furnace(material: &str, polarization: &str, cut: &str) -> (f64, f64) {
-    let toml = format!(
-        r#"
-[render]
-width = 32
-height = 32
-max_depth = 1000
-polarization = "{polarization}"
-[camera]
-position_mm = [0.0, -30.0, 20.0]
-look_at_mm = [0.0, 0.0, 0.0]
-fov_deg = 25.0
-[[gem]]
-size_mm = 10.0
-rotation_deg = [10.0, 20.0, 30.0]
-[gem.cut]
-style = "{cut}"
-[gem.material]
-{material}
-[lighting.dome]
-model = "iso"
-zenith = [1.0, 1.0, 1.0]
-ground = [1.0, 1.0, 1.0]
-head_shadow_deg = 0.0
-"#
-    );
+    let toml = common::furnace_toml(&format!("style = \"{cut}\""), material, polarization);
     let (_, stokes) = common::render(&toml, 16);
-    let v: Vec<f64> = stokes
-        .iter()
-        .flat_map(|p| [p[0] as f64, p[4] as f64, p[8] as f64])
-        .collect();
-    common::mean_and_sigma(&v)
+    let (_, mean, sigma) = common::pixel_means(&stokes);
+    (mean, sigma)
 }
 
 #[test]

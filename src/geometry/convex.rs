@@ -335,7 +335,7 @@ fn polygon_area(poly: &[DVec3]) -> f64 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     fn cube() -> ConvexSolid {
@@ -355,17 +355,18 @@ mod tests {
         .expect("cube")
     }
 
-    /// A small deterministic generator for test directions (SplitMix64).
-    struct Mix(u64);
+    /// A small deterministic generator for test rays (SplitMix64; Steele, Lea & Flood,
+    /// OOPSLA 2014), shared by the geometry tests.
+    pub(crate) struct Mix(pub(crate) u64);
     impl Mix {
-        fn f(&mut self) -> f64 {
+        pub(crate) fn f(&mut self) -> f64 {
             self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
             let mut z = self.0;
             z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
             z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
             ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
         }
-        fn dir(&mut self) -> DVec3 {
+        pub(crate) fn dir(&mut self) -> DVec3 {
             let z = 2.0 * self.f() - 1.0;
             let phi = std::f64::consts::TAU * self.f();
             let r = (1.0 - z * z).sqrt();

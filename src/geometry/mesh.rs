@@ -1380,22 +1380,9 @@ mod tests {
     use crate::geometry::ConvexSolid;
     use glam::DQuat;
 
-    /// SplitMix64, for reproducible test rays.
-    struct Mix(u64);
+    use crate::geometry::convex::tests::Mix;
+
     impl Mix {
-        fn f(&mut self) -> f64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-        }
-        fn dir(&mut self) -> DVec3 {
-            let z = 2.0 * self.f() - 1.0;
-            let phi = std::f64::consts::TAU * self.f();
-            let r = (1.0 - z * z).sqrt();
-            DVec3::new(r * phi.cos(), r * phi.sin(), z)
-        }
         fn in_box(&mut self, lo: DVec3, hi: DVec3) -> DVec3 {
             lo + (hi - lo) * DVec3::new(self.f(), self.f(), self.f())
         }

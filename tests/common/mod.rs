@@ -25,3 +25,44 @@ pub fn mean_and_sigma(v: &[f64]) -> (f64, f64) {
     let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
     (mean, (var / n).sqrt())
 }
+
+/// A white furnace: a stone (`cut`: the lines of its `[gem.cut]` table) of `material` in a
+/// uniform white environment, 32×32, deep bounce limit, no head shadow.
+pub fn furnace_toml(cut: &str, material: &str, polarization: &str) -> String {
+    format!(
+        r#"
+[render]
+width = 32
+height = 32
+max_depth = 1000
+polarization = "{polarization}"
+[camera]
+position_mm = [0.0, -30.0, 20.0]
+look_at_mm = [0.0, 0.0, 0.0]
+fov_deg = 25.0
+[[gem]]
+size_mm = 10.0
+rotation_deg = [10.0, 20.0, 30.0]
+[gem.cut]
+{cut}
+[gem.material]
+{material}
+[lighting.dome]
+model = "iso"
+zenith = [1.0, 1.0, 1.0]
+ground = [1.0, 1.0, 1.0]
+head_shadow_deg = 0.0
+"#
+    )
+}
+
+/// One value per pixel (the mean of its three channels, which in a grey furnace follow the
+/// same paths and are not independent samples), with its mean and standard error.
+pub fn pixel_means(stokes: &[[f32; 12]]) -> (Vec<f64>, f64, f64) {
+    let v: Vec<f64> = stokes
+        .iter()
+        .map(|p| (f64::from(p[0]) + f64::from(p[4]) + f64::from(p[8])) / 3.0)
+        .collect();
+    let (mean, sigma) = mean_and_sigma(&v);
+    (v, mean, sigma)
+}
