@@ -205,3 +205,39 @@ fn renders_a_gemcad_design() {
         String::from_utf8_lossy(&o.stderr)
     );
 }
+
+#[test]
+fn png16_writes_sixteen_bits_per_channel_with_the_same_picture() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let render = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let status = gemscope()
+            .args([
+                "render",
+                "scenes/tourmaline.toml",
+                "--width",
+                "24",
+                "--height",
+                "24",
+            ])
+            .args(["--spp", "2", "--quiet"])
+            .args(extra)
+            .arg("--out")
+            .arg(&out)
+            .status()
+            .expect("run");
+        assert!(status.success());
+        image::open(&out).expect("decode png")
+    };
+    let eight = render("a.png", &[]);
+    let sixteen = render("b.png", &["--png16"]);
+    assert_eq!(eight.color(), image::ColorType::Rgb8);
+    assert_eq!(sixteen.color(), image::ColorType::Rgb16);
+    // Same pixels (same seed and samples), only finer levels.
+    let (a, b) = (eight.to_rgb8(), sixteen.to_rgb16());
+    for (p, q) in a.pixels().zip(b.pixels()) {
+        for k in 0..3 {
+            assert!((f64::from(q.0[k]) / 257.0 - f64::from(p.0[k])).abs() <= 1.0);
+        }
+    }
+}

@@ -39,6 +39,8 @@ pub struct ViewerState {
     pub source: Option<PathBuf>,
     pub export_open: bool,
     pub export_path: String,
+    /// Export PNGs at 16 bits per channel.
+    pub export_16bit: bool,
     pub open_open: bool,
     pub open_path: String,
     /// The polarizer's angle, kept while the filter is off.
@@ -134,6 +136,7 @@ impl GemscopeApp {
                 source,
                 export_open: false,
                 export_path: "gemscope.png".into(),
+                export_16bit: false,
                 open_open: false,
                 open_path: String::new(),
                 polarizer_angle,
@@ -218,6 +221,11 @@ impl GemscopeApp {
             &snap.colour(self.state.desc.camera.polarizer_deg),
             Some(&snap.stokes),
             self.state.desc.render.exposure_ev,
+            if self.state.export_16bit {
+                output::PngDepth::Sixteen
+            } else {
+                output::PngDepth::Eight
+            },
             &crate::cli::png_metadata(&snap.scene.desc, snap.spp),
         )
         .map_err(|e| e.to_string())?;
@@ -528,7 +536,10 @@ impl GemscopeApp {
             .collapsible(false)
             .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
             .show(ctx, |ui| {
-                ui.label(".png: 8-bit sRGB with the scene in a text chunk; .exr: linear float");
+                ui.label(
+                    ".png: sRGB with the scene in a text chunk; .exr: linear float with S0–S3",
+                );
+                ui.checkbox(&mut self.state.export_16bit, "16 bits per channel (PNG)");
                 ui.horizontal(|ui| {
                     let label = ui.label("File");
                     ui.add(

@@ -64,6 +64,9 @@ pub enum Command {
         /// Hide the progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Write a 16-bit-per-channel PNG instead of 8-bit.
+        #[arg(long)]
+        png16: bool,
     },
     /// Render a converged full-model reference (spectral, polarized, full o/e, pleochroic,
     /// bounce limit 64) to EXR with S0–S3, as two halves that state its noise.
@@ -139,7 +142,8 @@ pub fn main() -> ExitCode {
             spp,
             time,
             quiet,
-        }) => render_cmd(&scene, &out, spp, time, quiet),
+            png16,
+        }) => render_cmd(&scene, &out, spp, time, quiet, png16),
         Some(Command::Bench { scene, spp, json }) => bench_cmd(&scene, spp, json),
         Some(Command::Reference { scene, out, spp }) => reference_cmd(&scene, &out, spp),
         Some(Command::Design { scene, out }) => design_cmd(&scene, &out),
@@ -352,6 +356,7 @@ fn render_cmd(
     spp: Option<u32>,
     time: Option<f64>,
     quiet: bool,
+    png16: bool,
 ) -> Result<()> {
     let scene = scene_from_args(args)?;
     let pool = pool(args.threads)?;
@@ -405,6 +410,11 @@ fn render_cmd(
         &output::colour(&stokes, scene.desc.camera.polarizer_deg),
         Some(&stokes),
         scene.desc.render.exposure_ev,
+        if png16 {
+            output::PngDepth::Sixteen
+        } else {
+            output::PngDepth::Eight
+        },
         &png_metadata(&scene.desc, film.spp),
     )?;
     if film.stats.bad_samples > 0 {
@@ -482,6 +492,7 @@ fn reference_cmd(args: &SceneArgs, out: &Path, spp: u32) -> Result<()> {
         &r.colour(),
         Some(&r.stokes),
         r.exposure_ev,
+        output::PngDepth::Eight,
         &png_metadata(&full, r.spp),
     )?;
     println!(

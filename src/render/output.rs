@@ -71,20 +71,70 @@ pub fn to_srgb8(pixels: &[[f32; 3]], exposure_ev: f64) -> Vec<u8> {
         .collect()
 }
 
+/// Display pixels at 16 bits per channel (big-endian, as PNG stores them): the same mapping as
+/// [`to_srgb8`] without the 8-bit rounding, for gradings and gentle gradients that 256 levels
+/// would band.
+pub fn to_srgb16(pixels: &[[f32; 3]], exposure_ev: f64) -> Vec<u8> {
+    let scale = 2f32.powf(exposure_ev as f32);
+    pixels
+        .iter()
+        .flat_map(|p| p.map(|c| c * scale))
+        .flat_map(|v| {
+            let q = if v.is_nan() || v <= 0.0 {
+                0
+            } else {
+                (srgb_encode(v.min(1.0)) * 65535.0 + 0.5) as u16
+            };
+            q.to_be_bytes()
+        })
+        .collect()
+}
+
+/// Bits per channel of an exported PNG.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PngDepth {
+    #[default]
+    Eight,
+    Sixteen,
+}
+
 pub fn encode_png(
     width: u32,
     height: u32,
     rgb8: &[u8],
     text: &[(&str, String)],
 ) -> Result<Vec<u8>, OutputError> {
-    if rgb8.len() != width as usize * height as usize * 3 {
-        return Err(OutputError::Size(width, height, rgb8.len() / 3));
+    encode_png_depth(width, height, rgb8, PngDepth::Eight, text)
+}
+
+/// A PNG of 8-bit (`rgb`: 3 bytes a pixel) or 16-bit (6 bytes, big-endian) sRGB pixels.
+pub fn encode_png_depth(
+    width: u32,
+    height: u32,
+    rgb: &[u8],
+    depth: PngDepth,
+    text: &[(&str, String)],
+) -> Result<Vec<u8>, OutputError> {
+    let bytes_per_pixel = match depth {
+        PngDepth::Eight => 3,
+        PngDepth::Sixteen => 6,
+    };
+    if rgb.len() != width as usize * height as usize * bytes_per_pixel {
+        return Err(OutputError::Size(
+            width,
+            height,
+            rgb.len() / bytes_per_pixel,
+        ));
     }
+    let rgb8 = rgb;
     let mut bytes = Vec::new();
     {
         let mut enc = png::Encoder::new(&mut bytes, width, height);
         enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
+        enc.set_depth(match depth {
+            PngDepth::Eight => png::BitDepth::Eight,
+            PngDepth::Sixteen => png::BitDepth::Sixteen,
+        });
         enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
         for (key, value) in text {
             enc.add_itxt_chunk(key.to_string(), value.clone())?;
@@ -163,7 +213,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
 }
 
 /// Saves an image by the extension of `path`: `.png` (display-referred, with `exposure_ev`
-/// applied and `metadata` stored as text) or `.exr` (scene-referred linear radiance).
+/// applied, `png_depth` bits per channel and `metadata` stored as text) or `.exr`
+/// (scene-referred linear radiance).
 pub fn save_image(
     path: &Path,
     width: u32,
@@ -171,6 +222,7 @@ pub fn save_image(
     linear: &[[f32; 3]],
     stokes: Option<&[[f32; 12]]>,
     exposure_ev: f64,
+    png_depth: PngDepth,
     metadata: &[(&str, String)],
 ) -> Result<(), OutputError> {
     let ext = path
@@ -179,7 +231,16 @@ pub fn save_image(
         .map(str::to_ascii_lowercase)
         .unwrap_or_default();
     let bytes = match ext.as_str() {
-        "png" => encode_png(width, height, &to_srgb8(linear, exposure_ev), metadata)?,
+        "png" => match png_depth {
+            PngDepth::Eight => encode_png(width, height, &to_srgb8(linear, exposure_ev), metadata)?,
+            PngDepth::Sixteen => encode_png_depth(
+                width,
+                height,
+                &to_srgb16(linear, exposure_ev),
+                PngDepth::Sixteen,
+                metadata,
+            )?,
+        },
         "exr" => encode_exr(width, height, linear, stokes)?,
         other => return Err(OutputError::Format(other.to_string())),
     };
@@ -189,6 +250,36 @@ pub fn save_image(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sixteen_bit_png_keeps_the_levels_eight_bits_round_away() {
+        // A gentle ramp: 256 levels across 1000 pixels band at 8 bits, not at 16.
+        let ramp: Vec<[f32; 3]> = (0..1000)
+            .map(|i| [0.2 + 0.01 * i as f32 / 1000.0; 3])
+            .collect();
+        let p16 = to_srgb16(&ramp, 0.0);
+        let p8 = to_srgb8(&ramp, 0.0);
+        let levels16: std::collections::BTreeSet<u16> = p16
+            .chunks_exact(6)
+            .map(|c| u16::from_be_bytes([c[0], c[1]]))
+            .collect();
+        let levels8: std::collections::BTreeSet<u8> = p8.chunks_exact(3).map(|c| c[0]).collect();
+        assert!(
+            levels16.len() > 100 && levels8.len() < 5,
+            "{} vs {}",
+            levels16.len(),
+            levels8.len()
+        );
+        // The same curve: the 16-bit value over 257 is the 8-bit one within rounding.
+        for (a, b) in p16.chunks_exact(2).zip(&p8) {
+            let v = f64::from(u16::from_be_bytes([a[0], a[1]])) / 257.0;
+            assert!((v - f64::from(*b)).abs() <= 1.0, "{v} vs {b}");
+        }
+        // Written as a 16-bit RGB PNG (IHDR bit depth at byte 24, colour type 2 at byte 25).
+        let png = encode_png_depth(1000, 1, &p16, PngDepth::Sixteen, &[]).unwrap();
+        assert_eq!((png[24], png[25]), (16, 2));
+        assert!(encode_png_depth(999, 1, &p16, PngDepth::Sixteen, &[]).is_err());
+    }
 
     #[test]
     fn srgb_curve_matches_the_standard() {
@@ -214,6 +305,7 @@ mod tests {
             &px,
             None,
             0.0,
+            PngDepth::Eight,
             &[("gemscope:scene", "n = 1.62".into())],
         )
         .expect("png");
@@ -230,7 +322,7 @@ mod tests {
                 && t.get_text().ok().as_deref() == Some("n = 1.62"))
         );
         let exr_path = dir.path().join("a.exr");
-        save_image(&exr_path, 4, 3, &px, None, 0.0, &[]).expect("exr");
+        save_image(&exr_path, 4, 3, &px, None, 0.0, PngDepth::Eight, &[]).expect("exr");
         let read = exr::prelude::read_first_rgba_layer_from_file(
             &exr_path,
             |res, _| vec![[0f32; 3]; res.width() * res.height()],
@@ -246,7 +338,16 @@ mod tests {
             .collect();
         assert_eq!(names.len(), 2, "{names:?}");
         assert!(matches!(
-            save_image(&dir.path().join("a.tif"), 4, 3, &px, None, 0.0, &[]),
+            save_image(
+                &dir.path().join("a.tif"),
+                4,
+                3,
+                &px,
+                None,
+                0.0,
+                PngDepth::Eight,
+                &[]
+            ),
             Err(OutputError::Format(_))
         ));
     }
