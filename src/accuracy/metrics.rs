@@ -449,6 +449,35 @@ fn blur(plane: &[f64], width: usize, height: usize, taps: &[f64]) -> Vec<f64> {
     out
 }
 
+/// S-CIELAB's spatial stage: a linear-RGB image to the opponent space, each channel filtered
+/// with its sum of Gaussians scaled to `samples_per_degree`, back to XYZ.
+fn scielab_filter(
+    rgb: &[[f64; 3]],
+    width: usize,
+    height: usize,
+    samples_per_degree: f64,
+) -> Vec<[f64; 3]> {
+    let opp_to_xyz = invert3(XYZ_TO_OPP);
+    let opp: Vec<[f64; 3]> = rgb
+        .iter()
+        .map(|p| mat3(&XYZ_TO_OPP, linear_srgb_to_xyz(*p)))
+        .collect();
+    let limit = width.max(height);
+    let mut out = vec![[0.0; 3]; opp.len()];
+    for (c, filters) in OPP_FILTERS.iter().enumerate() {
+        let plane: Vec<f64> = opp.iter().map(|o| o[c]).collect();
+        // The weights of each channel sum to 1: the filter keeps the mean colour.
+        let wsum: f64 = filters.iter().map(|f| f.1).sum();
+        for &(fwhm_deg, w) in filters.iter() {
+            let taps = gaussian_taps(fwhm_deg * samples_per_degree, limit);
+            for (o, v) in out.iter_mut().zip(blur(&plane, width, height, &taps)) {
+                o[c] += w / wsum * v;
+            }
+        }
+    }
+    out.into_iter().map(|o| mat3(&opp_to_xyz, o)).collect()
+}
+
 /// S-CIELAB (Zhang & Wandell, "A spatial extension of CIELAB for digital color-image
 /// reproduction", J. SID 5(1):61, 1997): each image is taken to the opponent space, each channel
 /// filtered with its sum of Gaussians (scaled to `samples_per_degree`), taken back to XYZ and
@@ -474,32 +503,15 @@ pub fn scielab_delta_e2000(
     if a.len() != 3 * width * height {
         return Err(MetricError::NotRgb8(a.len()));
     }
-    let opp_to_xyz = invert3(XYZ_TO_OPP);
     let decode: Vec<f64> = (0..=255u8)
         .map(|v| srgb_decode(f64::from(v) / 255.0))
         .collect();
-    let limit = width.max(height);
-    let filtered = |img: &[u8]| -> Vec<[f64; 3]> {
-        let opp: Vec<[f64; 3]> = img
+    let filtered = |img: &[u8]| {
+        let rgb: Vec<[f64; 3]> = img
             .chunks_exact(3)
-            .map(|p| {
-                let lin = [0, 1, 2].map(|k| decode[usize::from(p[k])]);
-                mat3(&XYZ_TO_OPP, linear_srgb_to_xyz(lin))
-            })
+            .map(|p| [0, 1, 2].map(|k| decode[usize::from(p[k])]))
             .collect();
-        let mut out = vec![[0.0; 3]; opp.len()];
-        for (c, filters) in OPP_FILTERS.iter().enumerate() {
-            let plane: Vec<f64> = opp.iter().map(|o| o[c]).collect();
-            // The weights of each channel sum to 1: the filter keeps the mean colour.
-            let wsum: f64 = filters.iter().map(|f| f.1).sum();
-            for &(fwhm_deg, w) in filters.iter() {
-                let taps = gaussian_taps(fwhm_deg * samples_per_degree, limit);
-                for (o, v) in out.iter_mut().zip(blur(&plane, width, height, &taps)) {
-                    o[c] += w / wsum * v;
-                }
-            }
-        }
-        out.into_iter().map(|o| mat3(&opp_to_xyz, o)).collect()
+        scielab_filter(&rgb, width, height, samples_per_degree)
     };
     let (fa, fb) = (filtered(a), filtered(b));
     let white = d65_white();
@@ -579,29 +591,8 @@ impl DeltaEField {
         Ok(field)
     }
 
-    /// S-CIELAB filtering of a linear-RGB image, to XYZ.
     fn filter(&self, rgb: &[[f64; 3]]) -> Vec<[f64; 3]> {
-        let opp_to_xyz = invert3(XYZ_TO_OPP);
-        let opp: Vec<[f64; 3]> = rgb
-            .iter()
-            .map(|p| mat3(&XYZ_TO_OPP, linear_srgb_to_xyz(*p)))
-            .collect();
-        let limit = self.width.max(self.height);
-        let mut out = vec![[0.0; 3]; opp.len()];
-        for (c, filters) in OPP_FILTERS.iter().enumerate() {
-            let plane: Vec<f64> = opp.iter().map(|o| o[c]).collect();
-            let wsum: f64 = filters.iter().map(|f| f.1).sum();
-            for &(fwhm_deg, w) in filters.iter() {
-                let taps = gaussian_taps(fwhm_deg * self.samples_per_degree, limit);
-                for (o, v) in out
-                    .iter_mut()
-                    .zip(blur(&plane, self.width, self.height, &taps))
-                {
-                    o[c] += w / wsum * v;
-                }
-            }
-        }
-        out.into_iter().map(|o| mat3(&opp_to_xyz, o)).collect()
+        scielab_filter(rgb, self.width, self.height, self.samples_per_degree)
     }
 
     /// Mean over pixels of q(a − b): the mean square linearised ΔE2000 between two linear
