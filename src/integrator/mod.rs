@@ -21,10 +21,7 @@ use crate::optics::polarization::Mueller;
 use crate::optics::uniaxial::CrystalMode;
 use crate::sampling::Rng;
 use crate::scene::Scene;
-use crate::spectrum::{
-    Wavelengths, illuminant_d65_normalized, rgb_reflectance_to_spectrum, sample_visible, to_xyz,
-    xyz_to_linear_srgb,
-};
+use crate::spectrum::PathSpectrum;
 pub use transport::{CHANNELS, Polarized, Scalar, StokesCh, StokesRgb, Transport};
 
 /// Counters a render accumulates per tile (and, per pixel, for the path-statistics views).
@@ -128,13 +125,21 @@ fn cosine_hemisphere(u1: f64, u2: f64) -> DVec3 {
 }
 
 /// Stokes vectors (per linear-sRGB channel, camera frame) arriving along a camera ray, with
-/// the transport the scene's model asks for.
-pub fn radiance(scene: &Scene, ray: Ray, rng: &mut Rng, stats: &mut PathStats) -> StokesRgb {
+/// the transport the scene's model asks for. `u_lambda` (uniform in [0, 1)) chooses the
+/// wavelengths in the spectral model ([`crate::spectrum::wavelength_sample`] stratifies it
+/// over a pixel's samples).
+pub fn radiance(
+    scene: &Scene,
+    ray: Ray,
+    u_lambda: f64,
+    rng: &mut Rng,
+    stats: &mut PathStats,
+) -> StokesRgb {
     let x = scene.camera.frame_x(ray.dir);
     if scene.models.polarized {
-        trace(scene, ray, Polarized::start(x), rng, stats)
+        trace(scene, ray, Polarized::start(x), u_lambda, rng, stats)
     } else {
-        trace(scene, ray, Scalar::start(x), rng, stats)
+        trace(scene, ray, Scalar::start(x), u_lambda, rng, stats)
     }
 }
 
@@ -142,13 +147,13 @@ pub fn radiance(scene: &Scene, ray: Ray, rng: &mut Rng, stats: &mut PathStats) -
 /// unused), or its spectrum at the path's four hero wavelengths (Wilkie et al., CGF 33(4)
 /// 2014; [`crate::spectrum::sample_visible`]).
 #[derive(Clone, Copy)]
-struct Channels(Option<Wavelengths>);
+struct Channels(Option<PathSpectrum>);
 
 impl Channels {
     /// The wavelength each channel stands for (RGB mode: the scene's representative ones).
     fn wavelengths(&self, scene: &Scene) -> [f64; CHANNELS] {
         match &self.0 {
-            Some(w) => w.lambda,
+            Some(w) => w.wavelengths.lambda,
             None => {
                 let [r, g, b] = scene.desc.render.rgb_wavelengths_nm;
                 [r, g, b, b]
@@ -158,27 +163,16 @@ impl Channels {
 
     /// Emitted radiance: white (1, 1, 1) is D65 with luminance 1.
     fn radiance(&self, rgb: DVec3) -> DVec4 {
-        let Some(w) = &self.0 else {
-            return rgb.extend(0.0);
-        };
-        let s = rgb.max_element();
-        if !(s > 0.0) {
-            return DVec4::ZERO;
+        match &self.0 {
+            None => rgb.extend(0.0),
+            Some(w) => DVec4::from(w.radiance(rgb.to_array())),
         }
-        let r = (rgb / s).to_array();
-        DVec4::from(
-            w.lambda
-                .map(|l| s * illuminant_d65_normalized(l) * rgb_reflectance_to_spectrum(r, l)),
-        )
     }
 
     fn reflectance(&self, rgb: DVec3) -> DVec4 {
         match &self.0 {
             None => rgb.extend(0.0),
-            Some(w) => DVec4::from(
-                w.lambda
-                    .map(|l| rgb_reflectance_to_spectrum(rgb.to_array(), l)),
-            ),
+            Some(w) => DVec4::from(w.reflectance(rgb.to_array())),
         }
     }
 
@@ -192,7 +186,7 @@ impl Channels {
             return out;
         };
         for i in 0..4 {
-            let rgb = xyz_to_linear_srgb(to_xyz([l[0][i], l[1][i], l[2][i], l[3][i]], &w));
+            let rgb = w.to_linear_srgb([l[0][i], l[1][i], l[2][i], l[3][i]]);
             for c in 0..3 {
                 out[c][i] = rgb[c];
             }
@@ -205,12 +199,16 @@ fn trace<T: Transport>(
     scene: &Scene,
     mut ray: Ray,
     mut beta: T,
+    u_lambda: f64,
     rng: &mut Rng,
     stats: &mut PathStats,
 ) -> StokesRgb {
     let mut l: StokesCh = [[0.0; 4]; CHANNELS];
     let models = &scene.models;
-    let channels = Channels(models.spectral.then(|| sample_visible(rng.next_f64())));
+    let channels = Channels(models.spectral.then(|| PathSpectrum::sample(u_lambda)));
+    // The stone last met, at the path's wavelengths: a path meets a stone many times and the
+    // wavelengths never change along it.
+    let mut spectral_stone: Option<(usize, SpectralStone)> = None;
     let mut secondaries = models.spectral;
     let mut count_emission = true;
     let mut inside: Option<(usize, Inside)> = None;
@@ -233,8 +231,8 @@ fn trace<T: Transport>(
             let Some(hit) = gem.solid.exit(&ray) else {
                 break;
             };
-            let spectral = channels.0.map(|w| gem.stone.at_wavelengths(&w.lambda));
-            let stone = spectral.as_ref().map_or(&gem.stone, |s| &s.hero);
+            let spectral = stone_at_wavelengths(&mut spectral_stone, &channels, scene, g);
+            let stone = spectral.map_or(&gem.stone, |s| &s.hero);
             beta.absorb(
                 &stone.absorb(models, state, ray.dir, hit.t, &channels.wavelengths(scene)),
                 -ray.dir,
@@ -246,7 +244,7 @@ fn trace<T: Transport>(
             let mirror = matches!((state, it.inside), (Inside::Iso, Some(Inside::Iso)));
             let event = Event {
                 it: &it,
-                spectral: spectral.as_ref(),
+                spectral,
                 mirror,
                 inside: true,
                 d: ray.dir,
@@ -294,8 +292,8 @@ fn trace<T: Transport>(
                 Hit::Gem(g, t, n) => {
                     let gem = &scene.gems[g];
                     stats.stone_entries += 1;
-                    let spectral = channels.0.map(|w| gem.stone.at_wavelengths(&w.lambda));
-                    let stone = spectral.as_ref().map_or(&gem.stone, |s| &s.hero);
+                    let spectral = stone_at_wavelengths(&mut spectral_stone, &channels, scene, g);
+                    let stone = spectral.map_or(&gem.stone, |s| &s.hero);
                     let Some(it) = stone.from_outside(
                         models,
                         ray.dir,
@@ -308,7 +306,7 @@ fn trace<T: Transport>(
                     let mirror = it.inside.is_none();
                     let event = Event {
                         it: &it,
-                        spectral: spectral.as_ref(),
+                        spectral,
                         mirror,
                         inside: false,
                         d: ray.dir,
@@ -371,6 +369,20 @@ fn trace<T: Transport>(
         }
     }
     channels.into_rgb(l)
+}
+
+/// Stone `g` at the path's wavelengths (spectral model only), from `cache` when that holds it.
+fn stone_at_wavelengths<'a>(
+    cache: &'a mut Option<(usize, SpectralStone)>,
+    channels: &Channels,
+    scene: &Scene,
+    g: usize,
+) -> Option<&'a SpectralStone> {
+    let w = channels.0.as_ref()?;
+    if !matches!(cache, Some((i, _)) if *i == g) {
+        *cache = Some((g, scene.gems[g].stone.at_wavelengths(w)));
+    }
+    cache.as_ref().map(|(_, s)| s)
 }
 
 /// One chosen interface event with what per-channel matrices need.

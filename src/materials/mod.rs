@@ -39,6 +39,7 @@ use crate::optics::polarization::{
 use crate::optics::uniaxial::{
     CrystalMode, IncidentWave, InterfaceResult, Medium, Uniaxial, interface,
 };
+use crate::spectrum::PathSpectrum;
 
 /// How refraction in a crystal is modelled.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -232,10 +233,10 @@ impl Stone {
         self.dispersion.is_some()
     }
 
-    /// The stone at wavelengths `lambda_nm` (hero first). Absorption comes from the RGB triples
+    /// The stone at a path's wavelengths (hero first). Absorption comes from the RGB triples
     /// through the smooth basis of [`crate::spectrum::rgb_basis`].
-    pub fn at_wavelengths(&self, lambda_nm: &[f64; 4]) -> SpectralStone {
-        use crate::spectrum::rgb_absorption_to_spectrum;
+    pub fn at_wavelengths(&self, spectrum: &PathSpectrum) -> SpectralStone {
+        let lambda_nm = &spectrum.wavelengths.lambda;
         let shift = |m: &IndexModel, l: f64| m.n(l) - m.n(LAMBDA_D_NM);
         let (n_o, n_e) = match &self.dispersion {
             Some((mo, me)) => (
@@ -244,9 +245,7 @@ impl Stone {
             ),
             None => ([self.n_o; 4], [self.n_e; 4]),
         };
-        let spec = |a: DVec4| {
-            DVec4::from(lambda_nm.map(|l| rgb_absorption_to_spectrum(a.truncate().to_array(), l)))
-        };
+        let spec = |a: DVec4| DVec4::from(spectrum.absorption(a.truncate().to_array()));
         SpectralStone {
             hero: Stone {
                 n_o: n_o[0],

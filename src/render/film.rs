@@ -4,12 +4,20 @@
 //! its samples in sample order, and the finished tiles replace the film's: so a pixel's sum
 //! is always s₀ + s₁ + … in order, whatever the wave sizes or the thread count, and a cancelled
 //! wave leaves the film as it was.
+//!
+//! The film keeps its sums tile by tile, each tile's pixels in one buffer, so a finished wave
+//! replaces a tile's buffer by the new one instead of copying it into a row-major image, and
+//! an empty film holds no buffers at all: the first pass writes every sum once, on the thread
+//! that rendered its tile (before, the first 800×800 pass spent about 55 ms, a tenth of its
+//! time, faulting in and copying a 76 MB row-major film on one thread; docs/performance.md,
+//! session 4).
 
 use rayon::prelude::*;
 
 use crate::integrator::{self, PathStats, StokesRgb};
 use crate::sampling::Rng;
 use crate::scene::Scene;
+use crate::spectrum::wavelength_sample;
 
 pub const TILE: u32 = 32;
 
@@ -91,8 +99,9 @@ pub struct Film {
     pub width: u32,
     pub height: u32,
     pub spp: u32,
-    sum: Vec<Sum>,
-    paths: Vec<PathSum>,
+    tiles: Vec<Tile>,
+    /// Per tile of `tiles`, its pixels row by row; empty while `spp` is 0.
+    sums: Vec<TileSums>,
     pub stats: WaveStats,
 }
 
@@ -102,33 +111,43 @@ impl Film {
             width,
             height,
             spp: 0,
-            sum: vec![[0.0; 12]; width as usize * height as usize],
-            paths: vec![[0.0; 3]; width as usize * height as usize],
+            tiles: tiles(width, height),
+            sums: Vec::new(),
             stats: WaveStats::default(),
         }
     }
 
-    /// Mean radiance per pixel, row-major from the top-left.
-    pub fn mean(&self) -> Vec<PixelStokes> {
+    /// Each pixel's sum times 1/spp, row-major from the top-left.
+    fn means<T: Copy + Default, const N: usize>(
+        &self,
+        sums: impl Fn(&TileSums) -> &[[f64; N]],
+        out: impl Fn([f32; N]) -> T,
+    ) -> Vec<T> {
+        let mut image = vec![T::default(); self.width as usize * self.height as usize];
         let k = if self.spp > 0 {
             1.0 / self.spp as f64
         } else {
             0.0
         };
-        self.sum.iter().map(|s| s.map(|v| (v * k) as f32)).collect()
+        for (tile, s) in self.tiles.iter().zip(&self.sums) {
+            for (row, src) in sums(s).chunks_exact(tile.w as usize).enumerate() {
+                let start = ((tile.y0 + row as u32) * self.width + tile.x0) as usize;
+                for (dst, v) in image[start..start + src.len()].iter_mut().zip(src) {
+                    *dst = out(v.map(|x| (x * k) as f32));
+                }
+            }
+        }
+        image
+    }
+
+    /// Mean radiance per pixel, row-major from the top-left.
+    pub fn mean(&self) -> Vec<PixelStokes> {
+        self.means(|s| &s.0, |v| v)
     }
 
     /// Mean path statistics per pixel and sample, in the order of [`Film::mean`].
     pub fn mean_paths(&self) -> Vec<PixelPaths> {
-        let k = if self.spp > 0 {
-            1.0 / self.spp as f64
-        } else {
-            0.0
-        };
-        self.paths
-            .iter()
-            .map(|s| s.map(|v| (v * k) as f32))
-            .collect()
+        self.means(|s| &s.1, |v| v)
     }
 
     /// Adds `count` samples per pixel, numbered from the film's current count. Returns false,
@@ -140,30 +159,25 @@ impl Film {
         count: u32,
         cancelled: &(dyn Fn() -> bool + Sync),
     ) -> bool {
-        let tiles = tiles(self.width, self.height);
         let first = self.spp;
-        let (sum, paths) = (&self.sum, &self.paths);
-        let width = self.width;
-        let done: Option<Vec<(Tile, TileSums, WaveStats)>> = tiles
+        let old = &self.sums;
+        let done: Option<Vec<(TileSums, WaveStats)>> = self
+            .tiles
             .par_iter()
-            .map(|&tile| {
+            .enumerate()
+            .map(|(i, &tile)| {
                 if cancelled() {
                     return None;
                 }
-                let (buf, stats) = render_tile(scene, tile, width, (sum, paths), first, count);
+                let out = render_tile(scene, tile, old.get(i), first, count);
                 std::thread::yield_now();
-                Some((tile, buf, stats))
+                Some(out)
             })
             .collect();
         let Some(done) = done else { return false };
-        for (tile, (buf, pbuf), stats) in done {
-            for row in 0..tile.h {
-                let start = ((tile.y0 + row) * width + tile.x0) as usize;
-                let src = (row * tile.w) as usize;
-                let n = tile.w as usize;
-                self.sum[start..start + n].copy_from_slice(&buf[src..src + n]);
-                self.paths[start..start + n].copy_from_slice(&pbuf[src..src + n]);
-            }
+        self.sums = Vec::with_capacity(done.len());
+        for (sums, stats) in done {
+            self.sums.push(sums);
             self.stats.add(&stats);
         }
         self.spp += count;
@@ -173,11 +187,11 @@ impl Film {
 
 type TileSums = (Vec<Sum>, Vec<PathSum>);
 
+/// Renders `count` samples of every pixel of `tile` onto its sums so far (`old`; none: zero).
 fn render_tile(
     scene: &Scene,
     tile: Tile,
-    width: u32,
-    (sum, paths): (&[Sum], &[PathSum]),
+    old: Option<&TileSums>,
     first: u32,
     count: u32,
 ) -> (TileSums, WaveStats) {
@@ -186,8 +200,8 @@ fn render_tile(
     let mut stats = WaveStats::default();
     for y in tile.y0..tile.y0 + tile.h {
         for x in tile.x0..tile.x0 + tile.w {
-            let pixel = (y * width + x) as usize;
-            let mut acc = sum[pixel];
+            let pixel = buf.len();
+            let mut acc = old.map_or([0.0; 12], |o| o.0[pixel]);
             let before = stats.paths;
             for s in first..first + count {
                 let v = flatten(&sample_pixel(scene, x, y, s, &mut stats.paths));
@@ -201,7 +215,7 @@ fn render_tile(
                 }
             }
             buf.push(acc);
-            let mut p = paths[pixel];
+            let mut p = old.map_or([0.0; 3], |o| o.1[pixel]);
             for (a, b) in p.iter_mut().zip(path_sum(stats.paths - before)) {
                 *a += b;
             }
@@ -209,6 +223,12 @@ fn render_tile(
         }
     }
     ((buf, pbuf), stats)
+}
+
+/// The random shift of a pixel's wavelength lattice ([`wavelength_sample`]): uniform in [0, 1),
+/// from a stream no sample uses.
+fn pixel_shift(seed: u64, pixel: u64) -> f64 {
+    Rng::for_sample(seed ^ 0x5EED_1A77_1CE0_0000, pixel, u64::MAX).next_f64()
 }
 
 /// One sample of pixel (x, y): a jittered camera ray traced to its radiance.
@@ -223,7 +243,17 @@ pub fn sample_pixel(
     let mut rng = Rng::for_sample(scene.seed, pixel, sample as u64);
     let (u, v) = (rng.next_f64(), rng.next_f64());
     let ray = scene.camera.ray(x as f64 + u, y as f64 + v);
-    integrator::radiance(scene, ray, &mut rng, stats)
+    // Drawn in the spectral model only, so RGB renders keep their random streams.
+    let u_lambda = if scene.models.spectral {
+        wavelength_sample(
+            pixel_shift(scene.seed, pixel),
+            sample as u64,
+            rng.next_f64(),
+        )
+    } else {
+        0.0
+    };
+    integrator::radiance(scene, ray, u_lambda, &mut rng, stats)
 }
 
 /// A coarse image: one sample per `block`×`block` square, drawn from streams that the full
@@ -250,19 +280,26 @@ pub fn preview(scene: &Scene, block: u32, stats: &mut PathStats) -> Image {
             )
         })
         .collect();
+    for (_, st) in &cells {
+        *stats += *st;
+    }
+    // Spreading the cells over the full-size image is most of a preview's time (a fresh
+    // 38 MB at 800×800, faulted in as it is written), so the rows are filled in parallel.
+    let cell_values: Vec<(PixelStokes, PixelPaths)> = cells
+        .iter()
+        .map(|(v, st)| (v.map(|x| x as f32), path_sum(*st).map(|x| x as f32)))
+        .collect();
     let mut out = vec![[0.0f32; 12]; (w * h) as usize];
     let mut out_paths = vec![[0.0f32; 3]; (w * h) as usize];
-    for (i, (v, st)) in cells.iter().enumerate() {
-        *stats += *st;
-        let p = path_sum(*st).map(|x| x as f32);
-        let (bx, by) = (i as u32 % bw, i as u32 / bw);
-        for y in by * block..((by + 1) * block).min(h) {
-            for x in bx * block..((bx + 1) * block).min(w) {
-                out[(y * w + x) as usize] = v.map(|x| x as f32);
-                out_paths[(y * w + x) as usize] = p;
+    out.par_chunks_mut(w as usize)
+        .zip(out_paths.par_chunks_mut(w as usize))
+        .enumerate()
+        .for_each(|(y, (row, prow))| {
+            let cells = &cell_values[(y as u32 / block * bw) as usize..][..bw as usize];
+            for (x, (s, p)) in row.iter_mut().zip(prow.iter_mut()).enumerate() {
+                (*s, *p) = cells[x / block as usize];
             }
-        }
-    }
+        });
     (out, out_paths)
 }
 
@@ -285,6 +322,46 @@ mod tests {
         let mut f = Film::new(scene.width, scene.height);
         assert!(f.add_wave(&scene, 2, &|| false));
         f
+    }
+
+    /// The film is kept tile by tile: its row-major means must put every pixel's own samples
+    /// in its place (a size that is no multiple of the tile), waves of any split must give
+    /// the same bits, and a cancelled wave must leave the film exactly as it was.
+    #[test]
+    fn tiles_land_in_place_and_cancelled_waves_change_nothing() {
+        let mut desc = default_desc();
+        desc.render.width = 45;
+        desc.render.height = 37;
+        let scene = Scene::build(&desc).expect("scene");
+        let mut one = Film::new(45, 37);
+        assert!(one.add_wave(&scene, 3, &|| false));
+        let mut split = Film::new(45, 37);
+        for n in [1, 2] {
+            assert!(split.add_wave(&scene, n, &|| false));
+        }
+        let before = split.mean();
+        assert!(!split.add_wave(&scene, 4, &|| true));
+        assert_eq!(split.spp, 3);
+        assert_eq!(split.mean(), before);
+        assert_eq!(one.mean(), before);
+        assert_eq!(one.mean_paths(), split.mean_paths());
+        for (x, y) in [(0, 0), (44, 0), (31, 31), (32, 32), (44, 36), (7, 33)] {
+            let mut st = PathStats::default();
+            let mut sum = [0.0; 12];
+            for s in 0..3 {
+                for (a, b) in sum
+                    .iter_mut()
+                    .zip(flatten(&sample_pixel(&scene, x, y, s, &mut st)))
+                {
+                    *a += b;
+                }
+            }
+            let expect = sum.map(|v| (v * (1.0 / 3.0)) as f32);
+            assert_eq!(before[(y * 45 + x) as usize], expect, "pixel ({x}, {y})");
+            let paths = path_sum(st).map(|v| (v * (1.0 / 3.0)) as f32);
+            assert_eq!(one.mean_paths()[(y * 45 + x) as usize], paths);
+        }
+        assert!(Film::new(45, 37).mean().iter().all(|p| *p == [0.0; 12]));
     }
 
     /// The path-statistics views count what the integrator did: every sample traces at least

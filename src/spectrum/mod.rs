@@ -7,6 +7,8 @@
 //! - [`sampling`]: hero-wavelength sampling (Wilkie et al. 2014, as in pbrt-v4) and the
 //!   unbiased spectral → XYZ estimator, with the renderer's normalisation convention
 //!   (lights emit D65 scaled to Y = 1; see [`sampling`]).
+//! - [`path`]: one path's wavelengths with their basis, white light and sRGB weights
+//!   evaluated once, and the per-pixel lattice that chooses them.
 //! - [`rgb_basis`](mod@rgb_basis): RGB absorption coefficients / reflectances → smooth spectra.
 //!
 //! References are in each module's documentation; the physics reference sheet is
@@ -14,6 +16,7 @@
 
 pub mod cie_tables;
 pub mod colour;
+pub mod path;
 pub mod rgb_basis;
 pub mod sampling;
 
@@ -21,6 +24,7 @@ pub use colour::{
     CIE_Y_INTEGRAL, cmf, d65, integrate_xyz, linear_srgb_to_xyz, srgb_decode, srgb_encode,
     xyz_to_linear_srgb, xyz_to_xy,
 };
+pub use path::{PathSpectrum, wavelength_sample};
 pub use rgb_basis::{rgb_absorption_to_spectrum, rgb_basis, rgb_reflectance_to_spectrum};
 pub use sampling::{
     LAMBDA_MAX, LAMBDA_MIN, N_LAMBDA, Wavelengths, illuminant_d65_normalized, sample_uniform,

@@ -106,7 +106,19 @@ pub fn visible_wavelength_pdf(lambda: f64) -> f64 {
 /// The inverse of the cumulative [`visible_wavelength_pdf`]: λ = 538 − 138.888889 ·
 /// atanh(0.85691062 − 1.82750197 u) (pbrt-v4 `SampleVisibleWavelengths`, §4.6.5).
 pub fn sample_visible_wavelength(u: f64) -> f64 {
-    538.0 - 138.888889 * (0.85691062 - 1.82750197 * u.clamp(0.0, 1.0)).atanh()
+    sample_visible_with_pdf(u).0
+}
+
+/// [`sample_visible_wavelength`] and its density, without a `cosh`: with x = 0.85691062 −
+/// 1.82750197 u and λ − 538 = −138.888889 atanh x, the density of the map is the inverse of
+/// dλ/du = 138.888889 · 1.82750197 / (1 − x²), i.e. p = (1 − x²) / 253.8197…, which is
+/// [`visible_wavelength_pdf`] since 0.0072 · 138.888889 = 1 (to 10⁻⁹) makes cosh² = 1/(1 − x²)
+/// (the two agree to 3·10⁻⁸, tested; this one is the exact density of the map).
+fn sample_visible_with_pdf(u: f64) -> (f64, f64) {
+    const SCALE: f64 = 138.888889;
+    const SLOPE: f64 = 1.82750197;
+    let x = 0.85691062 - SLOPE * u.clamp(0.0, 1.0);
+    (538.0 - SCALE * x.atanh(), (1.0 - x * x) / (SCALE * SLOPE))
 }
 
 /// Hero-wavelength sampling with the visible-response density (pbrt-v4
@@ -124,8 +136,7 @@ pub fn sample_visible(u: f64) -> Wavelengths {
         if up > 1.0 {
             up -= 1.0;
         }
-        lambda[i] = sample_visible_wavelength(up);
-        pdf[i] = visible_wavelength_pdf(lambda[i]);
+        (lambda[i], pdf[i]) = sample_visible_with_pdf(up);
     }
     Wavelengths { lambda, pdf }
 }
@@ -376,6 +387,12 @@ mod tests {
             assert!((back - l).abs() < 0.05, "F⁻¹(F({l})) = {back}");
         }
         assert_eq!(visible_wavelength_pdf(359.0), 0.0);
+        // Inside the range (the ends map to 360 and 830 nm only to 10⁻⁵ nm).
+        for k in 1..1000 {
+            let (l, p) = sample_visible_with_pdf(k as f64 / 1000.0);
+            let fit = visible_wavelength_pdf(l);
+            assert!((p / fit - 1.0).abs() < 3e-8, "λ = {l}: {p} vs {fit}");
+        }
         assert!((sample_visible_wavelength(0.0) - 360.0).abs() < 0.5);
         assert!((sample_visible_wavelength(1.0) - 830.0).abs() < 0.5);
     }

@@ -1,0 +1,246 @@
+//! One path's wavelengths with everything a spectral path asks of them, evaluated once.
+//!
+//! A spectral path turns RGB inputs into spectra (the dome and softboxes it reaches, the floor's
+//! albedo, a stone's absorption) and its result into linear sRGB. Each of those evaluates the
+//! RGB basis, D65 or the colour-matching functions at the same four wavelengths; before this
+//! module every conversion re-evaluated them (the profile of the Mitsuba comparison's spectral
+//! render spent 12 % in `rgb_basis` and 12 % in `to_xyz`, docs/performance.md, session 4).
+//! [`PathSpectrum`] evaluates them once per path. The conversions give the values of
+//! [`rgb_reflectance_to_spectrum`](super::rgb_reflectance_to_spectrum),
+//! [`rgb_absorption_to_spectrum`](super::rgb_absorption_to_spectrum) and
+//! `xyz_to_linear_srgb(to_xyz(..))` (the last to rounding, as the 3×3 matrix is applied per
+//! wavelength instead of after the sum; tested).
+//!
+//! It also chooses the wavelengths: [`wavelength_sample`] makes the wavelength dimension of a
+//! pixel's successive samples a rank-1 lattice (the additive golden-ratio recurrence, a
+//! Kronecker sequence; Keller, *Quasi-Monte Carlo image synthesis in a nutshell*, MCQMC 2012,
+//! §3.3) randomly shifted per pixel (Cranley & Patterson, SIAM J. Numer. Anal. 13(6), 1976), so
+//! each sample is still exactly uniform (unbiased) while the samples of one pixel spread over
+//! the spectrum instead of clumping: the colour noise of a spectral render falls faster than
+//! 1/√N. Only the wavelengths are stratified; every other dimension stays independent.
+
+use super::colour::{CIE_Y_INTEGRAL, cmf, xyz_to_linear_srgb};
+use super::rgb_basis::rgb_basis;
+use super::sampling::{N_LAMBDA, Wavelengths, illuminant_d65_normalized, sample_visible};
+
+/// 1/φ, the golden ratio's inverse, as a 64-bit fraction: the Kronecker step with the
+/// best-spread prefixes in one dimension (its continued fraction is all ones; Keller 2012,
+/// §3.3). The same constant as SplitMix64's increment.
+const GOLDEN_FIXED: u64 = 0x9E37_79B9_7F4A_7C15;
+
+/// The wavelength sample `u` ∈ [0, 1) of sample `n` of a pixel whose random shift is `shift`
+/// (uniform in [0, 1)) and whose per-sample random number is `r` (uniform in [0, 1)).
+///
+/// [`sample_visible`] spaces the four wavelengths a quarter of the unit interval apart, so the
+/// set depends only on `u` modulo ¼ and the quarter picks which of them is the hero. The
+/// position within the quarter follows the shifted golden-ratio sequence in `n`; the quarter
+/// comes from `r`, so the hero (which alone survives a dispersive refraction) is still drawn
+/// uniformly. Each `u` is exactly uniform on [0, 1) when `shift` and `r` are.
+pub fn wavelength_sample(shift: f64, n: u64, r: f64) -> f64 {
+    // n·φ⁻¹ mod 1 in 64-bit fixed point (2⁶⁴/φ rounded to odd), so no sample count loses
+    // precision.
+    let g = (n.wrapping_mul(GOLDEN_FIXED) >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+    let mut within = shift + g;
+    if within >= 1.0 {
+        within -= 1.0;
+    }
+    let quarter = (r * N_LAMBDA as f64)
+        .floor()
+        .clamp(0.0, (N_LAMBDA - 1) as f64);
+    ((quarter + within) / N_LAMBDA as f64).min(1.0 - f64::EPSILON)
+}
+
+/// A path's wavelengths with the RGB basis, the white light and the sRGB weight of each.
+#[derive(Clone, Copy, Debug)]
+pub struct PathSpectrum {
+    pub wavelengths: Wavelengths,
+    /// `rgb_basis(λ_i)`.
+    basis: [[f64; 3]; N_LAMBDA],
+    /// The renderer's white light at λ_i ([`illuminant_d65_normalized`]).
+    white: [f64; N_LAMBDA],
+    /// Linear sRGB of a unit radiance at λ_i through the estimator of
+    /// [`to_xyz`](super::to_xyz): `M_sRGB · cmf(λ_i) / (pdf_i · N · CIE_Y_INTEGRAL)`.
+    srgb: [[f64; 3]; N_LAMBDA],
+}
+
+impl PathSpectrum {
+    /// The wavelengths of [`sample_visible`]`(u)`.
+    pub fn sample(u: f64) -> Self {
+        Self::new(sample_visible(u))
+    }
+
+    pub fn new(wavelengths: Wavelengths) -> Self {
+        let l = wavelengths.lambda;
+        let srgb = std::array::from_fn(|i| {
+            let p = wavelengths.pdf[i];
+            if p == 0.0 {
+                return [0.0; 3];
+            }
+            let s = 1.0 / (p * N_LAMBDA as f64 * CIE_Y_INTEGRAL);
+            xyz_to_linear_srgb(cmf(l[i])).map(|c| c * s)
+        });
+        Self {
+            wavelengths,
+            basis: l.map(rgb_basis),
+            white: l.map(illuminant_d65_normalized),
+            srgb,
+        }
+    }
+
+    /// `m + Σ_c (x_c − m)·b_c(λ)`, as `rgb_basis::combine`.
+    fn combine(&self, x: [f64; 3], i: usize) -> f64 {
+        let b = self.basis[i];
+        let m = x[0].min(x[1]).min(x[2]);
+        m + (x[0] - m) * b[0] + (x[1] - m) * b[1] + (x[2] - m) * b[2]
+    }
+
+    /// [`rgb_reflectance_to_spectrum`](super::rgb_reflectance_to_spectrum) at each wavelength.
+    pub fn reflectance(&self, rgb: [f64; 3]) -> [f64; N_LAMBDA] {
+        let x = rgb.map(|v| if v > 0.0 { v.min(1.0) } else { 0.0 });
+        std::array::from_fn(|i| self.combine(x, i).clamp(0.0, 1.0))
+    }
+
+    /// [`rgb_absorption_to_spectrum`](super::rgb_absorption_to_spectrum) at each wavelength.
+    pub fn absorption(&self, rgb: [f64; 3]) -> [f64; N_LAMBDA] {
+        let x = rgb.map(|v| if v > 0.0 { v } else { 0.0 });
+        std::array::from_fn(|i| self.combine(x, i).max(0.0))
+    }
+
+    /// Emitted radiance of an RGB light: its largest component times the white light times
+    /// the reflectance spectrum of its chromaticity (white (1, 1, 1) is D65 with Y = 1).
+    pub fn radiance(&self, rgb: [f64; 3]) -> [f64; N_LAMBDA] {
+        let s = rgb[0].max(rgb[1]).max(rgb[2]);
+        if !(s > 0.0) {
+            return [0.0; N_LAMBDA];
+        }
+        let r = self.reflectance(rgb.map(|c| c / s));
+        std::array::from_fn(|i| s * self.white[i] * r[i])
+    }
+
+    /// Linear sRGB of the radiance carried at the wavelengths: `xyz_to_linear_srgb(to_xyz(..))`.
+    pub fn to_linear_srgb(&self, radiance: [f64; N_LAMBDA]) -> [f64; 3] {
+        let mut out = [0.0; 3];
+        for (w, r) in self.srgb.iter().zip(radiance) {
+            for c in 0..3 {
+                out[c] += w[c] * r;
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spectrum::{
+        rgb_absorption_to_spectrum, rgb_reflectance_to_spectrum, sample_visible, to_xyz,
+    };
+
+    const TRIPLES: [[f64; 3]; 6] = [
+        [1.0, 1.0, 1.0],
+        [0.9, 0.25, 0.8],
+        [0.0, 0.5, 1.0],
+        [2.0, -1.0, 0.3],
+        [0.05, 0.05, 0.05],
+        [0.75, 0.75, 0.72],
+    ];
+
+    #[test]
+    fn conversions_equal_the_pointwise_ones() {
+        for k in 0..50 {
+            let u = (k as f64 + 0.37) / 50.0;
+            let p = PathSpectrum::sample(u);
+            let w = sample_visible(u);
+            for rgb in TRIPLES {
+                let refl = p.reflectance(rgb);
+                let abs = p.absorption(rgb);
+                for i in 0..N_LAMBDA {
+                    let l = w.lambda[i];
+                    assert_eq!(refl[i], rgb_reflectance_to_spectrum(rgb, l));
+                    assert_eq!(abs[i], rgb_absorption_to_spectrum(rgb, l));
+                }
+                let srgb = p.to_linear_srgb(abs);
+                let direct = xyz_to_linear_srgb(to_xyz(abs, &w));
+                for c in 0..3 {
+                    assert!(
+                        (srgb[c] - direct[c]).abs() <= 1e-12 * (1.0 + direct[c].abs()),
+                        "{srgb:?} vs {direct:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn white_light_is_d65_and_black_emits_nothing() {
+        let p = PathSpectrum::sample(0.41);
+        let white = p.radiance([1.0; 3]);
+        let dim = p.radiance([0.25; 3]);
+        for i in 0..N_LAMBDA {
+            let l = p.wavelengths.lambda[i];
+            assert_eq!(white[i], illuminant_d65_normalized(l));
+            assert!((dim[i] - 0.25 * white[i]).abs() < 1e-15);
+        }
+        assert_eq!(p.radiance([0.0; 3]), [0.0; N_LAMBDA]);
+        assert_eq!(p.radiance([f64::NAN; 3]), [0.0; N_LAMBDA]);
+    }
+
+    /// Every sample is uniform: over many pixels (random shifts) the u of a fixed sample index
+    /// has the moments of U(0, 1), and the wavelength set's quarter is uniform.
+    #[test]
+    fn each_wavelength_sample_is_uniform() {
+        let mut rng = crate::sampling::Rng::new(7, 11);
+        for n in [0u64, 1, 5, 1000, u64::MAX / 3] {
+            let m = 40_000;
+            let (mut s1, mut s2, mut quarters) = (0.0, 0.0, [0u32; N_LAMBDA]);
+            for _ in 0..m {
+                let u = wavelength_sample(rng.next_f64(), n, rng.next_f64());
+                assert!((0.0..1.0).contains(&u));
+                s1 += u;
+                s2 += u * u;
+                quarters[(u * 4.0) as usize] += 1;
+            }
+            let mean = s1 / m as f64;
+            let var = s2 / m as f64 - mean * mean;
+            // Standard errors: 1/√(12 m) = 0.0014 for the mean, ≈ 0.0004 for the variance.
+            assert!((mean - 0.5).abs() < 0.006, "n = {n}: mean {mean}");
+            assert!((var - 1.0 / 12.0).abs() < 0.002, "n = {n}: variance {var}");
+            for q in quarters {
+                assert!((q as f64 / m as f64 - 0.25).abs() < 0.012, "{quarters:?}");
+            }
+        }
+    }
+
+    /// The point of the lattice: the Y of the white light estimated from a pixel's 16 samples
+    /// has far less error than from 16 independent ones (the same estimator, 2 000 pixels).
+    /// Measured: a ratio of 0.10; it must be below half.
+    #[test]
+    fn lattice_wavelengths_cut_the_colour_noise() {
+        let mut rng = crate::sampling::Rng::new(3, 5);
+        let estimate = |u: f64| {
+            let p = PathSpectrum::sample(u);
+            let l = p.radiance([1.0; 3]);
+            p.to_linear_srgb(l)
+        };
+        let (mut err_lattice, mut err_independent) = (0.0, 0.0);
+        let (pixels, spp) = (2000, 16);
+        for _ in 0..pixels {
+            let shift = rng.next_f64();
+            let (mut a, mut b) = ([0.0; 3], [0.0; 3]);
+            for n in 0..spp {
+                let ea = estimate(wavelength_sample(shift, n, rng.next_f64()));
+                let eb = estimate(rng.next_f64());
+                for c in 0..3 {
+                    a[c] += ea[c] / spp as f64;
+                    b[c] += eb[c] / spp as f64;
+                }
+            }
+            for c in 0..3 {
+                err_lattice += (a[c] - 1.0).powi(2);
+                err_independent += (b[c] - 1.0).powi(2);
+            }
+        }
+        let ratio = (err_lattice / err_independent).sqrt();
+        assert!(ratio < 0.5, "lattice / independent rel. RMSE = {ratio}");
+    }
+}
