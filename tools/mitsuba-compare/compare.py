@@ -87,13 +87,16 @@ def read_scene(path):
     }
 
 
-def mitsuba_scene(sc, obj, integrator="volpathmis"):
+def mitsuba_scene(sc, obj, integrator="volpathmis", sampler="independent"):
     """The comparison scene as a Mitsuba 3 dictionary.
 
     Camera: `perspective` with `fov_axis = "y"` (gemscope's fov_deg is vertical), looking
     from `position` at `look_at` with `up`; `box` filter (gemscope draws each sample
     uniformly over the pixel's square); `independent` sampler (gemscope's samples are
-    independent too). Light: `constant` emitter (uniform radiance on the sphere of
+    independent in every dimension but the wavelengths, which follow a randomly shifted
+    golden-ratio lattice over each pixel's samples), or `ldsampler` (Mitsuba's
+    low-discrepancy sampler, stratified in every dimension, the wavelengths included) for
+    the pairs that say so. Light: `constant` emitter (uniform radiance on the sphere of
     directions) = gemscope's ISO dome with ground = zenith. Stone: the mesh with flat face
     normals, a `dielectric` interface (int_ior = n, ext_ior = 1: gemscope's outside is
     vacuum/air of index 1; Mitsuba's default ext_ior is air, 1.000277) enclosing a
@@ -118,7 +121,7 @@ def mitsuba_scene(sc, obj, integrator="volpathmis"):
             "to_world": mi.ScalarTransform4f().look_at(
                 origin=sc["position"], target=sc["look_at"], up=sc["up"]
             ),
-            "sampler": {"type": "independent"},
+            "sampler": {"type": sampler},
             "film": {
                 "type": "hdrfilm",
                 "width": sc["width"],
@@ -173,12 +176,12 @@ class Mitsuba:
     """One Mitsuba variant, in this process. Passes of at most `max_pass` spp (memory: the
     LLVM backend keeps one lane per sample), accumulated."""
 
-    def __init__(self, variant, sc, obj, integrator, max_pass=64):
+    def __init__(self, variant, sc, obj, integrator, max_pass=64, sampler="independent"):
         t0 = time.perf_counter()
         mi.set_variant(variant)
         dr.set_thread_count(THREADS)
-        self.scene = mi.load_dict(mitsuba_scene(sc, obj, integrator))
-        self.integrator = integrator
+        self.scene = mi.load_dict(mitsuba_scene(sc, obj, integrator, sampler))
+        self.integrator, self.sampler = integrator, sampler
         self.load_s = time.perf_counter() - t0
         self.variant, self.max_pass = variant, max_pass
         # The first render of the process traces the kernel and compiles it with LLVM (the
@@ -304,8 +307,13 @@ def compare(pair, g, m, sc, args, work, cached):
         f"(noise {refs['gemscope_ref_noise']:.4f} / {refs['mitsuba_ref_noise']:.4f}), "
         f"mean {refs['mean_rel_diff']:+.4f}")
     rows_g, rows_m = [], []
-    spp = 1
-    while spp <= pair.get("max_spp", args.max_spp):
+    # Mitsuba's ldsampler takes only square powers of two (it rounds 8 up to 16, 32 to 64),
+    # so its pairs sweep 1, 4, 16, 64, 256; the others every power of two up to max_spp.
+    if pair.get("sampler") == "ldsampler":
+        sweep = [4 ** k for k in range(5)]
+    else:
+        sweep = [2 ** k for k in range(20) if 2 ** k <= pair.get("max_spp", args.max_spp)]
+    for spp in sweep:
         seed = 100 + spp
         # `rounds` interleaved repetitions of the same renders (same seeds, same images);
         # the time is the fastest round, the least disturbed by the other work on this
@@ -334,7 +342,6 @@ def compare(pair, g, m, sc, args, work, cached):
                        "err_other": rel_rmse(mimg, gref)})
         log(f"{name} {spp:5} spp: gemscope {gt:7.3f} s err {rows_g[-1]['err_own']:.4f} | "
             f"mitsuba warm {mw:7.3f} s 1st call {mc:7.3f} s err {rows_m[-1]['err_own']:.4f}")
-        spp *= 2
     # Common error level: the smallest error both sweeps reach (the larger of the two final
     # errors). Each renderer's time there is interpolated (log-log) between its renders of
     # at least 8 spp, where fixed costs no longer dominate; when the level lies above that
@@ -369,7 +376,8 @@ def compare(pair, g, m, sc, args, work, cached):
     if ref_name != name:
         ref_eff_m = None  # the references were rendered by another variant
     return {
-        "name": name, "label": pair["label"], "variant": m.variant, "integrator": m.integrator, "sets": pair["sets"],
+        "name": name, "label": pair["label"], "variant": m.variant, "integrator": m.integrator,
+        "sampler": m.sampler, "sets": pair["sets"],
         "mitsuba_load_s": m.load_s, "mitsuba_jit_s": m.jit_s,
         "mitsuba_first_s": m.first_s, "refs": refs, "gemscope": rows_g, "mitsuba": rows_m,
         "target_err": target, "t_gemscope": tg, "t_mitsuba_warm": tm, "t_mitsuba_cold": tmc,
@@ -450,8 +458,10 @@ def report(results, meta, path):
              f"no floor, a uniform dome of radiance {sc['radiance']} (gemscope ISO dome with "
              f"ground = zenith and no head shadow; Mitsuba `constant`), perspective camera at "
              f"{sc['position']} looking at {sc['look_at']}, vertical fov {sc['fov']}° (Mitsuba "
-             f"`fov_axis = \"y\"`), {sc['width']}×{sc['height']}, box pixel filter, independent "
-             f"samples, max_depth {sc['max_depth']} in both (the same count: 1 = only the light "
+             f"`fov_axis = \"y\"`), {sc['width']}×{sc['height']}, box pixel filter, "
+             f"independent samples (except gemscope's wavelengths, a randomly shifted "
+             f"golden-ratio lattice over each pixel's samples, and Mitsuba's `ldsampler` where "
+             f"stated), max_depth {sc['max_depth']} in both (the same count: 1 = only the light "
              f"seen directly; a path of k interface events reaches the dome if k < max_depth).")
     L.append("")
     L.append("Mitsuba gets the stone exactly as gemscope renders it (`gemscope mesh compare.toml "
@@ -479,7 +489,8 @@ def report(results, meta, path):
         L.append(f"## {r['label']}")
         L.append("")
         L.append(f"gemscope `{' '.join('--set ' + s for s in r['sets'])}` against Mitsuba "
-                 f"`{r['variant']}`, integrator `{r['integrator']}`. Mitsuba's scene load "
+                 f"`{r['variant']}`, integrator `{r['integrator']}`, sampler "
+                 f"`{r.get('sampler', 'independent')}`. Mitsuba's scene load "
                  f"{r['mitsuba_load_s']:.2f} s; its first render (1 spp, empty kernel cache) "
                  f"{r['mitsuba_first_s']:.2f} s, of which {r['mitsuba_jit_s']:.2f} s is the "
                  f"one-off tracing and JIT compilation (first call minus the same call again).")
@@ -496,7 +507,8 @@ def report(results, meta, path):
                  f"{refs['mitsuba_ref_noise']:.4f} (Mitsuba). Reference render times: gemscope "
                  f"{refs['gemscope_ref_s']:.1f} s, Mitsuba {refs['mitsuba_ref_s']:.1f} s "
                  f"({refs['ref_spp']} spp each"
-                 + (f", shared with the {refs['refs_of']} comparison; Mitsuba's is llvm_ad_rgb's"
+                 + (f", shared with the {refs['refs_of']} comparison: Mitsuba's is rendered by "
+                    f"that comparison's variant and sampler, an unbiased reference all the same"
                     if refs['refs_of'] != r['name'] else "") + ").")
         L.append("")
         L.append("| spp | gemscope s | (wall s) | error | (raw) | vs Mitsuba ref | Mitsuba warm s | cold s | 1st call s | error | (raw) | vs gemscope ref |")
@@ -631,12 +643,27 @@ def main():
                                "variant": "llvm_ad_spectral_polarized", "integrator": "volpath",
                                "sets": ["render.colour=spectral", "render.polarization=on"],
                                "ref_spp": 1024},
+        # gemscope stratifies each pixel's wavelengths (a shifted golden-ratio lattice), so the
+        # spectral pairs are also run against Mitsuba's own stratified sampler: low-discrepancy
+        # in every dimension, the wavelengths included. Same references (both unbiased).
+        "spectral-ld": {"name": "spectral-ld",
+                        "label": "Spectral, unpolarized: gemscope against Mitsuba llvm_ad_spectral with `ldsampler`",
+                        "variant": "llvm_ad_spectral", "sampler": "ldsampler",
+                        "sets": ["render.colour=spectral", "render.polarization=off"],
+                        "refs_of": "spectral", "ref_spp": 1024},
+        "spectral-polarized-ld": {"name": "spectral-polarized-ld",
+                                  "label": "Spectral, polarized: gemscope against Mitsuba llvm_ad_spectral_polarized with `ldsampler`",
+                                  "variant": "llvm_ad_spectral_polarized", "integrator": "volpath",
+                                  "sampler": "ldsampler",
+                                  "sets": ["render.colour=spectral", "render.polarization=on"],
+                                  "refs_of": "spectral-polarized", "ref_spp": 1024},
     }
     results, cached = [], {}
     for key in args.pairs.split(","):
         pair = pairs[key]
         g = Gemscope(args.gemscope, args.scene, work, pair["sets"])
-        m = Mitsuba(pair["variant"], sc, obj, pair.get("integrator", "volpathmis"))
+        m = Mitsuba(pair["variant"], sc, obj, pair.get("integrator", "volpathmis"),
+                    sampler=pair.get("sampler", "independent"))
         results.append(compare(pair, g, m, sc, args, work, cached))
         (work / "results.json").write_text(json.dumps(results, indent=1))
     grey = None
