@@ -124,22 +124,39 @@ fn cosine_hemisphere(u1: f64, u2: f64) -> DVec3 {
     DVec3::new(r * phi.cos(), r * phi.sin(), (1.0 - u1).max(0.0).sqrt())
 }
 
+/// The sample values of a path that the pixel's lattice stratifies (each uniform in [0, 1)):
+/// the wavelengths, and the branch choices of the path's first [`LATTICE_EVENTS`] stone
+/// events, where most of a stone's noise is made (reflected or refracted at the first
+/// facet, out or back at the next). Every later choice draws from the path's own stream.
+#[derive(Clone, Copy, Debug)]
+pub struct PathSamples {
+    pub u_lambda: f64,
+    pub events: [f64; LATTICE_EVENTS],
+}
+
+pub const LATTICE_EVENTS: usize = 3;
+
+/// The branch-choice sample of the next stone event: the lattice's for the first ones.
+fn event_sample(samples: &PathSamples, events: &mut usize, rng: &mut Rng) -> f64 {
+    let u = samples.events.get(*events).copied();
+    *events += 1;
+    u.unwrap_or_else(|| rng.next_f64())
+}
+
 /// Stokes vectors (per linear-sRGB channel, camera frame) arriving along a camera ray, with
-/// the transport the scene's model asks for. `u_lambda` (uniform in [0, 1)) chooses the
-/// wavelengths in the spectral model ([`crate::spectrum::wavelength_sample`] stratifies it
-/// over a pixel's samples).
+/// the transport the scene's model asks for.
 pub fn radiance(
     scene: &Scene,
     ray: Ray,
-    u_lambda: f64,
+    samples: &PathSamples,
     rng: &mut Rng,
     stats: &mut PathStats,
 ) -> StokesRgb {
     let x = scene.camera.frame_x(ray.dir);
     if scene.models.polarized {
-        trace(scene, ray, Polarized::start(x), u_lambda, rng, stats)
+        trace(scene, ray, Polarized::start(x), samples, rng, stats)
     } else {
-        trace(scene, ray, Scalar::start(x), u_lambda, rng, stats)
+        trace(scene, ray, Scalar::start(x), samples, rng, stats)
     }
 }
 
@@ -199,13 +216,18 @@ fn trace<T: Transport>(
     scene: &Scene,
     mut ray: Ray,
     mut beta: T,
-    u_lambda: f64,
+    samples: &PathSamples,
     rng: &mut Rng,
     stats: &mut PathStats,
 ) -> StokesRgb {
     let mut l: StokesCh = [[0.0; 4]; CHANNELS];
     let models = &scene.models;
-    let channels = Channels(models.spectral.then(|| PathSpectrum::sample(u_lambda)));
+    let channels = Channels(
+        models
+            .spectral
+            .then(|| PathSpectrum::sample(samples.u_lambda)),
+    );
+    let mut events = 0;
     // The stone last met, at the path's wavelengths: a path meets a stone many times and the
     // wavelengths never change along it.
     let mut spectral_stone: Option<(usize, SpectralStone)> = None;
@@ -238,7 +260,8 @@ fn trace<T: Transport>(
                 -ray.dir,
             );
             let n_out = hit.normal;
-            let Some(it) = stone.from_inside(models, state, ray.dir, n_out, rng.next_f64()) else {
+            let u = event_sample(samples, &mut events, rng);
+            let Some(it) = stone.from_inside(models, state, ray.dir, n_out, u) else {
                 break;
             };
             let mirror = matches!((state, it.inside), (Inside::Iso, Some(Inside::Iso)));
@@ -294,13 +317,10 @@ fn trace<T: Transport>(
                     stats.stone_entries += 1;
                     let spectral = stone_at_wavelengths(&mut spectral_stone, &channels, scene, g);
                     let stone = spectral.map_or(&gem.stone, |s| &s.hero);
-                    let Some(it) = stone.from_outside(
-                        models,
-                        ray.dir,
-                        n,
-                        rng.next_f64(),
-                        beta.importance().as_ref(),
-                    ) else {
+                    let u = event_sample(samples, &mut events, rng);
+                    let Some(it) =
+                        stone.from_outside(models, ray.dir, n, u, beta.importance().as_ref())
+                    else {
                         break;
                     };
                     let mirror = it.inside.is_none();

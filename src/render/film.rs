@@ -14,8 +14,8 @@
 
 use rayon::prelude::*;
 
-use crate::integrator::{self, PathStats, StokesRgb};
-use crate::sampling::Rng;
+use crate::integrator::{self, PathSamples, PathStats, StokesRgb};
+use crate::sampling::{Rng, mix64, sobol_owen};
 use crate::scene::Scene;
 use crate::spectrum::wavelength_sample;
 
@@ -225,13 +225,18 @@ fn render_tile(
     ((buf, pbuf), stats)
 }
 
-/// The random shift of a pixel's wavelength lattice ([`wavelength_sample`]): uniform in [0, 1),
-/// from a stream no sample uses.
-fn pixel_shift(seed: u64, pixel: u64) -> f64 {
-    Rng::for_sample(seed ^ 0x5EED_1A77_1CE0_0000, pixel, u64::MAX).next_f64()
+/// The seed of a pixel's scrambled sequence ([`sobol_owen`]).
+fn pixel_seed(seed: u64, pixel: u64) -> u32 {
+    mix64(seed ^ mix64(pixel ^ 0x5EED_1A77_1CE0_0000)) as u32
 }
 
-/// One sample of pixel (x, y): a jittered camera ray traced to its radiance.
+/// One sample of pixel (x, y): a jittered camera ray traced to its radiance. The wavelengths
+/// and the first stone events' branch choices are the point of the pixel's Owen-scrambled
+/// Sobol' sequence numbered by the sample ([`PathSamples`]): each sample is uniform, so
+/// the estimate stays unbiased, while a pixel's samples split between the branches in
+/// proportion to their probabilities instead of at random. (Stratifying the position in the
+/// pixel too was tried, with a lattice: the error on the Mitsuba comparison's stone fell by
+/// 2 % only, so the position stays independent.)
 pub fn sample_pixel(
     scene: &Scene,
     x: u32,
@@ -243,17 +248,16 @@ pub fn sample_pixel(
     let mut rng = Rng::for_sample(scene.seed, pixel, sample as u64);
     let (u, v) = (rng.next_f64(), rng.next_f64());
     let ray = scene.camera.ray(x as f64 + u, y as f64 + v);
-    // Drawn in the spectral model only, so RGB renders keep their random streams.
-    let u_lambda = if scene.models.spectral {
-        wavelength_sample(
-            pixel_shift(scene.seed, pixel),
-            sample as u64,
-            rng.next_f64(),
-        )
-    } else {
-        0.0
+    let [lambda, events @ ..] = sobol_owen(sample, pixel_seed(scene.seed, pixel));
+    let samples = PathSamples {
+        u_lambda: if scene.models.spectral {
+            wavelength_sample(lambda, rng.next_f64())
+        } else {
+            0.0
+        },
+        events,
     };
-    integrator::radiance(scene, ray, u_lambda, &mut rng, stats)
+    integrator::radiance(scene, ray, &samples, &mut rng, stats)
 }
 
 /// A coarse image: one sample per `block`×`block` square, drawn from streams that the full

@@ -7,6 +7,92 @@
 //! with SplitMix64 (Steele, Lea, Flood, "Fast splittable pseudorandom number generators",
 //! OOPSLA 2014). Both are a few lines, which is why no crate is pulled in for them.
 
+/// Point `index` of a pixel's four-dimensional Owen-scrambled Sobol' sequence, each
+/// coordinate in [0, 1): Sobol' (USSR Comput. Math. Math. Phys. 7(4), 1967) with the
+/// direction numbers of Joe & Kuo (SIAM J. Sci. Comput. 30(5), 2008; `new-joe-kuo-6.21201`,
+/// dimensions 1–4), randomised as in B. Burley, "Practical Hash-based Owen Scrambling", JCGT
+/// 9(4), 2020: the index is shuffled and every coordinate scrambled by nested uniform
+/// scrambling, approximated by the Laine–Karras hash permutation with the paper's
+/// constants, each from its own seed derived from `seed`.
+///
+/// Why this and not independent numbers: every point is still uniform (so estimates stay
+/// unbiased), but a pixel's points are stratified in every coordinate and every pair of the
+/// first two: its first 2ᵐ points put exactly one point in each of 2ᵐ equal intervals of any
+/// coordinate (tested). Why not a rank-1 lattice (a golden-ratio recurrence per
+/// coordinate, tried first): its coordinates are stratified only as well as each step's
+/// continued fraction allows, and the four steps cannot all be good; on the Mitsuba
+/// comparison's stone it left 25–60 % more error than this (docs/performance.md, session 4).
+/// Written here rather than taken from a crate: it is forty lines, and the crates that offer
+/// Sobol' sequences (`sobol`, `sobol_burley`) either do not scramble or expand to `unsafe`.
+pub fn sobol_owen(index: u32, seed: u32) -> [f64; 4] {
+    let index = nested_uniform_scramble(index, seed);
+    std::array::from_fn(|d| {
+        let mut x = 0u32;
+        let mut i = index;
+        let mut k = 0;
+        while i != 0 {
+            if i & 1 != 0 {
+                x ^= SOBOL[d][k];
+            }
+            i >>= 1;
+            k += 1;
+        }
+        let s = mix64((u64::from(seed) << 8) | (d as u64 + 1)) as u32;
+        f64::from(nested_uniform_scramble(x, s)) * (1.0 / 4_294_967_296.0)
+    })
+}
+
+/// Burley 2020, listing 1: a permutation of the 2³² values in which each bit depends only on
+/// itself and the bits below it (Laine & Karras 2011), so applied to bit-reversed values it
+/// permutes every dyadic interval's halves as Owen scrambling does.
+fn laine_karras_permutation(mut x: u32, seed: u32) -> u32 {
+    x = x.wrapping_add(seed);
+    x ^= x.wrapping_mul(0x6C50_B47C);
+    x ^= x.wrapping_mul(0xB82F_1E52);
+    x ^= x.wrapping_mul(0xC7AF_E638);
+    x ^= x.wrapping_mul(0x8D22_F6E6);
+    x
+}
+
+fn nested_uniform_scramble(x: u32, seed: u32) -> u32 {
+    laine_karras_permutation(x.reverse_bits(), seed).reverse_bits()
+}
+
+/// Sobol' direction numbers V_k (bit 31 first) of dimensions 1–4: van der Corput, then the
+/// primitive polynomials of degree s = 1, 2, 3 with coefficients a = 0, 1, 1 and initial
+/// m = (1), (1, 3), (1, 3, 1) (Joe & Kuo), by the recurrence V_k = V_{k−s} ⊕ (V_{k−s} ≫ s) ⊕
+/// ⨁_{j<s} a_j V_{k−j} (Bratley & Fox, ACM TOMS 14(1), 1988, eq. 2).
+const SOBOL: [[u32; 32]; 4] = [
+    directions(0, 0, &[]),
+    directions(1, 0, &[1]),
+    directions(2, 1, &[1, 3]),
+    directions(3, 1, &[1, 3, 1]),
+];
+
+const fn directions(s: usize, a: u32, m: &[u32]) -> [u32; 32] {
+    let mut v = [0u32; 32];
+    let mut k = 0;
+    while k < 32 {
+        v[k] = if s == 0 {
+            1 << (31 - k)
+        } else if k < s {
+            m[k] << (31 - k)
+        } else {
+            let mut x = v[k - s] ^ (v[k - s] >> s);
+            let mut j = 1;
+            while j < s {
+                if (a >> (s - 1 - j)) & 1 != 0 {
+                    x ^= v[k - j];
+                }
+                j += 1;
+            }
+            x
+        };
+        k += 1;
+    }
+    v
+}
+
 #[derive(Clone, Debug)]
 pub struct Rng {
     state: u64,
@@ -60,6 +146,78 @@ impl Rng {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The first 2ᵐ points of a pixel, for m up to 10 and several seeds: each coordinate puts
+    /// exactly one point in each of 2ᵐ equal intervals, the first two coordinates form a
+    /// (0, m, 2)-net (one point in every dyadic box of area 2⁻ᵐ), and later blocks of 2ᵐ do the
+    /// same, so any power-of-two prefix of a progressive render is stratified.
+    #[test]
+    fn owen_scrambled_sobol_is_stratified() {
+        for seed in [0u32, 1, 0xDEAD_BEEF, 123_456_789] {
+            for m in 0..=10u32 {
+                let n = 1u32 << m;
+                for block in 0..3u32 {
+                    let pts: Vec<[f64; 4]> =
+                        (0..n).map(|i| sobol_owen(block * n + i, seed)).collect();
+                    for d in 0..4 {
+                        let mut hit = vec![false; n as usize];
+                        for p in &pts {
+                            let b = (p[d] * n as f64) as usize;
+                            assert!(!hit[b], "seed {seed}, m {m}, dim {d}: two in bin {b}");
+                            hit[b] = true;
+                        }
+                    }
+                    for j in 0..=m {
+                        let (nx, ny) = (1u32 << j, 1u32 << (m - j));
+                        let mut hit = vec![false; n as usize];
+                        for p in &pts {
+                            let b = (p[0] * nx as f64) as usize * ny as usize
+                                + (p[1] * ny as f64) as usize;
+                            assert!(!hit[b], "seed {seed}, m {m}, box {nx}×{ny}");
+                            hit[b] = true;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Each point is uniform over pixels (seeds): a fixed index has the moments of U(0, 1) in
+    /// every coordinate, and the coordinates are uncorrelated.
+    #[test]
+    fn owen_scrambled_sobol_points_are_uniform() {
+        for index in [0u32, 1, 7, 1000] {
+            let m = 20_000u32;
+            let (mut s1, mut s2, mut s01) = ([0.0; 4], [0.0; 4], 0.0);
+            for seed in 0..m {
+                let p = sobol_owen(index, mix64(u64::from(seed)) as u32);
+                for d in 0..4 {
+                    s1[d] += p[d];
+                    s2[d] += p[d] * p[d];
+                }
+                s01 += (p[0] - 0.5) * (p[1] - 0.5);
+            }
+            let m = f64::from(m);
+            for d in 0..4 {
+                let mean = s1[d] / m;
+                let var = s2[d] / m - mean * mean;
+                // Standard errors 0.002 (mean) and 0.0006 (variance).
+                assert!(
+                    (mean - 0.5).abs() < 0.01,
+                    "index {index}, dim {d}: mean {mean}"
+                );
+                assert!(
+                    (var - 1.0 / 12.0).abs() < 0.003,
+                    "index {index}, dim {d}: var {var}"
+                );
+            }
+            assert!(
+                (s01 / m).abs() < 0.003,
+                "index {index}: covariance {}",
+                s01 / m
+            );
+        }
+    }
 
     #[test]
     fn streams_are_reproducible_and_distinct() {

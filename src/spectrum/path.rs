@@ -11,39 +11,24 @@
 //! `xyz_to_linear_srgb(to_xyz(..))` (the last to rounding, as the 3×3 matrix is applied per
 //! wavelength instead of after the sum; tested).
 //!
-//! It also chooses the wavelengths: [`wavelength_sample`] makes the wavelength dimension of a
-//! pixel's successive samples a rank-1 lattice (the additive golden-ratio recurrence, a
-//! Kronecker sequence; Keller, *Quasi-Monte Carlo image synthesis in a nutshell*, MCQMC 2012,
-//! §3.3) randomly shifted per pixel (Cranley & Patterson, SIAM J. Numer. Anal. 13(6), 1976), so
-//! each sample is still exactly uniform (unbiased) while the samples of one pixel spread over
-//! the spectrum instead of clumping: the colour noise of a spectral render falls faster than
-//! 1/√N. Only the wavelengths are stratified; every other dimension stays independent.
+//! It also chooses the wavelengths: [`wavelength_sample`] takes the wavelength coordinate of
+//! a pixel's scrambled quasi-random sequence ([`crate::sampling::sobol_owen`]), so each sample
+//! is still uniform (unbiased) while the samples of one pixel spread over the spectrum
+//! instead of clumping: the colour noise of a spectral render falls faster than 1/√N.
 
 use super::colour::{CIE_Y_INTEGRAL, cmf, xyz_to_linear_srgb};
 use super::rgb_basis::rgb_basis;
 use super::sampling::{N_LAMBDA, Wavelengths, illuminant_d65_normalized, sample_visible};
 
-/// 1/φ, the golden ratio's inverse, as a 64-bit fraction: the Kronecker step with the
-/// best-spread prefixes in one dimension (its continued fraction is all ones; Keller 2012,
-/// §3.3). The same constant as SplitMix64's increment.
-const GOLDEN_FIXED: u64 = 0x9E37_79B9_7F4A_7C15;
-
-/// The wavelength sample `u` ∈ [0, 1) of sample `n` of a pixel whose random shift is `shift`
-/// (uniform in [0, 1)) and whose per-sample random number is `r` (uniform in [0, 1)).
+/// The wavelength sample `u` ∈ [0, 1) for a pixel sample whose lattice value is `within` and
+/// whose per-sample random number is `r` (both uniform in [0, 1)).
 ///
 /// [`sample_visible`] spaces the four wavelengths a quarter of the unit interval apart, so the
 /// set depends only on `u` modulo ¼ and the quarter picks which of them is the hero. The
-/// position within the quarter follows the shifted golden-ratio sequence in `n`; the quarter
-/// comes from `r`, so the hero (which alone survives a dispersive refraction) is still drawn
-/// uniformly. Each `u` is exactly uniform on [0, 1) when `shift` and `r` are.
-pub fn wavelength_sample(shift: f64, n: u64, r: f64) -> f64 {
-    // n·φ⁻¹ mod 1 in 64-bit fixed point (2⁶⁴/φ rounded to odd), so no sample count loses
-    // precision.
-    let g = (n.wrapping_mul(GOLDEN_FIXED) >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
-    let mut within = shift + g;
-    if within >= 1.0 {
-        within -= 1.0;
-    }
+/// position within the quarter is the lattice's; the quarter comes from `r`, so the hero
+/// (which alone survives a dispersive refraction) is still drawn uniformly. Each `u` is
+/// exactly uniform on [0, 1) when `within` and `r` are.
+pub fn wavelength_sample(within: f64, r: f64) -> f64 {
     let quarter = (r * N_LAMBDA as f64)
         .floor()
         .clamp(0.0, (N_LAMBDA - 1) as f64);
@@ -132,6 +117,7 @@ impl PathSpectrum {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sampling::sobol_owen;
     use crate::spectrum::{
         rgb_absorption_to_spectrum, rgb_reflectance_to_spectrum, sample_visible, to_xyz,
     };
@@ -185,16 +171,17 @@ mod tests {
         assert_eq!(p.radiance([f64::NAN; 3]), [0.0; N_LAMBDA]);
     }
 
-    /// Every sample is uniform: over many pixels (random shifts) the u of a fixed sample index
+    /// Every sample is uniform: over many pixels (random seeds) the u of a fixed sample index
     /// has the moments of U(0, 1), and the wavelength set's quarter is uniform.
     #[test]
     fn each_wavelength_sample_is_uniform() {
         let mut rng = crate::sampling::Rng::new(7, 11);
-        for n in [0u64, 1, 5, 1000, u64::MAX / 3] {
+        for n in [0u32, 1, 5, 1000, u32::MAX / 3] {
             let m = 40_000;
             let (mut s1, mut s2, mut quarters) = (0.0, 0.0, [0u32; N_LAMBDA]);
             for _ in 0..m {
-                let u = wavelength_sample(rng.next_f64(), n, rng.next_f64());
+                let seed = rng.next_u32();
+                let u = wavelength_sample(sobol_owen(n, seed)[0], rng.next_f64());
                 assert!((0.0..1.0).contains(&u));
                 s1 += u;
                 s2 += u * u;
@@ -211,24 +198,24 @@ mod tests {
         }
     }
 
-    /// The point of the lattice: the Y of the white light estimated from a pixel's 16 samples
-    /// has far less error than from 16 independent ones (the same estimator, 2 000 pixels).
-    /// Measured: a ratio of 0.10; it must be below half.
+    /// The point of stratifying: the colour of the white light estimated from a pixel's 16
+    /// samples has far less error than from 16 independent ones (the same estimator, 2 000
+    /// pixels). Measured: a ratio of 0.07; it must be below half.
     #[test]
-    fn lattice_wavelengths_cut_the_colour_noise() {
+    fn stratified_wavelengths_cut_the_colour_noise() {
         let mut rng = crate::sampling::Rng::new(3, 5);
         let estimate = |u: f64| {
             let p = PathSpectrum::sample(u);
             let l = p.radiance([1.0; 3]);
             p.to_linear_srgb(l)
         };
-        let (mut err_lattice, mut err_independent) = (0.0, 0.0);
+        let (mut err_stratified, mut err_independent) = (0.0, 0.0);
         let (pixels, spp) = (2000, 16);
         for _ in 0..pixels {
-            let shift = rng.next_f64();
+            let seed = rng.next_u32();
             let (mut a, mut b) = ([0.0; 3], [0.0; 3]);
             for n in 0..spp {
-                let ea = estimate(wavelength_sample(shift, n, rng.next_f64()));
+                let ea = estimate(wavelength_sample(sobol_owen(n, seed)[0], rng.next_f64()));
                 let eb = estimate(rng.next_f64());
                 for c in 0..3 {
                     a[c] += ea[c] / spp as f64;
@@ -236,11 +223,11 @@ mod tests {
                 }
             }
             for c in 0..3 {
-                err_lattice += (a[c] - 1.0).powi(2);
+                err_stratified += (a[c] - 1.0).powi(2);
                 err_independent += (b[c] - 1.0).powi(2);
             }
         }
-        let ratio = (err_lattice / err_independent).sqrt();
-        assert!(ratio < 0.5, "lattice / independent rel. RMSE = {ratio}");
+        let ratio = (err_stratified / err_independent).sqrt();
+        assert!(ratio < 0.5, "stratified / independent rel. RMSE = {ratio}");
     }
 }
