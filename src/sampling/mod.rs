@@ -21,9 +21,11 @@
 /// coordinate (tested). Why not a rank-1 lattice (a golden-ratio recurrence per
 /// coordinate, tried first): its coordinates are stratified only as well as each step's
 /// continued fraction allows, and the four steps cannot all be good; on the Mitsuba
-/// comparison's stone it left 25–60 % more error than this (docs/performance.md, session 4).
-/// Written here rather than taken from a crate: it is forty lines, and the crates that offer
-/// Sobol' sequences (`sobol`, `sobol_burley`) either do not scramble or expand to `unsafe`.
+/// comparison's stone it left 10–45 % more error than this (docs/performance.md, session 4).
+/// Written here rather than taken from the `sobol_burley` crate, which implements the same
+/// paper (with a later hash): that crate stops at 2¹⁶ samples per sequence and gives `f32`,
+/// while a progressive render here may run past 65 536 samples per pixel; this is forty
+/// lines.
 pub fn sobol_owen(index: u32, seed: u32) -> [f64; 4] {
     let index = nested_uniform_scramble(index, seed);
     std::array::from_fn(|d| {
