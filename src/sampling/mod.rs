@@ -27,21 +27,29 @@
 /// while a progressive render here may run past 65 536 samples per pixel; this is forty
 /// lines.
 pub fn sobol_owen(index: u32, seed: u32) -> [f64; 4] {
-    let index = nested_uniform_scramble(index, seed);
-    std::array::from_fn(|d| {
-        let mut x = 0u32;
-        let mut i = index;
-        let mut k = 0;
-        while i != 0 {
-            if i & 1 != 0 {
-                x ^= SOBOL[d][k];
-            }
-            i >>= 1;
-            k += 1;
+    let mut i = nested_uniform_scramble(index, seed);
+    // One pass over the set bits of the index for all four coordinates.
+    let mut x = [0u32; 4];
+    while i != 0 {
+        let k = i.trailing_zeros() as usize;
+        for d in 0..4 {
+            x[d] ^= SOBOL[d][k];
         }
-        let s = mix64((u64::from(seed) << 8) | (d as u64 + 1)) as u32;
-        f64::from(nested_uniform_scramble(x, s)) * (1.0 / 4_294_967_296.0)
+        i &= i - 1;
+    }
+    std::array::from_fn(|d| {
+        let s = hash32(seed ^ (d as u32 + 1).wrapping_mul(0x9E37_79B9));
+        f64::from(nested_uniform_scramble(x[d], s)) * (1.0 / 4_294_967_296.0)
     })
+}
+
+/// A 32-bit integer hash (C. Wellons' "lowbias32", 2018): the coordinates' scrambling seeds.
+fn hash32(mut x: u32) -> u32 {
+    x ^= x >> 16;
+    x = x.wrapping_mul(0x7FEB_352D);
+    x ^= x >> 15;
+    x = x.wrapping_mul(0x846C_A68B);
+    x ^ (x >> 16)
 }
 
 /// Burley 2020, listing 1: a permutation of the 2³² values in which each bit depends only on
