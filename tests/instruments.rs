@@ -88,13 +88,14 @@ fn singly_refracting_stone_stays_dark_in_the_polariscope() {
     for turn in [0.0, 22.5, 45.0, 67.5] {
         iso.instrument = Instrument::Polariscope { turn_deg: turn };
         biref.instrument = Instrument::Polariscope { turn_deg: turn };
-        dark = dark.max(render(&iso, 4).0);
-        bright = bright.max(render(&biref, 4).0);
+        dark = dark.max(render(&iso, 16).0);
+        bright = bright.max(render(&biref, 16).0);
     }
     // Only the Fresnel rotation of the polarization at oblique facets and in total internal
-    // reflection lets light through an isotropic stone: 0.09 of the birefringent one's
-    // brightest when measured (2026-12-13); a stone that leaked like a birefringent one
-    // would read near 1.
+    // reflection lets light through an isotropic stone: 0.10 of the birefringent one's
+    // brightest when measured (2026-12-13, 16 spp; 0.09 at 64 spp); a stone that leaked like
+    // a birefringent one would read near 1. (At 4 spp one rare bright path through the
+    // 32×32 image could read 0.22.)
     assert!(
         dark < 0.2 * bright,
         "isotropic {dark:.4} vs birefringent {bright:.4}"

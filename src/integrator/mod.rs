@@ -153,10 +153,18 @@ pub fn radiance(
     stats: &mut PathStats,
 ) -> StokesRgb {
     let x = scene.camera.frame_x(ray.dir);
+    let channels = if scene.models.spectral { CHANNELS } else { 3 };
     if scene.models.polarized {
-        trace(scene, ray, Polarized::start(x), samples, rng, stats)
+        trace(
+            scene,
+            ray,
+            Polarized::start(x, channels),
+            samples,
+            rng,
+            stats,
+        )
     } else {
-        trace(scene, ray, Scalar::start(x), samples, rng, stats)
+        trace(scene, ray, Scalar::start(x, channels), samples, rng, stats)
     }
 }
 

@@ -22,7 +22,10 @@ pub type StokesCh = [[f64; 4]; CHANNELS];
 
 pub trait Transport: Clone {
     /// At the camera; `frame_x` is the camera frame's x axis for this ray (⟂ the ray).
-    fn start(frame_x: DVec3) -> Self;
+    /// `channels`: how many channels carry light (3 in RGB, whose fourth is unused, 4 with
+    /// wavelengths); the others start at zero, so that they neither cost work nor keep a
+    /// path alive in Russian roulette (an unused channel that never absorbs would).
+    fn start(frame_x: DVec3, channels: usize) -> Self;
     /// One interface event, with the Mueller matrix of each channel (they differ only for
     /// dispersive stones); `light_dir` is the direction the light travels on the segment
     /// between this event and the camera side (−camera ray).
@@ -53,8 +56,12 @@ pub struct Scalar {
 }
 
 impl Transport for Scalar {
-    fn start(_: DVec3) -> Self {
-        Self { beta: DVec4::ONE }
+    fn start(_: DVec3, channels: usize) -> Self {
+        Self {
+            beta: DVec4::from(std::array::from_fn(
+                |c| if c < channels { 1.0 } else { 0.0 },
+            )),
+        }
     }
 
     fn interact(&mut self, it: &Interaction, m: &[Mueller], _: DVec3) {
@@ -108,6 +115,8 @@ impl Transport for Scalar {
 pub struct Polarized {
     m: [Mueller; CHANNELS],
     frame: Frame,
+    /// Channels that carry light (the others stay zero and are skipped).
+    n: usize,
 }
 
 impl Polarized {
@@ -117,7 +126,7 @@ impl Polarized {
             && from.dot(cur) < 1.0 - 1e-12
         {
             let r = rotate_stokes_basis(light_dir, from, cur);
-            for m in &mut self.m {
+            for m in &mut self.m[..self.n] {
                 *m = *m * r;
             }
         }
@@ -125,10 +134,18 @@ impl Polarized {
 }
 
 impl Transport for Polarized {
-    fn start(frame_x: DVec3) -> Self {
+    fn start(frame_x: DVec3, channels: usize) -> Self {
+        let n = channels.min(CHANNELS);
         Self {
-            m: [Mueller::IDENTITY; CHANNELS],
+            m: std::array::from_fn(|c| {
+                if c < n {
+                    Mueller::IDENTITY
+                } else {
+                    Mueller([[0.0; 4]; 4])
+                }
+            }),
             frame: Frame::Basis(frame_x),
+            n,
         }
     }
 
@@ -136,11 +153,11 @@ impl Transport for Polarized {
         self.rotate_from(it.out_frame, light_dir);
         if let [shared] = m {
             let e = shared.scaled(it.weight);
-            for mc in &mut self.m {
+            for mc in &mut self.m[..self.n] {
                 *mc = *mc * e;
             }
         } else {
-            for c in 0..CHANNELS {
+            for c in 0..self.n {
                 self.m[c] = self.m[c] * m[c].scaled(it.weight);
             }
         }
@@ -157,13 +174,13 @@ impl Transport for Polarized {
     fn absorb(&mut self, a: &Absorption, light_dir: DVec3) {
         match a {
             Absorption::Scalar(t) => {
-                for c in 0..CHANNELS {
+                for c in 0..self.n {
                     self.m[c] = self.m[c].scaled(t[c]);
                 }
             }
             Absorption::Diattenuator { frame_x, .. } | Absorption::Retarder { frame_x, .. } => {
                 self.rotate_from(Frame::Basis(*frame_x), light_dir);
-                for c in 0..CHANNELS {
+                for c in 0..self.n {
                     self.m[c] = self.m[c] * a.mueller(c);
                 }
                 self.frame = Frame::Basis(*frame_x);
@@ -173,7 +190,7 @@ impl Transport for Polarized {
 
     fn diffuse(&mut self, albedo: DVec4, next_dir: DVec3) {
         // A Lambertian surface depolarizes: only the first column survives.
-        for c in 0..CHANNELS {
+        for c in 0..self.n {
             for row in &mut self.m[c].0 {
                 row[0] *= albedo[c];
                 row[1] = 0.0;
@@ -185,7 +202,7 @@ impl Transport for Polarized {
     }
 
     fn scale(&mut self, s: f64) {
-        for m in &mut self.m {
+        for m in &mut self.m[..self.n] {
             *m = m.scaled(s);
         }
     }
