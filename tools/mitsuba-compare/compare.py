@@ -93,8 +93,8 @@ def mitsuba_scene(sc, obj, integrator="volpathmis", sampler="independent"):
     Camera: `perspective` with `fov_axis = "y"` (gemscope's fov_deg is vertical), looking
     from `position` at `look_at` with `up`; `box` filter (gemscope draws each sample
     uniformly over the pixel's square); `independent` sampler (gemscope's samples are
-    independent in every dimension but the wavelengths, which follow a randomly shifted
-    golden-ratio lattice over each pixel's samples), or `ldsampler` (Mitsuba's
+    independent in every dimension but the wavelengths and the first three branch choices,
+    which follow a per-pixel Owen-scrambled Sobol' sequence), or `ldsampler` (Mitsuba's
     low-discrepancy sampler, stratified in every dimension, the wavelengths included) for
     the pairs that say so. Light: `constant` emitter (uniform radiance on the sphere of
     directions) = gemscope's ISO dome with ground = zenith. Stone: the mesh with flat face
@@ -459,9 +459,9 @@ def report(results, meta, path):
              f"ground = zenith and no head shadow; Mitsuba `constant`), perspective camera at "
              f"{sc['position']} looking at {sc['look_at']}, vertical fov {sc['fov']}° (Mitsuba "
              f"`fov_axis = \"y\"`), {sc['width']}×{sc['height']}, box pixel filter, "
-             f"independent samples (except gemscope's wavelengths, a randomly shifted "
-             f"golden-ratio lattice over each pixel's samples, and Mitsuba's `ldsampler` where "
-             f"stated), max_depth {sc['max_depth']} in both (the same count: 1 = only the light "
+             f"independent samples (except gemscope's wavelengths and first three branch "
+             f"choices, a per-pixel Owen-scrambled Sobol' sequence, and Mitsuba's `ldsampler` "
+             f"where stated), max_depth {sc['max_depth']} in both (the same count: 1 = only the light "
              f"seen directly; a path of k interface events reaches the dome if k < max_depth).")
     L.append("")
     L.append("Mitsuba gets the stone exactly as gemscope renders it (`gemscope mesh compare.toml "
@@ -643,9 +643,15 @@ def main():
                                "variant": "llvm_ad_spectral_polarized", "integrator": "volpath",
                                "sets": ["render.colour=spectral", "render.polarization=on"],
                                "ref_spp": 1024},
-        # gemscope stratifies each pixel's wavelengths (a shifted golden-ratio lattice), so the
-        # spectral pairs are also run against Mitsuba's own stratified sampler: low-discrepancy
-        # in every dimension, the wavelengths included. Same references (both unbiased).
+        # gemscope stratifies each pixel's wavelengths and first branch choices (an
+        # Owen-scrambled Sobol' sequence per pixel), so every model is also run against
+        # Mitsuba's own stratified sampler: low-discrepancy in every dimension. Same
+        # references (both unbiased).
+        "rgb-ld": {"name": "rgb-ld",
+                   "label": "RGB, unpolarized: gemscope against Mitsuba llvm_ad_rgb with `ldsampler`",
+                   "variant": "llvm_ad_rgb", "sampler": "ldsampler",
+                   "sets": ["render.colour=rgb", "render.polarization=off"],
+                   "refs_of": "rgb"},
         "spectral-ld": {"name": "spectral-ld",
                         "label": "Spectral, unpolarized: gemscope against Mitsuba llvm_ad_spectral with `ldsampler`",
                         "variant": "llvm_ad_spectral", "sampler": "ldsampler",

@@ -56,5 +56,5 @@ HOME="$PWD/$WORK/home" "$VENV/bin/python" tools/mitsuba-compare/compare.py \
     --work "$WORK/renders" \
     --out docs/mitsuba-comparison.md \
     --command "tools/mitsuba-compare/run.sh${*:+ $*}" \
-    --pairs rgb,rgb-volpath,scalar-rgb,spectral,spectral-polarized,spectral-ld,spectral-polarized-ld \
+    --pairs rgb,rgb-ld,rgb-volpath,scalar-rgb,spectral,spectral-ld,spectral-polarized,spectral-polarized-ld \
     "$@"
