@@ -136,6 +136,9 @@ pub struct PathSamples {
 
 pub const LATTICE_EVENTS: usize = 3;
 
+/// Russian roulette spares every path that still carries this fraction of its light.
+const RR_THRESHOLD: f64 = 0.1;
+
 /// The branch-choice sample of the next stone event: the lattice's for the first ones.
 fn event_sample(samples: &PathSamples, events: &mut usize, rng: &mut Rng) -> f64 {
     let u = samples.events.get(*events).copied();
@@ -381,13 +384,21 @@ fn trace<T: Transport>(
                 }
             }
         }
-        // Russian roulette on the throughput alone (pbrt-v4 §13.1.4): a path still carrying all
-        // its light is never killed. A fixed survival cap (say 0.95) would multiply the weight
-        // of every survivor by 1/0.95 per bounce, and in a clear high-index stone, which traps
-        // light by total internal reflection for hundreds of bounces, that makes the variance
-        // infinite (the stability sweep's white furnace at n = 3 showed it).
+        // Russian roulette on the throughput alone (Arvo & Kirk, SIGGRAPH 1990; pbrt-v4
+        // §13.1.4 uses the same rule with a threshold of 1): a path carrying at least
+        // RR_THRESHOLD of its light is never killed, a fainter one survives with probability
+        // throughput / RR_THRESHOLD and then carries RR_THRESHOLD. With a threshold of 1 every
+        // absorbing stone's paths were culled from their fourth event on, and that roulette
+        // was most of a spectral render's noise: on the Mitsuba comparison's stone at 16 spp
+        // the rel. error fell from 0.047 to 0.024 with 0.1 (0.25 gave the same), on the
+        // default scene from 0.117 to 0.106, for 3–8 % more segments per path
+        // (docs/performance.md, session 4). A fixed survival cap (say 0.95) would instead
+        // multiply the weight of every survivor by 1/0.95 per bounce, and in a clear
+        // high-index stone, which traps light by total internal reflection for hundreds of
+        // bounces, that makes the variance infinite (the stability sweep's white furnace at
+        // n = 3 showed it); here a survivor's weight never exceeds RR_THRESHOLD.
         if depth >= 3 {
-            let q = beta.throughput().max_element().min(1.0);
+            let q = (beta.throughput().max_element() / RR_THRESHOLD).min(1.0);
             if !(q > 0.0) || (q < 1.0 && rng.next_f64() >= q) {
                 break;
             }
