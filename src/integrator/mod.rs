@@ -124,22 +124,26 @@ fn cosine_hemisphere(u1: f64, u2: f64) -> DVec3 {
     DVec3::new(r * phi.cos(), r * phi.sin(), (1.0 - u1).max(0.0).sqrt())
 }
 
-/// The sample values of a path that the pixel's lattice stratifies (each uniform in [0, 1)):
-/// the wavelengths, and the branch choices of the path's first [`LATTICE_EVENTS`] stone
+/// The sample values of a path that the pixel's scrambled Sobol' sequence stratifies
+/// ([`crate::sampling::sobol_owen`]; each uniform in [0, 1)): the wavelengths, and the
+/// branch choices of the path's first [`STRATIFIED_EVENTS`] stone
 /// events, where most of a stone's noise is made (reflected or refracted at the first
 /// facet, out or back at the next). Every later choice draws from the path's own stream.
 #[derive(Clone, Copy, Debug)]
 pub struct PathSamples {
     pub u_lambda: f64,
-    pub events: [f64; LATTICE_EVENTS],
+    pub events: [f64; STRATIFIED_EVENTS],
 }
 
-pub const LATTICE_EVENTS: usize = 3;
+/// Stone events whose branch choice is stratified: the three coordinates of the pixel's
+/// four-dimensional sequence after the wavelengths'. The first event gives most of the gain
+/// (RGB error 0.0207 with it alone, 0.0180 with three; docs/performance.md, session 4).
+pub const STRATIFIED_EVENTS: usize = 3;
 
 /// Russian roulette spares every path that still carries this fraction of its light.
 const RR_THRESHOLD: f64 = 0.1;
 
-/// The branch-choice sample of the next stone event: the lattice's for the first ones.
+/// The branch-choice sample of the next stone event: the stratified ones first.
 fn event_sample(samples: &PathSamples, events: &mut usize, rng: &mut Rng) -> f64 {
     let u = samples.events.get(*events).copied();
     *events += 1;

@@ -8,7 +8,7 @@
 //!   unbiased spectral → XYZ estimator, with the renderer's normalisation convention
 //!   (lights emit D65 scaled to Y = 1; see [`sampling`]).
 //! - [`path`]: one path's wavelengths with their basis, white light and sRGB weights
-//!   evaluated once, and the per-pixel lattice that chooses them.
+//!   evaluated once, and how a pixel's stratified sample chooses them.
 //! - [`rgb_basis`](mod@rgb_basis): RGB absorption coefficients / reflectances → smooth spectra.
 //!
 //! References are in each module's documentation; the physics reference sheet is

@@ -20,12 +20,12 @@ use super::colour::{CIE_Y_INTEGRAL, cmf, xyz_to_linear_srgb};
 use super::rgb_basis::rgb_basis;
 use super::sampling::{N_LAMBDA, Wavelengths, illuminant_d65_normalized, sample_visible};
 
-/// The wavelength sample `u` ∈ [0, 1) for a pixel sample whose lattice value is `within` and
+/// The wavelength sample `u` ∈ [0, 1) for a pixel sample whose stratified value is `within` and
 /// whose per-sample random number is `r` (both uniform in [0, 1)).
 ///
 /// [`sample_visible`] spaces the four wavelengths a quarter of the unit interval apart, so the
 /// set depends only on `u` modulo ¼ and the quarter picks which of them is the hero. The
-/// position within the quarter is the lattice's; the quarter comes from `r`, so the hero
+/// position within the quarter is the stratified value; the quarter comes from `r`, so the hero
 /// (which alone survives a dispersive refraction) is still drawn uniformly. Each `u` is
 /// exactly uniform on [0, 1) when `within` and `r` are.
 pub fn wavelength_sample(within: f64, r: f64) -> f64 {
