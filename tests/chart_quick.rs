@@ -35,12 +35,18 @@ fn the_quick_chart_runs_and_auto_never_sits_on_a_visible_bias() {
             .auto()
             .unwrap_or_else(|| panic!("{}: no auto curve", s.name));
         assert!(svg.contains("(auto)"), "{}: auto not marked", s.name);
+        // At 40×40 px and 64 spp a bias of ΔE 1 cannot be told from noise where fireflies are
+        // (the unbiased full model's own floor estimate reads about 2.9 on the diamond and
+        // above 1 on the calcite rhomb), so a bias counts as visible here only beyond that
+        // resolution too; the full chart (docs/speed-vs-accuracy.md, 96×96 px, 128 spp)
+        // checks ΔE 1 at its finer resolution.
         assert!(
-            auto.excess_delta_e < 1.0,
-            "{}: auto ({}) costs ΔE {:.2} beyond the full model",
+            auto.excess_delta_e < 1.0f64.max(s.resolution_delta_e),
+            "{}: auto ({}) costs ΔE {:.2} beyond the full model (resolution {:.2})",
             s.name,
             auto.label,
-            auto.excess_delta_e
+            auto.excess_delta_e,
+            s.resolution_delta_e
         );
         for c in &s.curves {
             assert_eq!(c.points.len(), 6, "{} {}: 2 … 64 spp", s.name, c.label);

@@ -207,6 +207,10 @@ pub struct SceneChart {
     pub curves: Vec<Curve>,
     /// Why the auto mode chose its models (from the scene's resolution).
     pub auto_reasons: Vec<String>,
+    /// The floor estimated for the unbiased full model at the reference's bounce limit: the
+    /// smallest bias this run can tell from noise.
+    #[serde(default)]
+    pub resolution_delta_e: f64,
 }
 
 impl SceneChart {
@@ -434,6 +438,7 @@ pub fn chart_scene(
         reference_noise_rel_rmse: reference.noise_rel_rmse,
         curves,
         auto_reasons,
+        resolution_delta_e: control_floor,
     })
 }
 
