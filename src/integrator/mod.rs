@@ -394,8 +394,8 @@ fn trace<T: Transport>(
         // throughput / RR_THRESHOLD and then carries RR_THRESHOLD. With a threshold of 1 every
         // absorbing stone's paths were culled from their fourth event on, and that roulette
         // was most of a spectral render's noise: on the Mitsuba comparison's stone at 16 spp
-        // the rel. error fell from 0.047 to 0.024 with 0.1 (0.25 gave the same), on the
-        // default scene from 0.117 to 0.106, for 3–8 % more segments per path
+        // the spectral rel. error fell from 0.044 to 0.019 with 0.1 (0.25 gave the same), on
+        // the default scene from 0.117 to 0.106, for 3–8 % more segments per path
         // (docs/performance.md, session 4). A fixed survival cap (say 0.95) would instead
         // multiply the weight of every survivor by 1/0.95 per bounce, and in a clear
         // high-index stone, which traps light by total internal reflection for hundreds of

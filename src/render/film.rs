@@ -118,12 +118,8 @@ impl Film {
     }
 
     /// Each pixel's sum times 1/spp, row-major from the top-left.
-    fn means<T: Copy + Default, const N: usize>(
-        &self,
-        sums: impl Fn(&TileSums) -> &[[f64; N]],
-        out: impl Fn([f32; N]) -> T,
-    ) -> Vec<T> {
-        let mut image = vec![T::default(); self.width as usize * self.height as usize];
+    fn means<const N: usize>(&self, sums: impl Fn(&TileSums) -> &[[f64; N]]) -> Vec<[f32; N]> {
+        let mut image = vec![[0.0; N]; self.width as usize * self.height as usize];
         let k = if self.spp > 0 {
             1.0 / self.spp as f64
         } else {
@@ -133,7 +129,7 @@ impl Film {
             for (row, src) in sums(s).chunks_exact(tile.w as usize).enumerate() {
                 let start = ((tile.y0 + row as u32) * self.width + tile.x0) as usize;
                 for (dst, v) in image[start..start + src.len()].iter_mut().zip(src) {
-                    *dst = out(v.map(|x| (x * k) as f32));
+                    *dst = v.map(|x| (x * k) as f32);
                 }
             }
         }
@@ -142,12 +138,12 @@ impl Film {
 
     /// Mean radiance per pixel, row-major from the top-left.
     pub fn mean(&self) -> Vec<PixelStokes> {
-        self.means(|s| &s.0, |v| v)
+        self.means(|s| &s.0)
     }
 
     /// Mean path statistics per pixel and sample, in the order of [`Film::mean`].
     pub fn mean_paths(&self) -> Vec<PixelPaths> {
-        self.means(|s| &s.1, |v| v)
+        self.means(|s| &s.1)
     }
 
     /// Adds `count` samples per pixel, numbered from the film's current count. Returns false,
