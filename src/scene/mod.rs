@@ -195,7 +195,9 @@ impl Floor {
         }
         if self.grid > 0.0 && self.line_width > 0.0 {
             let near = |v: f64| {
-                let f = (v / self.grid).rem_euclid(1.0) * self.grid;
+                // The fraction as w − ⌊w⌋: `rem_euclid` is a software `fmod`.
+                let w = v / self.grid;
+                let f = (w - w.floor()) * self.grid;
                 f.min(self.grid - f) < 0.5 * self.line_width
             };
             if near(p.x) || near(p.y) {

@@ -83,10 +83,50 @@ pub fn cmf(lambda_nm: f64) -> [f64; 3] {
     if !(CMF_LAMBDA_MIN..=CMF_LAMBDA_MAX).contains(&lambda_nm) {
         return [0.0; 3];
     }
+    // t ≥ 0 here, so truncation is the floor (`f64::floor` is a libm call on the x86-64
+    // baseline, which has no SSE4.1 rounding instruction: 1.5 % of a spectral path).
     let t = lambda_nm - CMF_LAMBDA_MIN;
-    let i = (t.floor() as usize).min(CMF_LEN - 2);
+    let i = (t as usize).min(CMF_LEN - 2);
     let f = t - i as f64;
     let (a, b) = (CIE1931_2DEG[i], CIE1931_2DEG[i + 1]);
+    [
+        a[0] + (b[0] - a[0]) * f,
+        a[1] + (b[1] - a[1]) * f,
+        a[2] + (b[2] - a[2]) * f,
+    ]
+}
+
+/// The table of [`cmf`] taken to linear sRGB ([`XYZ_TO_SRGB`] applied to each 1 nm entry),
+/// so that [`cmf_linear_srgb`] interpolates it directly: the matrix is linear, so this equals
+/// `xyz_to_linear_srgb(cmf(λ))` up to rounding (tested), without the 3×3 product per lookup.
+const CMF_SRGB: [[f64; 3]; CMF_LEN] = cmf_srgb_table();
+
+const fn cmf_srgb_table() -> [[f64; 3]; CMF_LEN] {
+    let mut t = [[0.0; 3]; CMF_LEN];
+    let mut i = 0;
+    while i < CMF_LEN {
+        let v = CIE1931_2DEG[i];
+        let mut r = 0;
+        while r < 3 {
+            let m = XYZ_TO_SRGB[r];
+            t[i][r] = m[0] * v[0] + m[1] * v[1] + m[2] * v[2];
+            r += 1;
+        }
+        i += 1;
+    }
+    t
+}
+
+/// `xyz_to_linear_srgb(cmf(λ))`, to rounding: the colour-matching functions in linear sRGB,
+/// interpolated like [`cmf`]; `[0, 0, 0]` outside 360–830 nm (and for NaN).
+pub fn cmf_linear_srgb(lambda_nm: f64) -> [f64; 3] {
+    if !(CMF_LAMBDA_MIN..=CMF_LAMBDA_MAX).contains(&lambda_nm) {
+        return [0.0; 3];
+    }
+    let t = lambda_nm - CMF_LAMBDA_MIN;
+    let i = (t as usize).min(CMF_LEN - 2);
+    let f = t - i as f64;
+    let (a, b) = (CMF_SRGB[i], CMF_SRGB[i + 1]);
     [
         a[0] + (b[0] - a[0]) * f,
         a[1] + (b[1] - a[1]) * f,
@@ -101,7 +141,7 @@ pub fn d65(lambda_nm: f64) -> f64 {
         return 0.0;
     }
     let t = (lambda_nm - D65_LAMBDA_MIN) / D65_STEP;
-    let i = (t.floor() as usize).min(D65_LEN - 2);
+    let i = (t as usize).min(D65_LEN - 2);
     let f = t - i as f64;
     D65[i] + (D65[i + 1] - D65[i]) * f
 }
@@ -196,6 +236,22 @@ mod tests {
         assert_eq!(d65(300.0), 0.0341);
         let x = cmf(600.0);
         assert!((x[0] - 1.0622).abs() < 1e-4 && (x[1] - 0.631).abs() < 1e-4);
+    }
+
+    #[test]
+    fn cmf_in_linear_srgb_is_the_matrix_applied() {
+        for k in 0..=4800 {
+            let l = 359.0 + k as f64 * 0.1;
+            let direct = xyz_to_linear_srgb(cmf(l));
+            let table = cmf_linear_srgb(l);
+            for c in 0..3 {
+                assert!(
+                    (table[c] - direct[c]).abs() < 1e-14,
+                    "λ = {l}: {table:?} vs {direct:?}"
+                );
+            }
+        }
+        assert_eq!(cmf_linear_srgb(f64::NAN), [0.0; 3]);
     }
 
     #[test]

@@ -16,7 +16,7 @@
 //! is still uniform (unbiased) while the samples of one pixel spread over the spectrum
 //! instead of clumping: the colour noise of a spectral render falls faster than 1/√N.
 
-use super::colour::{CIE_Y_INTEGRAL, cmf, xyz_to_linear_srgb};
+use super::colour::{CIE_Y_INTEGRAL, cmf_linear_srgb};
 use super::rgb_basis::rgb_basis;
 use super::sampling::{N_LAMBDA, Wavelengths, illuminant_d65_normalized, sample_visible};
 
@@ -54,22 +54,27 @@ impl PathSpectrum {
         Self::new(sample_visible(u))
     }
 
+    /// Written as one plain loop: with `array::from_fn` and `map` (a closure per table) it
+    /// was 8 % of a spectral floor path's time, most of it in the closures' plumbing.
     pub fn new(wavelengths: Wavelengths) -> Self {
-        let l = wavelengths.lambda;
-        let srgb = std::array::from_fn(|i| {
-            let p = wavelengths.pdf[i];
-            if p == 0.0 {
-                return [0.0; 3];
-            }
-            let s = 1.0 / (p * N_LAMBDA as f64 * CIE_Y_INTEGRAL);
-            xyz_to_linear_srgb(cmf(l[i])).map(|c| c * s)
-        });
-        Self {
+        let mut s = Self {
             wavelengths,
-            basis: l.map(rgb_basis),
-            white: l.map(illuminant_d65_normalized),
-            srgb,
+            basis: [[0.0; 3]; N_LAMBDA],
+            white: [0.0; N_LAMBDA],
+            srgb: [[0.0; 3]; N_LAMBDA],
+        };
+        for i in 0..N_LAMBDA {
+            let l = wavelengths.lambda[i];
+            s.basis[i] = rgb_basis(l);
+            s.white[i] = illuminant_d65_normalized(l);
+            let p = wavelengths.pdf[i];
+            if p != 0.0 {
+                let k = 1.0 / (p * N_LAMBDA as f64 * CIE_Y_INTEGRAL);
+                let w = cmf_linear_srgb(l);
+                s.srgb[i] = [w[0] * k, w[1] * k, w[2] * k];
+            }
         }
+        s
     }
 
     /// `m + Σ_c (x_c − m)·b_c(λ)`, as `rgb_basis::combine`.
@@ -81,8 +86,13 @@ impl PathSpectrum {
 
     /// [`rgb_reflectance_to_spectrum`](super::rgb_reflectance_to_spectrum) at each wavelength.
     pub fn reflectance(&self, rgb: [f64; 3]) -> [f64; N_LAMBDA] {
-        let x = rgb.map(|v| if v > 0.0 { v.min(1.0) } else { 0.0 });
-        std::array::from_fn(|i| self.combine(x, i).clamp(0.0, 1.0))
+        let c = |v: f64| if v > 0.0 { v.min(1.0) } else { 0.0 };
+        let x = [c(rgb[0]), c(rgb[1]), c(rgb[2])];
+        let mut out = [0.0; N_LAMBDA];
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = self.combine(x, i).clamp(0.0, 1.0);
+        }
+        out
     }
 
     /// [`rgb_absorption_to_spectrum`](super::rgb_absorption_to_spectrum) at each wavelength.
@@ -98,8 +108,11 @@ impl PathSpectrum {
         if !(s > 0.0) {
             return [0.0; N_LAMBDA];
         }
-        let r = self.reflectance(rgb.map(|c| c / s));
-        std::array::from_fn(|i| s * self.white[i] * r[i])
+        let mut r = self.reflectance([rgb[0] / s, rgb[1] / s, rgb[2] / s]);
+        for (r, w) in r.iter_mut().zip(self.white) {
+            *r *= s * w;
+        }
+        r
     }
 
     /// Linear sRGB of the radiance carried at the wavelengths: `xyz_to_linear_srgb(to_xyz(..))`.
@@ -120,6 +133,7 @@ mod tests {
     use crate::sampling::sobol_owen;
     use crate::spectrum::{
         rgb_absorption_to_spectrum, rgb_reflectance_to_spectrum, sample_visible, to_xyz,
+        xyz_to_linear_srgb,
     };
 
     const TRIPLES: [[f64; 3]; 6] = [

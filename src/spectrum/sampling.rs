@@ -114,11 +114,16 @@ pub fn sample_visible_wavelength(u: f64) -> f64 {
 /// dλ/du = 138.888889 · 1.82750197 / (1 − x²), i.e. p = (1 − x²) / 253.8197…, which is
 /// [`visible_wavelength_pdf`] since 0.0072 · 138.888889 = 1 (to 10⁻⁹) makes cosh² = 1/(1 − x²)
 /// (the two agree to 3·10⁻⁸, tested; this one is the exact density of the map).
+///
+/// atanh x is taken as ½ ln((1 + x)/(1 − x)): glibc's `log1p`, behind `f64::atanh`, was 9 %
+/// of a spectral path's time on the floor (four calls per path), `ln` costs half of it, and
+/// for |x| ≤ 0.97 the two agree to 10⁻¹² nm in λ (tested), far below any table's step.
 fn sample_visible_with_pdf(u: f64) -> (f64, f64) {
     const SCALE: f64 = 138.888889;
     const SLOPE: f64 = 1.82750197;
     let x = 0.85691062 - SLOPE * u.clamp(0.0, 1.0);
-    (538.0 - SCALE * x.atanh(), (1.0 - x * x) / (SCALE * SLOPE))
+    let atanh = 0.5 * ((1.0 + x) / (1.0 - x)).ln();
+    (538.0 - SCALE * atanh, (1.0 - x * x) / (SCALE * SLOPE))
 }
 
 /// Hero-wavelength sampling with the visible-response density (pbrt-v4
@@ -389,9 +394,12 @@ mod tests {
         assert_eq!(visible_wavelength_pdf(359.0), 0.0);
         // Inside the range (the ends map to 360 and 830 nm only to 10⁻⁵ nm).
         for k in 1..1000 {
-            let (l, p) = sample_visible_with_pdf(k as f64 / 1000.0);
+            let u = k as f64 / 1000.0;
+            let (l, p) = sample_visible_with_pdf(u);
             let fit = visible_wavelength_pdf(l);
             assert!((p / fit - 1.0).abs() < 3e-8, "λ = {l}: {p} vs {fit}");
+            let exact = 538.0 - 138.888889 * (0.85691062 - 1.82750197 * u).atanh();
+            assert!((l - exact).abs() < 1e-12, "λ = {l} vs {exact}");
         }
         assert!((sample_visible_wavelength(0.0) - 360.0).abs() < 0.5);
         assert!((sample_visible_wavelength(1.0) - 830.0).abs() < 0.5);
