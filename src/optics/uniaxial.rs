@@ -793,6 +793,92 @@ fn solve4(mut m: [[Complex64; 4]; 4], mut b: [[Complex64; 4]; 2]) -> Option<[[Co
     Some(b)
 }
 
+/// [`solve4`] for a system one of whose media is isotropic, with its two columns `[js, jp]`
+/// (the s and the p wave of [`mode_pair`]) eliminated in closed form.
+///
+/// An isotropic s wave (E = s) has no E·e₂ and no H̃·s component, and a p wave
+/// (E = N × s / n, H̃ = −n s) no E·s and no H̃·e₂ one (module doc: the boundary rows are E·s,
+/// E·e₂, H̃·s, H̃·e₂). So the s unknown enters only rows 0 and 3 and the p unknown only rows 1
+/// and 2; a cross-multiplied difference of each pair of rows removes it, which leaves a 2×2
+/// system for the crystal's two waves, solved with partial pivoting and the same singularity
+/// test as [`solve4`]; the isotropic amplitudes follow from the row with the larger
+/// coefficient. Only the first `columns` right-hand sides are solved (the others stay zero,
+/// as they are for a crystal eigenwave's single column). Those zeros are exact in exact arithmetic only, so the coefficients that are
+/// zero up to rounding are dropped: the answers agree with [`solve4`]'s to rounding (tested).
+/// Solving the 4×4 system this way costs about a third of the general elimination; the
+/// interface problem was the largest single cost of a full-model render (docs/performance.md,
+/// session 5).
+fn solve_isotropic_block(
+    m: &[[Complex64; 4]; 4],
+    b: &[[Complex64; 4]; 2],
+    columns: usize,
+    [js, jp]: [usize; 2],
+) -> Option<[[Complex64; 4]; 2]> {
+    let [ja, jb] = match js {
+        0 => [2, 3],
+        _ => [0, 1],
+    };
+    // Each isotropic unknown's pair of rows: (the row eliminated against, the one kept).
+    let pair = |j: usize, r0: usize, r1: usize| {
+        let (c0, c1) = (m[r0][j], m[r1][j]);
+        // c1·row r0 − c0·row r1 has no column-j term.
+        let row = |k: usize| c1 * m[r0][k] - c0 * m[r1][k];
+        let rhs = |rhs: &[Complex64; 4]| c1 * rhs[r0] - c0 * rhs[r1];
+        ([row(ja), row(jb)], [rhs(&b[0]), rhs(&b[1])])
+    };
+    let (row_s, rhs_s) = pair(js, 0, 3);
+    let (row_p, rhs_p) = pair(jp, 1, 2);
+    let scale2 = [row_s[0], row_s[1], row_p[0], row_p[1]]
+        .iter()
+        .map(|z| z.norm_sqr())
+        .fold(0.0_f64, f64::max);
+    if !scale2.is_finite() || scale2 <= 0.0 {
+        return None;
+    }
+    // Partial pivoting on the crystal's first column.
+    let (top, bottom, rhs_top, rhs_bottom) = if row_s[0].norm_sqr() >= row_p[0].norm_sqr() {
+        (row_s, row_p, rhs_s, rhs_p)
+    } else {
+        (row_p, row_s, rhs_p, rhs_s)
+    };
+    let tiny = |z: Complex64| {
+        let z2 = z.norm_sqr();
+        z2.is_nan() || z2 <= PIVOT_EPS * PIVOT_EPS * scale2
+    };
+    if tiny(top[0]) {
+        return None;
+    }
+    // Reciprocals once (a complex division is two real ones): the pivots, and the larger
+    // coefficient of each isotropic unknown, whose row gives that unknown back.
+    let inv_top = top[0].inv();
+    let f = bottom[0] * inv_top;
+    let d = bottom[1] - f * top[1];
+    if tiny(d) {
+        return None;
+    }
+    let inv_d = d.inv();
+    let back_row = |j: usize, r0: usize, r1: usize| {
+        let r = if m[r0][j].norm_sqr() >= m[r1][j].norm_sqr() {
+            r0
+        } else {
+            r1
+        };
+        (r, m[r][j].inv())
+    };
+    let (rs, inv_s) = back_row(js, 0, 3);
+    let (rp, inv_p) = back_row(jp, 1, 2);
+    let mut x = [[Complex64::ZERO; 4]; 2];
+    for (c, out) in x.iter_mut().enumerate().take(columns) {
+        let xb = (rhs_bottom[c] - f * rhs_top[c]) * inv_d;
+        let xa = (rhs_top[c] - top[1] * xb) * inv_top;
+        out[ja] = xa;
+        out[jb] = xb;
+        out[js] = (b[c][rs] - m[rs][ja] * xa - m[rs][jb] * xb) * inv_s;
+        out[jp] = (b[c][rp] - m[rp][ja] * xa - m[rp][jb] * xb) * inv_p;
+    }
+    Some(x)
+}
+
 /// Solve the plane-interface problem for any combination of isotropic and uniaxial media
 /// (isotropic → crystal, crystal → isotropic with internal reflection and TIR, crystal →
 /// crystal, isotropic → isotropic).
@@ -810,6 +896,26 @@ pub fn interface(
     normal: DVec3,
     incident: IncidentWave,
     to: &Medium,
+) -> Option<InterfaceResult> {
+    interface_solved(k_in, normal, incident, to, Solver::Structured)
+}
+
+/// How [`interface_solved`] solves its 4×4 system.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Solver {
+    /// [`solve_isotropic_block`] when one medium is isotropic, else [`solve4`].
+    Structured,
+    /// Always [`solve4`] (the reference the structured solve is tested against).
+    #[cfg_attr(not(test), allow(dead_code))]
+    General,
+}
+
+fn interface_solved(
+    k_in: DVec3,
+    normal: DVec3,
+    incident: IncidentWave,
+    to: &Medium,
+    solver: Solver,
 ) -> Option<InterfaceResult> {
     let from = incident.medium();
     let mode_in = match incident {
@@ -867,10 +973,14 @@ pub fn interface(
             propagating: true,
         });
     }
-    let x = solve4(m, rhs)?;
-
     let from_iso = matches!(from, Medium::Isotropic(_));
     let to_iso = matches!(to, Medium::Isotropic(_));
+    let x = match (solver, from_iso, to_iso) {
+        (Solver::Structured, true, false) => solve_isotropic_block(&m, &rhs, columns, [0, 1])?,
+        (Solver::Structured, false, true) => solve_isotropic_block(&m, &rhs, columns, [2, 3])?,
+        _ => solve4(m, rhs)?,
+    };
+
     // Written out rather than `std::array::from_fn`, whose guard-and-push construction
     // copied each 150-byte mode through memcpy (15 % of a full-model render's profile).
     let mode = |j: usize| -> OutgoingMode {

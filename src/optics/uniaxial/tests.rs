@@ -358,8 +358,62 @@ fn cfg() -> ProptestConfig {
     }
 }
 
+/// Amplitudes of the structured and the general solve agree to `tol` (relative to 1 + |z|).
+fn same_solution(a: &InterfaceResult, b: &InterfaceResult, tol: f64) -> Result<(), TestCaseError> {
+    for (ma, mb) in a.modes.iter().zip(&b.modes) {
+        prop_assert_eq!(ma.kind, mb.kind);
+        prop_assert_eq!(ma.propagating, mb.propagating);
+        for c in 0..2 {
+            for (za, zb) in [
+                (ma.amplitude[c], mb.amplitude[c]),
+                (ma.flux_row[c], mb.flux_row[c]),
+            ] {
+                prop_assert!(
+                    (za - zb).norm() <= tol * (1.0 + zb.norm()),
+                    "{:?} column {}: {} vs {}",
+                    ma.kind,
+                    c,
+                    za,
+                    zb
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(cfg())]
+
+    /// The closed-form elimination of the isotropic side gives the general elimination's
+    /// answer, from either side, at any angle (total internal reflection and evanescent waves
+    /// included), to rounding.
+    #[test]
+    fn structured_solve_equals_the_general_one(
+        n_iso in 1.0f64..2.6, no in 1.3f64..2.6, ne in 1.3f64..2.6,
+        axis in unit(), normal in unit(), k in unit(), m in mode(),
+    ) {
+        let x = Uniaxial::new(no, ne, axis);
+        let (iso, crystal) = (Medium::Isotropic(n_iso), Medium::Uniaxial(x));
+        let cases = [
+            (IncidentWave::Isotropic(n_iso), crystal),
+            (IncidentWave::Crystal(x, m), iso),
+        ];
+        for (incident, to) in cases {
+            let fast = interface_solved(k, normal, incident, &to, Solver::Structured);
+            let general = interface_solved(k, normal, incident, &to, Solver::General);
+            match (fast, general) {
+                (Some(a), Some(b)) => same_solution(&a, &b, 1e-10)?,
+                (None, None) => {}
+                // Near-singular systems may be rejected by one test and not the other; they
+                // occur only at grazing incidence.
+                (a, b) => {
+                    let grazing = x.ray_direction(m, k).dot(normal).abs().min(k.dot(normal).abs());
+                    prop_assert!(grazing < 1e-6, "{:?} vs {:?}", a.is_some(), b.is_some());
+                }
+            }
+        }
+    }
 
     #[test]
     fn energy_isotropic_to_crystal(
