@@ -111,9 +111,28 @@ impl Transport for Scalar {
     }
 }
 
+/// A polarized path's Mueller matrices (camera side first), one per channel.
+///
+/// While every event and absorption of the path has treated the channels alike up to a
+/// scalar (a stone without dispersion, absorption along eigenwaves, a Lambertian floor),
+/// the channels' matrices are one matrix times a per-channel factor, and the path keeps
+/// them so: a quarter of the 4×4 products. A per-channel event (a dispersive mirror
+/// reflection, a diattenuating or retarding segment) expands them once and for all.
+// The state lives on one path's stack; boxing the large variant would allocate per path.
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Debug)]
+enum Matrices {
+    /// Channel c carries `scale[c] · m`.
+    Shared {
+        m: Mueller,
+        scale: DVec4,
+    },
+    PerChannel([Mueller; CHANNELS]),
+}
+
 #[derive(Clone, Debug)]
 pub struct Polarized {
-    m: [Mueller; CHANNELS],
+    m: Matrices,
     frame: Frame,
     /// Channels that carry light (the others stay zero and are skipped).
     n: usize,
@@ -126,9 +145,33 @@ impl Polarized {
             && from.dot(cur) < 1.0 - 1e-12
         {
             let r = rotate_stokes_basis(light_dir, from, cur);
-            for m in &mut self.m[..self.n] {
-                *m = *m * r;
+            match &mut self.m {
+                Matrices::Shared { m, .. } => *m = *m * r,
+                Matrices::PerChannel(ms) => {
+                    for m in &mut ms[..self.n] {
+                        *m = *m * r;
+                    }
+                }
             }
+        }
+    }
+
+    /// The channels' own matrices, from here on.
+    fn per_channel(&mut self) -> &mut [Mueller; CHANNELS] {
+        if let Matrices::Shared { m, scale } = self.m {
+            self.m = Matrices::PerChannel(std::array::from_fn(|c| m.scaled(scale[c])));
+        }
+        match &mut self.m {
+            Matrices::PerChannel(ms) => ms,
+            Matrices::Shared { .. } => unreachable!("expanded above"),
+        }
+    }
+
+    /// Column `col` of channel `c`'s matrix.
+    fn column(&self, c: usize, col: usize) -> [f64; 4] {
+        match &self.m {
+            Matrices::Shared { m, scale } => std::array::from_fn(|i| m.0[i][col] * scale[c]),
+            Matrices::PerChannel(ms) => std::array::from_fn(|i| ms[c].0[i][col]),
         }
     }
 }
@@ -137,13 +180,10 @@ impl Transport for Polarized {
     fn start(frame_x: DVec3, channels: usize) -> Self {
         let n = channels.min(CHANNELS);
         Self {
-            m: std::array::from_fn(|c| {
-                if c < n {
-                    Mueller::IDENTITY
-                } else {
-                    Mueller([[0.0; 4]; 4])
-                }
-            }),
+            m: Matrices::Shared {
+                m: Mueller::IDENTITY,
+                scale: DVec4::from(std::array::from_fn(|c| if c < n { 1.0 } else { 0.0 })),
+            },
             frame: Frame::Basis(frame_x),
             n,
         }
@@ -151,37 +191,59 @@ impl Transport for Polarized {
 
     fn interact(&mut self, it: &Interaction, m: &[Mueller], light_dir: DVec3) {
         self.rotate_from(it.out_frame, light_dir);
-        if let [shared] = m {
-            let e = shared.scaled(it.weight);
-            for mc in &mut self.m[..self.n] {
-                *mc = *mc * e;
+        match (&mut self.m, m) {
+            (Matrices::Shared { m, scale }, [shared]) => {
+                *m = *m * *shared;
+                *scale *= it.weight;
             }
-        } else {
-            for c in 0..self.n {
-                self.m[c] = self.m[c] * m[c].scaled(it.weight);
+            (Matrices::PerChannel(ms), [shared]) => {
+                let e = shared.scaled(it.weight);
+                for mc in &mut ms[..self.n] {
+                    *mc = *mc * e;
+                }
+            }
+            _ => {
+                let n = self.n;
+                let ms = self.per_channel();
+                for c in 0..n {
+                    ms[c] = ms[c] * m[c].scaled(it.weight);
+                }
             }
         }
         self.frame = it.in_frame;
     }
 
     fn terminate_secondary(&mut self) {
-        self.m[0] = self.m[0].scaled(CHANNELS as f64);
-        for m in &mut self.m[1..] {
-            *m = Mueller([[0.0; 4]; 4]);
+        match &mut self.m {
+            Matrices::Shared { scale, .. } => {
+                *scale = DVec4::new(CHANNELS as f64 * scale.x, 0.0, 0.0, 0.0);
+            }
+            Matrices::PerChannel(ms) => {
+                ms[0] = ms[0].scaled(CHANNELS as f64);
+                for m in &mut ms[1..] {
+                    *m = Mueller([[0.0; 4]; 4]);
+                }
+            }
         }
     }
 
     fn absorb(&mut self, a: &Absorption, light_dir: DVec3) {
-        match a {
-            Absorption::Scalar(t) => {
+        match (a, &mut self.m) {
+            (Absorption::Scalar(t), Matrices::Shared { scale, .. }) => *scale *= *t,
+            (Absorption::Scalar(t), Matrices::PerChannel(ms)) => {
                 for c in 0..self.n {
-                    self.m[c] = self.m[c].scaled(t[c]);
+                    ms[c] = ms[c].scaled(t[c]);
                 }
             }
-            Absorption::Diattenuator { frame_x, .. } | Absorption::Retarder { frame_x, .. } => {
+            (
+                Absorption::Diattenuator { frame_x, .. } | Absorption::Retarder { frame_x, .. },
+                _,
+            ) => {
                 self.rotate_from(Frame::Basis(*frame_x), light_dir);
-                for c in 0..self.n {
-                    self.m[c] = self.m[c] * a.mueller(c);
+                let n = self.n;
+                let ms = self.per_channel();
+                for c in 0..n {
+                    ms[c] = ms[c] * a.mueller(c);
                 }
                 self.frame = Frame::Basis(*frame_x);
             }
@@ -190,31 +252,53 @@ impl Transport for Polarized {
 
     fn diffuse(&mut self, albedo: DVec4, next_dir: DVec3) {
         // A Lambertian surface depolarizes: only the first column survives.
-        for c in 0..self.n {
-            for row in &mut self.m[c].0 {
-                row[0] *= albedo[c];
+        let depolarize = |m: &mut Mueller, a: f64| {
+            for row in &mut m.0 {
+                row[0] *= a;
                 row[1] = 0.0;
                 row[2] = 0.0;
                 row[3] = 0.0;
+            }
+        };
+        match &mut self.m {
+            Matrices::Shared { m, scale } => {
+                depolarize(m, 1.0);
+                *scale *= albedo;
+            }
+            Matrices::PerChannel(ms) => {
+                for c in 0..self.n {
+                    depolarize(&mut ms[c], albedo[c]);
+                }
             }
         }
         self.frame = Frame::Basis(frame_basis(-next_dir));
     }
 
     fn scale(&mut self, s: f64) {
-        for m in &mut self.m[..self.n] {
-            *m = m.scaled(s);
+        match &mut self.m {
+            Matrices::Shared { scale, .. } => *scale *= s,
+            Matrices::PerChannel(ms) => {
+                for m in &mut ms[..self.n] {
+                    *m = m.scaled(s);
+                }
+            }
         }
     }
 
     fn throughput(&self) -> DVec4 {
-        DVec4::from(std::array::from_fn::<f64, 4, _>(|c| self.m[c].0[0][0]))
+        match &self.m {
+            Matrices::Shared { m, scale } => *scale * m.0[0][0],
+            Matrices::PerChannel(ms) => DVec4::from(std::array::from_fn(|c| ms[c].0[0][0])),
+        }
     }
 
     fn importance(&self) -> Option<Importance> {
         match self.frame {
             Frame::Basis(frame_x) => Some(Importance {
-                stokes: self.m[0].0[0],
+                stokes: match &self.m {
+                    Matrices::Shared { m, scale } => m.0[0].map(|v| v * scale.x),
+                    Matrices::PerChannel(ms) => ms[0].0[0],
+                },
                 frame_x,
             }),
             Frame::Mode => None,
@@ -222,9 +306,10 @@ impl Transport for Polarized {
     }
 
     fn add_unpolarized(&self, out: &mut StokesCh, l: DVec4) {
-        for c in 0..CHANNELS {
+        for (c, o) in out.iter_mut().enumerate().take(self.n) {
+            let col = self.column(c, 0);
             for i in 0..4 {
-                out[c][i] += self.m[c].0[i][0] * l[c];
+                o[i] += col[i] * l[c];
             }
         }
     }
@@ -232,10 +317,110 @@ impl Transport for Polarized {
     fn add_linear(&self, out: &mut StokesCh, l: DVec4, axis: DVec3, light_dir: DVec3) {
         let mut t = self.clone();
         t.rotate_from(Frame::Basis(axis), light_dir);
+        for (c, o) in out.iter_mut().enumerate().take(self.n) {
+            let (c0, c1) = (t.column(c, 0), t.column(c, 1));
+            for i in 0..4 {
+                o[i] += 0.5 * l[c] * (c0[i] + c1[i]);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::optics::polarization::{diattenuator, linear_retarder};
+
+    fn event(m: Mueller, out_x: DVec3, in_frame: Frame, weight: f64) -> Interaction {
+        Interaction {
+            dir: DVec3::Z,
+            inside: None,
+            mueller: m,
+            in_frame,
+            out_frame: Frame::Basis(out_x),
+            weight,
+        }
+    }
+
+    fn outputs(t: &Polarized) -> (StokesCh, DVec4, Option<[f64; 4]>) {
+        let mut out = [[0.0; 4]; CHANNELS];
+        t.add_unpolarized(&mut out, DVec4::new(1.0, 0.7, 0.3, 0.2));
+        t.add_linear(
+            &mut out,
+            DVec4::new(0.5, 0.4, 0.9, 1.1),
+            DVec3::new(0.6, 0.8, 0.0),
+            DVec3::Z,
+        );
+        (out, t.throughput(), t.importance().map(|i| i.stokes))
+    }
+
+    fn close(a: &Polarized, b: &Polarized) {
+        let ((oa, ta, ia), (ob, tb, ib)) = (outputs(a), outputs(b));
         for c in 0..CHANNELS {
             for i in 0..4 {
-                out[c][i] += 0.5 * l[c] * (t.m[c].0[i][0] + t.m[c].0[i][1]);
+                assert!((oa[c][i] - ob[c][i]).abs() < 1e-12, "{oa:?} vs {ob:?}");
             }
+        }
+        assert!((ta - tb).abs().max_element() < 1e-12, "{ta} vs {tb}");
+        match (ia, ib) {
+            (Some(x), Some(y)) => (0..4).for_each(|i| assert!((x[i] - y[i]).abs() < 1e-12)),
+            (None, None) => {}
+            _ => panic!("importance {ia:?} vs {ib:?}"),
+        }
+    }
+
+    /// The shared form (one matrix, per-channel factors) gives what per-channel matrices give,
+    /// through every operation a path meets, before and after the expansion that a
+    /// per-channel event forces.
+    #[test]
+    fn shared_matrices_equal_per_channel_ones() {
+        let x = DVec3::X;
+        let tilted = DVec3::new(0.8, 0.6, 0.0);
+        let m1 = linear_retarder(0.3, 1.1) * diattenuator(0.9, 0.4);
+        let m2 = diattenuator(0.7, 0.2) * linear_retarder(-0.8, 0.5);
+        for channels in [3, 4] {
+            let mut shared = Polarized::start(x, channels);
+            let mut expanded = shared.clone();
+            expanded.per_channel();
+            let steps: [&dyn Fn(&mut Polarized); 7] = [
+                &|t| t.interact(&event(m1, tilted, Frame::Basis(x), 2.0), &[m1], DVec3::Z),
+                &|t| {
+                    t.absorb(
+                        &Absorption::Scalar(DVec4::new(0.9, 0.5, 0.25, 0.8)),
+                        DVec3::Z,
+                    )
+                },
+                &|t| t.interact(&event(m2, x, Frame::Basis(tilted), 1.5), &[m2], DVec3::Z),
+                &|t| t.scale(3.0),
+                &|t| t.diffuse(DVec4::new(0.8, 0.6, 0.4, 0.2), DVec3::new(0.0, 0.6, 0.8)),
+                &|t| t.interact(&event(m1, x, Frame::Mode, 1.2), &[m1], DVec3::Z),
+                &|t| t.terminate_secondary(),
+            ];
+            for step in steps {
+                step(&mut shared);
+                step(&mut expanded);
+                assert!(matches!(shared.m, Matrices::Shared { .. }));
+                close(&shared, &expanded);
+            }
+            // A per-channel event expands the shared form; both go on alike.
+            let mut shared = Polarized::start(x, channels);
+            let mut expanded = shared.clone();
+            expanded.per_channel();
+            let per = [m1, m2, m1 * m2, m2 * m1];
+            for t in [&mut shared, &mut expanded] {
+                t.interact(&event(m1, tilted, Frame::Basis(x), 2.0), &[m1], DVec3::Z);
+                t.interact(&event(m1, x, Frame::Basis(tilted), 1.0), &per, DVec3::Z);
+                t.absorb(
+                    &Absorption::Diattenuator {
+                        t_o: DVec4::splat(0.9),
+                        t_e: DVec4::new(0.2, 0.3, 0.4, 0.5),
+                        frame_x: tilted,
+                    },
+                    DVec3::Z,
+                );
+            }
+            assert!(matches!(shared.m, Matrices::PerChannel(_)));
+            close(&shared, &expanded);
         }
     }
 }
