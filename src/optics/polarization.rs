@@ -231,7 +231,10 @@ pub fn rotator(theta: f64) -> Mueller {
 /// `dir × first axis`).
 ///
 /// Formula: `θ = atan2((dir × current_x)·target_x, current_x·target_x)` is the angle from
-/// `current_x` to `target_x` about `dir`; the result is [`rotator`]`(θ)`.
+/// `current_x` to `target_x` about `dir`; the result is [`rotator`]`(θ)`. With s and c those
+/// two products, cos 2θ = (c² − s²)/(c² + s²) and sin 2θ = 2sc/(c² + s²) (double-angle
+/// formulas), which is how it is evaluated: `atan2` and `sin_cos` were 4 % of a full-model
+/// render, and the algebra is exact to rounding (tested against [`rotator`]).
 ///
 /// Domain: `current_x`, `target_x` should be ⟂ `dir` (components along `dir` are ignored, lengths
 /// do not matter). Edge cases: if `dir` is zero or non-finite, or either vector is zero or
@@ -244,10 +247,20 @@ pub fn rotate_stokes_basis(dir: DVec3, current_x: DVec3, target_x: DVec3) -> Mue
     let y = d.cross(current_x);
     let sin_t = y.dot(target_x);
     let cos_t = current_x.dot(target_x) - current_x.dot(d) * target_x.dot(d);
-    if (sin_t == 0.0 && cos_t == 0.0) || !sin_t.is_finite() || !cos_t.is_finite() {
+    let r2 = sin_t * sin_t + cos_t * cos_t;
+    if !(r2 > 0.0) || !r2.is_finite() {
         return Mueller::IDENTITY;
     }
-    rotator(sin_t.atan2(cos_t))
+    let (c, s) = (
+        (cos_t * cos_t - sin_t * sin_t) / r2,
+        2.0 * sin_t * cos_t / r2,
+    );
+    Mueller([
+        [1.0, 0.0, 0.0, 0.0],
+        [0.0, c, s, 0.0],
+        [0.0, -s, c, 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ])
 }
 
 /// Ideal linear polarizer with its transmission axis at `angle` from `x`:

@@ -418,6 +418,15 @@ impl Medium {
         }
     }
 
+    /// [`Self::ray_direction`] for a wave normal already of unit length: without normalising
+    /// it again (an isotropic or ordinary wave's ray is `k` itself).
+    fn ray_direction_unit(&self, mode: CrystalMode, k: DVec3) -> DVec3 {
+        match (self, mode) {
+            (Medium::Uniaxial(x), CrystalMode::E) => x.permittivity(k).normalize(),
+            _ => k,
+        }
+    }
+
     /// Normal component q of N = t + q d for `mode` (t ⊥ d, d unit), choosing the root whose
     /// energy flows along +d, or which decays along +d; `true` when propagating.
     fn normal_component(&self, mode: CrystalMode, t: DVec3, d: DVec3) -> (Complex64, bool) {
@@ -1014,7 +1023,7 @@ fn interface_solved(
             k: kk,
             index: if md.propagating { re_n.length() } else { 0.0 },
             ray: if md.propagating {
-                medium.ray_direction(kind.crystal_mode(), kk)
+                medium.ray_direction_unit(kind.crystal_mode(), kk)
             } else {
                 kk
             },
