@@ -279,6 +279,18 @@ impl ConvexSolid {
         self.exit_scalar(ray)
     }
 
+    /// The planes' x, y, z, d without their padding, zipped: iterating them needs no bounds
+    /// checks, which indexing four arrays took (a fifth of the scalar loops' instructions).
+    #[cfg_attr(target_feature = "avx2", allow(dead_code))]
+    fn plane_slices(&self) -> impl Iterator<Item = (((&f64, &f64), &f64), &f64)> {
+        let n = self.n;
+        self.nx[..n]
+            .iter()
+            .zip(&self.ny[..n])
+            .zip(&self.nz[..n])
+            .zip(&self.d[..n])
+    }
+
     /// Kay & Kajiya's interval over all planes: the largest entering distance (first facet on
     /// ties), the smallest leaving one; a plane parallel to the ray with the origin outside
     /// it is a miss. `t_in` only grows and `t_out` only shrinks, so the loop stops as soon as
@@ -291,9 +303,9 @@ impl ConvexSolid {
         let mut t_in = f64::NEG_INFINITY;
         let mut t_out = f64::INFINITY;
         let mut facet = usize::MAX;
-        for i in 0..self.n {
-            let denom = self.nx[i] * dir.x + self.ny[i] * dir.y + self.nz[i] * dir.z;
-            let dist = self.d[i] - (self.nx[i] * o.x + self.ny[i] * o.y + self.nz[i] * o.z);
+        for (i, (((&nx, &ny), &nz), &d)) in self.plane_slices().enumerate() {
+            let denom = nx * dir.x + ny * dir.y + nz * dir.z;
+            let dist = d - (nx * o.x + ny * o.y + nz * o.z);
             if denom < 0.0 {
                 let t = dist / denom;
                 if t > t_in {
@@ -321,10 +333,10 @@ impl ConvexSolid {
         let (o, dir) = (ray.origin, ray.dir);
         let mut t_out = f64::INFINITY;
         let mut facet = usize::MAX;
-        for i in 0..self.n {
-            let denom = self.nx[i] * dir.x + self.ny[i] * dir.y + self.nz[i] * dir.z;
+        for (i, (((&nx, &ny), &nz), &d)) in self.plane_slices().enumerate() {
+            let denom = nx * dir.x + ny * dir.y + nz * dir.z;
             if denom > 0.0 {
-                let dist = self.d[i] - (self.nx[i] * o.x + self.ny[i] * o.y + self.nz[i] * o.z);
+                let dist = d - (nx * o.x + ny * o.y + nz * o.z);
                 let t = dist.max(0.0) / denom;
                 if t < t_out {
                     t_out = t;
