@@ -250,8 +250,10 @@ impl ConvexSolid {
     }
 }
 
-/// The plane loops, in two forms that give the same answers bit for bit (tested): branchy
-/// scalar code, fastest when the compiler may only use SSE2 (the x86-64 baseline), and
+/// The plane loops, in two forms that give the same answers bit for bit (tested on rays
+/// through edges and vertices too): branchy scalar code, fastest when the compiler may only
+/// use SSE2 (the x86-64 baseline), which compares distances by cross-multiplying (one
+/// division per ray, not one per plane: a division's latency is that of four products), and
 /// branch-free lanes of [`LANES`] planes with selects, which vectorise well once AVX2 is
 /// allowed. Measured on this machine (docs/performance.md, 2026-12-13 session 3): lanes are
 /// 0.7–0.9× the scalar loop with the baseline target and 1.5–1.6× (enter) and 1.1× (exit) with
@@ -300,30 +302,46 @@ impl ConvexSolid {
     #[cfg_attr(target_feature = "avx2", allow(dead_code))]
     fn enter_scalar(&self, ray: &Ray, t_max: f64) -> Option<SurfaceHit> {
         let (o, dir) = (ray.origin, ray.dir);
-        let mut t_in = f64::NEG_INFINITY;
-        let mut t_out = f64::INFINITY;
+        // t_in = a_in / b_in and t_out = a_out / b_out with b > 0, compared by cross-multiplying:
+        // one division per ray instead of one per plane. b = 0 stands for −∞ and +∞.
+        let (mut a_in, mut b_in) = (-1.0, 0.0);
+        let (mut a_out, mut b_out) = (1.0, 0.0);
         let mut facet = usize::MAX;
         for (i, (((&nx, &ny), &nz), &d)) in self.plane_slices().enumerate() {
             let denom = nx * dir.x + ny * dir.y + nz * dir.z;
             let dist = d - (nx * o.x + ny * o.y + nz * o.z);
             if denom < 0.0 {
-                let t = dist / denom;
-                if t > t_in {
-                    t_in = t;
+                // t = dist / denom = (−dist) / (−denom).
+                let (a, b) = (-dist, -denom);
+                if a * b_in > a_in * b {
+                    (a_in, b_in) = (a, b);
                     facet = i;
-                    if !(t_in < t_out && t_in < t_max) {
+                    // t_in < t_out and t_in < t_max.
+                    if !(a_in * b_out < a_out * b_in && a_in < t_max * b_in) {
                         return None;
                     }
                 }
             } else if denom > 0.0 {
-                t_out = t_out.min(dist / denom);
-                if !(t_in < t_out && t_out > 0.0) {
-                    return None;
+                if dist * b_out < a_out * denom {
+                    (a_out, b_out) = (dist, denom);
+                    // t_in < t_out and t_out > 0.
+                    if !(a_in * b_out < a_out * b_in && a_out > 0.0) {
+                        return None;
+                    }
                 }
             } else if dist < 0.0 {
                 return None;
             }
         }
+        if b_in == 0.0 {
+            return None;
+        }
+        let t_in = a_in / b_in;
+        let t_out = if b_out > 0.0 {
+            a_out / b_out
+        } else {
+            f64::INFINITY
+        };
         (t_in < t_out && t_in > 0.0 && t_in < t_max).then_some(SurfaceHit { t: t_in, facet })
     }
 
@@ -331,20 +349,24 @@ impl ConvexSolid {
     #[cfg_attr(target_feature = "avx2", allow(dead_code))]
     fn exit_scalar(&self, ray: &Ray) -> Option<SurfaceHit> {
         let (o, dir) = (ray.origin, ray.dir);
-        let mut t_out = f64::INFINITY;
+        // t_out = a_out / b_out, compared by cross-multiplying as in `enter_scalar`.
+        let (mut a_out, mut b_out) = (1.0, 0.0);
         let mut facet = usize::MAX;
         for (i, (((&nx, &ny), &nz), &d)) in self.plane_slices().enumerate() {
             let denom = nx * dir.x + ny * dir.y + nz * dir.z;
             if denom > 0.0 {
                 let dist = d - (nx * o.x + ny * o.y + nz * o.z);
-                let t = dist.max(0.0) / denom;
-                if t < t_out {
-                    t_out = t;
+                let a = dist.max(0.0);
+                if a * b_out < a_out * denom {
+                    (a_out, b_out) = (a, denom);
                     facet = i;
                 }
             }
         }
-        (facet != usize::MAX).then_some(SurfaceHit { t: t_out, facet })
+        (facet != usize::MAX).then(|| SurfaceHit {
+            t: a_out / b_out,
+            facet,
+        })
     }
 
     /// [`Self::enter_scalar`] over lanes of planes.
