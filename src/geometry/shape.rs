@@ -11,6 +11,9 @@ use super::convex::ConvexSolid;
 use super::mesh::{ObjOptions, TriMesh};
 use super::ray::Ray;
 
+// One per gem, built once and borrowed by every ray: boxing the solid would only add an
+// indirection to the intersection loops.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug)]
 pub enum Shape {
     Convex(ConvexSolid),
