@@ -622,18 +622,20 @@ pub struct OutgoingMode {
     /// Which wave.
     pub kind: ModeKind,
     /// False for an evanescent mode (total internal reflection of that mode): no flux, and
-    /// `k`, `ray`, `e_field` are then only indicative (Re N direction, Re E direction).
+    /// `k`, `ray`, [`Self::e_field`] are then only indicative (Re N direction, Re E direction).
     pub propagating: bool,
     /// Unit wave normal (phase direction; use it for the next phase-matching step).
     pub k: DVec3,
-    /// Refractive index along `k` (|N|) for propagating modes.
-    pub index: f64,
+    /// Re N, kept for [`Self::index`]: the renderer never asks for the index or the field, so
+    /// neither square root is taken unless a caller does (they were a tenth of an event).
+    re_n: DVec3,
     /// Unit ray (energy) direction: follow this for geometry and absorption path length.
     pub ray: DVec3,
-    /// Real unit polarisation (E-field) vector of the mode.
-    pub e_field: DVec3,
+    /// Re E, unnormalised, kept for [`Self::e_field`].
+    re_field: DVec3,
     /// Complex E amplitude of this mode for unit incident column 0 (s, or the crystal mode) and
-    /// column 1 (p; zero for crystal-side incidence), relative to the unit vector `e_field`.
+    /// column 1 (p; zero for crystal-side incidence), relative to the unit vector
+    /// [`Self::e_field`].
     pub amplitude: [Complex64; 2],
     /// `amplitude · sqrt(F_mode/F_in)` (F = normal power flux per unit |E|²): for a normalised
     /// incident Jones vector J, |flux_row · J|² is this mode's share of the incident power.
@@ -643,6 +645,20 @@ pub struct OutgoingMode {
 }
 
 impl OutgoingMode {
+    /// Refractive index along `k` (|N|) for propagating modes, 0 for evanescent ones.
+    pub fn index(&self) -> f64 {
+        if self.propagating {
+            self.re_n.length()
+        } else {
+            0.0
+        }
+    }
+
+    /// Real unit polarisation (E-field) vector of the mode.
+    pub fn e_field(&self) -> DVec3 {
+        self.re_field.try_normalize().unwrap_or(DVec3::ZERO)
+    }
+
     /// Fraction of the incident power flux carried by this mode for incident Jones vector
     /// `jones` (any non-zero norm; it is normalised here).
     pub fn flux_fraction(&self, jones: [Complex64; 2]) -> f64 {
@@ -1021,13 +1037,13 @@ fn interface_solved(
             kind,
             propagating: md.propagating,
             k: kk,
-            index: if md.propagating { re_n.length() } else { 0.0 },
+            re_n,
             ray: if md.propagating {
                 medium.ray_direction_unit(kind.crystal_mode(), kk)
             } else {
                 kk
             },
-            e_field: cre(md.field).try_normalize().unwrap_or(DVec3::ZERO),
+            re_field: cre(md.field),
             amplitude,
             flux_row: [amplitude[0] * w, amplitude[1] * w],
         }

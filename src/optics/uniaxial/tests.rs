@@ -191,10 +191,10 @@ fn calcite_table_axis_44_62() {
         assert_close(angle_xz(o.k), o_ang, 0.002, "o refraction");
         assert_close(angle_xz(o.ray), o_ang, 0.002, "o ray");
         assert_close(angle_xz(e.k), e_ang, 0.002, "e wave normal");
-        assert_close(e.index, e_n, 2e-5, "e index");
+        assert_close(e.index(), e_n, 2e-5, "e index");
         assert_close(
             x.index(CrystalMode::E, e.k),
-            e.index,
+            e.index(),
             1e-13,
             "e index consistency",
         );
@@ -205,7 +205,7 @@ fn calcite_table_axis_44_62() {
         let po = refract(&air, CrystalMode::O, k, DVec3::Z, &to, CrystalMode::O).unwrap();
         assert!((pe.k - e.k).length() < 1e-14 && (pe.ray - e.ray).length() < 1e-14);
         assert!((po.k - o.k).length() < 1e-14);
-        assert_close(pe.index, e.index, 1e-14, "refract index");
+        assert_close(pe.index, e.index(), 1e-14, "refract index");
     }
 }
 
@@ -234,7 +234,7 @@ fn axis_normal_no_coupling_and_closed_forms() {
             let tiny = 1e-13;
             assert!(rs_.amplitude[1].norm() < tiny && rp_.amplitude[0].norm() < tiny);
             assert!(ro.amplitude[1].norm() < tiny && re.amplitude[0].norm() < tiny);
-            assert_close(ro.index, CAL_O, 1e-14, "s sees n_o");
+            assert_close(ro.index(), CAL_O, 1e-14, "s sees n_o");
             let (s, c) = rad(th).sin_cos();
             let ro_ = (CAL_O * CAL_O - s * s).sqrt();
             let rs = (c - ro_) / (c + ro_);
@@ -508,7 +508,7 @@ proptest! {
         let kt = t0.k;
         let pt = kt.cross(r.s);
         for (col, t, e) in [(0, ts, r.s), (1, tp, pt)] {
-            let f = cadd(field(t0.e_field, t0.amplitude[col]), field(t1.e_field, t1.amplitude[col]));
+            let f = cadd(field(t0.e_field(), t0.amplitude[col]), field(t1.e_field(), t1.amplitude[col]));
             let diff = csub(f, field(e, t));
             prop_assert!(cnorm(diff) < tol, "col {} diff {:?}", col, diff);
         }
@@ -535,7 +535,7 @@ proptest! {
         let kr = r0.k;
         prop_assert!((r0.k - r1.k).length() < 1e-12);
         let pr = kr.cross(r.s);
-        let f = cadd(field(r0.e_field, r0.amplitude[0]), field(r1.e_field, r1.amplitude[0]));
+        let f = cadd(field(r0.e_field(), r0.amplitude[0]), field(r1.e_field(), r1.amplitude[0]));
         let want = cadd(field(r.s, a * rs), field(pr, b * rp));
         prop_assert!(cnorm(csub(f, want)) < tol, "reflected field");
         let refl = r0.flux_fraction(S_IN) + r1.flux_fraction(S_IN);
@@ -603,18 +603,18 @@ fn rhomb_transmitted_modes_orthogonal_and_exit_parallel() {
     .unwrap();
     let o = r.mode(ModeKind::TransmittedO).unwrap();
     let e = r.mode(ModeKind::TransmittedE).unwrap();
-    let (d_o, d_e) = (x.permittivity(o.e_field), x.permittivity(e.e_field));
-    assert!(d_o.dot(d_e).abs() < 1e-14 && o.e_field.dot(e.e_field).abs() < 1e-14);
+    let (d_o, d_e) = (x.permittivity(o.e_field()), x.permittivity(e.e_field()));
+    assert!(d_o.dot(d_e).abs() < 1e-14 && o.e_field().dot(e.e_field()).abs() < 1e-14);
     assert!(d_o.dot(o.k).abs() < 1e-14 && d_e.dot(e.k).abs() < 1e-14);
-    assert!(o.e_field.dot(o.k).abs() < 1e-14 && e.e_field.dot(e.ray).abs() < 1e-14);
+    assert!(o.e_field().dot(o.k).abs() < 1e-14 && e.e_field().dot(e.ray).abs() < 1e-14);
     assert_close(
-        o.e_field.dot(x.o_polarization(o.k)).abs(),
+        o.e_field().dot(x.o_polarization(o.k)).abs(),
         1.0,
         1e-14,
         "E_o",
     );
     assert_close(
-        e.e_field.dot(x.e_polarization(e.k)).abs(),
+        e.e_field().dot(x.e_polarization(e.k)).abs(),
         1.0,
         1e-14,
         "E_e",
@@ -632,8 +632,8 @@ fn rhomb_transmitted_modes_orthogonal_and_exit_parallel() {
         let [_, _, t0, t1] = rr.modes;
         assert!((t0.k - DVec3::Z).length() < 1e-15 && (t1.ray - DVec3::Z).length() < 1e-15);
         exit.push(cadd(
-            field(t0.e_field, t0.amplitude[0]),
-            field(t1.e_field, t1.amplitude[0]),
+            field(t0.e_field(), t0.amplitude[0]),
+            field(t1.e_field(), t1.amplitude[0]),
         ));
     }
     assert!(cnorm(exit[0]) > 0.5 && cnorm(exit[1]) > 0.5);
@@ -656,8 +656,8 @@ fn interface_fields_are_eigenmodes_for_oblique_incidence() {
     .unwrap();
     for md in r.transmitted() {
         let mode = md.kind.crystal_mode();
-        let e = md.e_field;
-        let nv = md.k * md.index;
+        let e = md.e_field();
+        let nv = md.k * md.index();
         let res = nv * nv.dot(e) - e * nv.length_squared() + x.permittivity(e);
         assert!(res.length() < 1e-12);
         assert!(x.permittivity(e).dot(md.k).abs() < 1e-13, "D ⊥ k");
@@ -667,9 +667,9 @@ fn interface_fields_are_eigenmodes_for_oblique_incidence() {
     // (or when c lies in the plane of incidence); here they differ slightly.
     let [_, _, o, e] = r.modes;
     assert!(
-        x.permittivity(o.e_field)
+        x.permittivity(o.e_field())
             .normalize()
-            .dot(x.permittivity(e.e_field).normalize())
+            .dot(x.permittivity(e.e_field()).normalize())
             .abs()
             < 0.05
     );
@@ -707,7 +707,7 @@ fn near_axis_is_robust() {
             assert!(
                 r.modes
                     .iter()
-                    .all(|m| m.e_field.is_finite() && m.k.is_finite())
+                    .all(|m| m.e_field().is_finite() && m.k.is_finite())
             );
             // From inside, wave normal exactly/nearly along the axis.
             let kin = DVec3::new(base.sin(), 0.0, base.cos());
