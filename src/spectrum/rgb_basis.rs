@@ -69,8 +69,34 @@ fn smootherstep(x: f64) -> f64 {
 }
 
 /// The basis functions `[b_r, b_g, b_b](λ)`: smooth, in [0, 1], summing to 1 (to rounding)
-/// at every λ. Outside 360–830 nm they are constant (pure R). NaN gives NaN.
+/// at every λ. Outside 360–830 nm they are constant (pure R). NaN gives [0, 0, 0]
+/// (each term's `max` drops the NaN).
 pub fn rgb_basis(lambda_nm: f64) -> [f64; 3] {
+    // Beyond half a transition width (with a margin far above rounding) from its boundary a
+    // smootherstep is clamped to exactly 1 (below λ) or 0 (above), so only the one to three
+    // boundaries near λ are evaluated, with the same arithmetic: the same bits, for a third
+    // of the work (four calls per spectral path).
+    const REACH: f64 = 0.5 * TRANSITION_WIDTH_NM + 1e-6;
+    let mut b = [0.0; 3];
+    let mut h_prev = 1.0;
+    for (j, &channel) in SEGMENT_CHANNEL.iter().enumerate() {
+        let h_next = match BOUNDARIES_NM.get(j) {
+            Some(&t) if lambda_nm >= t + REACH => 1.0,
+            Some(&t) if lambda_nm <= t - REACH => 0.0,
+            Some(&t) => smootherstep((lambda_nm - t) / TRANSITION_WIDTH_NM + 0.5),
+            None => 0.0,
+        };
+        // h is non-increasing in j; max() guards against rounding.
+        b[channel] += (h_prev - h_next).max(0.0);
+        h_prev = h_next;
+    }
+    b
+}
+
+/// [`rgb_basis`] evaluated at every boundary, as it was written first: the reference for the
+/// windowed evaluation.
+#[cfg(test)]
+fn rgb_basis_every_boundary(lambda_nm: f64) -> [f64; 3] {
     let mut b = [0.0; 3];
     let mut h_prev = 1.0;
     for (j, &channel) in SEGMENT_CHANNEL.iter().enumerate() {
@@ -78,7 +104,6 @@ pub fn rgb_basis(lambda_nm: f64) -> [f64; 3] {
             Some(&t) => smootherstep((lambda_nm - t) / TRANSITION_WIDTH_NM + 0.5),
             None => 0.0,
         };
-        // h is non-increasing in j; max() guards against rounding.
         b[channel] += (h_prev - h_next).max(0.0);
         h_prev = h_next;
     }
@@ -150,6 +175,26 @@ mod tests {
 
     fn wavelengths_fine() -> impl Iterator<Item = f64> {
         (0..=6000).map(|i| 300.0 + 0.1 * i as f64)
+    }
+
+    /// The windowed evaluation gives the full one's bits, on a 0.001 nm grid through every
+    /// transition and beyond the range.
+    #[test]
+    fn windowed_basis_is_the_full_evaluation() {
+        for k in 0..=600_000 {
+            let l = 300.0 + k as f64 * 0.001;
+            assert_eq!(rgb_basis(l), rgb_basis_every_boundary(l), "λ = {l}");
+        }
+        for t in BOUNDARIES_NM {
+            for d in [-5.0, 5.0] {
+                for ulps in -3i64..=3 {
+                    let l = f64::from_bits(((t + d).to_bits() as i64 + ulps) as u64);
+                    assert_eq!(rgb_basis(l), rgb_basis_every_boundary(l), "λ = {l}");
+                }
+            }
+        }
+        assert_eq!(rgb_basis(f64::NAN), [0.0; 3]);
+        assert_eq!(rgb_basis_every_boundary(f64::NAN), [0.0; 3]);
     }
 
     #[test]
