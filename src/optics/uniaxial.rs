@@ -68,7 +68,9 @@
 //! * **Flux of a unit-|E| e-wave** (not n|E|²): for real unit E, E × (N × E) = n(k̂ − (k̂·E)E),
 //!   the projection of n k̂ perpendicular to E; since E is at 90° − ρ from k̂, |S| = n cos ρ
 //!   (in units of 1/(2Z₀)), and the normal flux is S·ν = N·ν − (E·N)(E·ν). The solver evaluates
-//!   Re(E × (N × E)*)·ν for every mode, which is exact for all media and polarisations.
+//!   Re(E × (N × E)*)·ν for every mode, which is exact for all media and polarisations, from the
+//!   tangential components of E and H̃ = N × E that the boundary conditions use anyway:
+//!   Re(E_s H̃*_e₂ − E_e₂ H̃*_s) with e₂ = ν × s.
 //!
 //! # Refraction (normal component of N)
 //!
@@ -180,10 +182,6 @@ fn ccross(a: CVec3, b: CVec3) -> CVec3 {
     ]
 }
 
-fn cconj(a: CVec3) -> CVec3 {
-    [a[0].conj(), a[1].conj(), a[2].conj()]
-}
-
 fn cscale(a: CVec3, s: Complex64) -> CVec3 {
     [a[0] * s, a[1] * s, a[2] * s]
 }
@@ -206,10 +204,14 @@ fn cnormalize(a: CVec3) -> CVec3 {
     }
 }
 
-/// Normal flux Re(E × (N × E)*)·d of one plane wave (units of 1/(2Z₀)).
-fn normal_flux(n_vec: CVec3, e: CVec3, d: DVec3) -> f64 {
-    let h = ccross(n_vec, e);
-    cdot_r(ccross(e, cconj(h)), d).re
+/// Normal flux Re(E × H̃*)·ν of one plane wave (units of 1/(2Z₀)) from its tangential
+/// components `[E·s, E·e₂, H̃·s, H̃·e₂]`, the rows of the boundary system: with (s, e₂, ν)
+/// right-handed and orthonormal, the ν component of a cross product is
+/// a_s b_e₂ − a_e₂ b_s, so Re(E_s H̃*_e₂ − E_e₂ H̃*_s). Exact, and it reuses the projections the
+/// system needs instead of two more complex cross products per wave. The value is unchanged
+/// when all four components change sign (as the reflected columns do).
+fn normal_flux(p: [Complex64; 4]) -> f64 {
+    (p[0] * p[3].conj() - p[1] * p[2].conj()).re
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -965,15 +967,6 @@ fn interface_solved(
             ([x.mode_field(m, n_vec_in, s, fb), [Complex64::ZERO; 3]], 1)
         }
     };
-    let flux_in = normal_flux(n_vec_in, in_fields[0], nu);
-    if flux_in.is_nan() || flux_in <= 0.0 {
-        return None;
-    }
-
-    let refl = mode_pair(&from, t, -nu, s);
-    let trans = mode_pair(to, t, nu, s);
-    let all = [refl[0], refl[1], trans[0], trans[1]];
-
     let proj = |md: &ModeData| -> [Complex64; 4] {
         let h = ccross(md.n_vec, md.field);
         [
@@ -983,13 +976,6 @@ fn interface_solved(
             cdot_r(h, e2),
         ]
     };
-    let mut m = [[Complex64::ZERO; 4]; 4];
-    for (j, md) in all.iter().enumerate() {
-        let sign = if j < 2 { -1.0 } else { 1.0 };
-        for (row, v) in proj(md).into_iter().enumerate() {
-            m[row][j] = v * sign;
-        }
-    }
     let mut rhs = [[Complex64::ZERO; 4]; 2];
     for (c, f) in in_fields.iter().enumerate().take(columns) {
         rhs[c] = proj(&ModeData {
@@ -997,6 +983,22 @@ fn interface_solved(
             field: *f,
             propagating: true,
         });
+    }
+    let flux_in = normal_flux(rhs[0]);
+    if flux_in.is_nan() || flux_in <= 0.0 {
+        return None;
+    }
+
+    let refl = mode_pair(&from, t, -nu, s);
+    let trans = mode_pair(to, t, nu, s);
+    let all = [refl[0], refl[1], trans[0], trans[1]];
+
+    let mut m = [[Complex64::ZERO; 4]; 4];
+    for (j, md) in all.iter().enumerate() {
+        let sign = if j < 2 { -1.0 } else { 1.0 };
+        for (row, v) in proj(md).into_iter().enumerate() {
+            m[row][j] = v * sign;
+        }
     }
     let from_iso = matches!(from, Medium::Isotropic(_));
     let to_iso = matches!(to, Medium::Isotropic(_));
@@ -1020,7 +1022,9 @@ fn interface_solved(
         let re_n = cre(md.n_vec);
         let kk = re_n.try_normalize().unwrap_or(d);
         let flux = if md.propagating {
-            normal_flux(md.n_vec, md.field, d).max(0.0)
+            // Along d: −ν for the reflected waves.
+            let along_nu = normal_flux([m[0][j], m[1][j], m[2][j], m[3][j]]);
+            (if reflected { -along_nu } else { along_nu }).max(0.0)
         } else {
             0.0
         };

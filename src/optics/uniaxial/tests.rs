@@ -583,9 +583,49 @@ proptest! {
         let s = t.cross(normal).normalize();
         for md in mode_pair(&Medium::Uniaxial(x), t, normal, s) {
             prop_assert!(!md.propagating);
-            prop_assert!(normal_flux(md.n_vec, md.field, normal).abs() < 1e-12);
+            prop_assert!(flux_3d(md.n_vec, md.field, normal).abs() < 1e-12);
+            prop_assert!(normal_flux(tangential(md.n_vec, md.field, s, normal)).abs() < 1e-12);
         }
     }
+
+    /// The flux from the tangential components is the 3-D Poynting flux, for propagating
+    /// eigenwaves of either medium on either side.
+    #[test]
+    fn tangential_flux_is_the_poynting_flux(
+        no in 1.3f64..2.6, ne in 1.3f64..2.6, axis in unit(), normal in unit(), tdir in unit(),
+        frac in 0.0f64..0.95, side in prop_oneof![Just(1.0), Just(-1.0)],
+    ) {
+        let t = tdir - tdir.dot(normal) * normal;
+        prop_assume!(t.length() > 1e-3);
+        let t = t.normalize() * no.min(ne) * frac;
+        let s = t.cross(normal).normalize();
+        let d = normal * side;
+        let x = Uniaxial::new(no, ne, axis);
+        for medium in [Medium::Uniaxial(x), Medium::Isotropic(no)] {
+            for md in mode_pair(&medium, t, d, s) {
+                prop_assert!(md.propagating);
+                let f3 = flux_3d(md.n_vec, md.field, normal);
+                let ft = normal_flux(tangential(md.n_vec, md.field, s, normal));
+                prop_assert!((f3 - ft).abs() < 1e-12 * (1.0 + f3.abs()), "{} vs {}", f3, ft);
+                prop_assert!(f3 * side > 0.0, "energy flows along d");
+            }
+        }
+    }
+}
+
+/// Re(E × (N × E)*)·d, the Poynting flux in three dimensions: the reference for
+/// [`normal_flux`].
+fn flux_3d(n_vec: CVec3, e: CVec3, d: DVec3) -> f64 {
+    let h = ccross(n_vec, e);
+    let hc = [h[0].conj(), h[1].conj(), h[2].conj()];
+    cdot_r(ccross(e, hc), d).re
+}
+
+/// `[E·s, E·e₂, H̃·s, H̃·e₂]` with e₂ = ν × s, as the boundary system's rows.
+fn tangential(n_vec: CVec3, e: CVec3, s: DVec3, nu: DVec3) -> [Complex64; 4] {
+    let e2 = nu.cross(s);
+    let h = ccross(n_vec, e);
+    [cdot_r(e, s), cdot_r(e, e2), cdot_r(h, s), cdot_r(h, e2)]
 }
 
 // ------------------------------------------------------------- polarisations at the interface
