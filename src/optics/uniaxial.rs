@@ -192,7 +192,16 @@ fn csub(a: CVec3, b: CVec3) -> CVec3 {
 
 /// Hermitian norm √(Σ|aᵢ|²).
 fn cnorm(a: CVec3) -> f64 {
-    (a[0].norm_sqr() + a[1].norm_sqr() + a[2].norm_sqr()).sqrt()
+    cnorm_sqr(a).sqrt()
+}
+
+/// 1/z with one real division (`Complex::inv` divides twice).
+fn cinv(z: Complex64) -> Complex64 {
+    z.conj() * (1.0 / z.norm_sqr())
+}
+
+fn cnorm_sqr(a: CVec3) -> f64 {
+    a[0].norm_sqr() + a[1].norm_sqr() + a[2].norm_sqr()
 }
 
 fn cnormalize(a: CVec3) -> CVec3 {
@@ -355,8 +364,9 @@ impl Uniaxial {
         self.permittivity(e).normalize()
     }
 
+    /// |N × c| < AXIS_EPS |N|, compared squared (no square roots; three calls per event).
     fn near_axis(&self, n_vec: CVec3) -> bool {
-        cnorm(ccross(n_vec, cv(self.axis))) < AXIS_EPS * cnorm(n_vec)
+        cnorm_sqr(ccross(n_vec, cv(self.axis))) < AXIS_EPS * AXIS_EPS * cnorm_sqr(n_vec)
     }
 
     /// Complex unit field of an eigenwave with refractive vector `n_vec`. `fallback` selects
@@ -877,20 +887,20 @@ fn solve_isotropic_block(
     }
     // Reciprocals once (a complex division is two real ones): the pivots, and the larger
     // coefficient of each isotropic unknown, whose row gives that unknown back.
-    let inv_top = top[0].inv();
+    let inv_top = cinv(top[0]);
     let f = bottom[0] * inv_top;
     let d = bottom[1] - f * top[1];
     if tiny(d) {
         return None;
     }
-    let inv_d = d.inv();
+    let inv_d = cinv(d);
     let back_row = |j: usize, r0: usize, r1: usize| {
         let r = if m[r0][j].norm_sqr() >= m[r1][j].norm_sqr() {
             r0
         } else {
             r1
         };
-        (r, m[r][j].inv())
+        (r, cinv(m[r][j]))
     };
     let (rs, inv_s) = back_row(js, 0, 3);
     let (rp, inv_p) = back_row(jp, 1, 2);
