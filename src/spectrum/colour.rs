@@ -80,6 +80,11 @@ const fn d65_y_sum() -> f64 {
 /// CIE 1931 2° colour-matching functions `[x̄, ȳ, z̄](λ)`, linearly interpolated between the
 /// 1 nm table entries; `[0, 0, 0]` outside 360–830 nm (and for NaN).
 pub fn cmf(lambda_nm: f64) -> [f64; 3] {
+    lerp_1nm(&CIE1931_2DEG, lambda_nm)
+}
+
+/// A 1 nm table over 360–830 nm, linearly interpolated; `[0, 0, 0]` outside (and for NaN).
+fn lerp_1nm(table: &[[f64; 3]; CMF_LEN], lambda_nm: f64) -> [f64; 3] {
     if !(CMF_LAMBDA_MIN..=CMF_LAMBDA_MAX).contains(&lambda_nm) {
         return [0.0; 3];
     }
@@ -88,7 +93,7 @@ pub fn cmf(lambda_nm: f64) -> [f64; 3] {
     let t = lambda_nm - CMF_LAMBDA_MIN;
     let i = (t as usize).min(CMF_LEN - 2);
     let f = t - i as f64;
-    let (a, b) = (CIE1931_2DEG[i], CIE1931_2DEG[i + 1]);
+    let (a, b) = (table[i], table[i + 1]);
     [
         a[0] + (b[0] - a[0]) * f,
         a[1] + (b[1] - a[1]) * f,
@@ -120,18 +125,7 @@ const fn cmf_srgb_table() -> [[f64; 3]; CMF_LEN] {
 /// `xyz_to_linear_srgb(cmf(λ))`, to rounding: the colour-matching functions in linear sRGB,
 /// interpolated like [`cmf`]; `[0, 0, 0]` outside 360–830 nm (and for NaN).
 pub fn cmf_linear_srgb(lambda_nm: f64) -> [f64; 3] {
-    if !(CMF_LAMBDA_MIN..=CMF_LAMBDA_MAX).contains(&lambda_nm) {
-        return [0.0; 3];
-    }
-    let t = lambda_nm - CMF_LAMBDA_MIN;
-    let i = (t as usize).min(CMF_LEN - 2);
-    let f = t - i as f64;
-    let (a, b) = (CMF_SRGB[i], CMF_SRGB[i + 1]);
-    [
-        a[0] + (b[0] - a[0]) * f,
-        a[1] + (b[1] - a[1]) * f,
-        a[2] + (b[2] - a[2]) * f,
-    ]
+    lerp_1nm(&CMF_SRGB, lambda_nm)
 }
 
 /// CIE illuminant D65 relative spectral power (100 at 560 nm), linearly interpolated
