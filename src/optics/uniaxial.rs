@@ -840,11 +840,12 @@ fn solve4(mut m: [[Complex64; 4]; 4], mut b: [[Complex64; 4]; 2]) -> Option<[[Co
 /// system for the crystal's two waves, solved with partial pivoting and the same singularity
 /// test as [`solve4`]; the isotropic amplitudes follow from the row with the larger
 /// coefficient. Only the first `columns` right-hand sides are solved (the others stay zero,
-/// as they are for a crystal eigenwave's single column). Those zeros are exact in exact arithmetic only, so the coefficients that are
-/// zero up to rounding are dropped: the answers agree with [`solve4`]'s to rounding (tested).
-/// Solving the 4×4 system this way costs about a third of the general elimination; the
-/// interface problem was the largest single cost of a full-model render (docs/performance.md,
-/// session 5).
+/// as they are for a crystal eigenwave's single column). Those zeros are exact in exact
+/// arithmetic only, so the coefficients that are zero up to rounding are dropped: the answers
+/// agree with [`solve4`]'s to rounding (tested). It takes about 650 instructions per call
+/// where the general elimination took about 1 650 (a full-model path lost 1 000 of its
+/// 15 500); the interface problem was the largest single cost of a full-model render
+/// (docs/performance.md, session 5).
 fn solve_isotropic_block(
     m: &[[Complex64; 4]; 4],
     b: &[[Complex64; 4]; 2],

@@ -74,8 +74,8 @@ fn smootherstep(x: f64) -> f64 {
 pub fn rgb_basis(lambda_nm: f64) -> [f64; 3] {
     // Beyond half a transition width (with a margin far above rounding) from its boundary a
     // smootherstep is clamped to exactly 1 (below λ) or 0 (above), so only the one to three
-    // boundaries near λ are evaluated, with the same arithmetic: the same bits, for a third
-    // of the work (four calls per spectral path).
+    // boundaries near λ are evaluated, with the same arithmetic: the same bits, for about
+    // two thirds of the instructions (four calls per spectral path; 146 fewer per path).
     const REACH: f64 = 0.5 * TRANSITION_WIDTH_NM + 1e-6;
     let mut b = [0.0; 3];
     let mut h_prev = 1.0;
