@@ -150,13 +150,19 @@ impl ConvexSolid {
             slot_of[f] = slot;
         }
         let by_slot = || facet_of.iter().map(|&f| &kept[f]);
+        let (nx, ny, nz) = (
+            pad(by_slot().map(|p| p.normal.x), 0.0),
+            pad(by_slot().map(|p| p.normal.y), 0.0),
+            pad(by_slot().map(|p| p.normal.z), 0.0),
+        );
+        let d = pad(by_slot().map(|p| p.d), f64::MAX);
         let solid = Self {
             n: kept.len(),
-            nx: pad(by_slot().map(|p| p.normal.x), 0.0),
-            ny: pad(by_slot().map(|p| p.normal.y), 0.0),
-            nz: pad(by_slot().map(|p| p.normal.z), 0.0),
-            d: pad(by_slot().map(|p| p.d), f64::MAX),
-            facet_of: facet_of.clone(),
+            nx,
+            ny,
+            nz,
+            d,
+            facet_of,
             slot_of,
             names: kept.into_iter().map(|p| p.name).collect(),
             polygons: kept_polys,

@@ -856,7 +856,7 @@ fn solve_isotropic_block(
         0 => [2, 3],
         _ => [0, 1],
     };
-    // Each isotropic unknown's pair of rows: (the row eliminated against, the one kept).
+    // The one row left of the pair (r0, r1) that isotropic unknown j enters, with j removed.
     let pair = |j: usize, r0: usize, r1: usize| {
         let (c0, c1) = (m[r0][j], m[r1][j]);
         // c1·row r0 − c0·row r1 has no column-j term.
