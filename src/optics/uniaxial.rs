@@ -150,8 +150,10 @@
 
 use glam::DVec3;
 use num_complex::Complex64;
+use std::ops::{Add, Div, Mul, Neg, Sub, SubAssign};
 
 /// Complex 3-vector (components x, y, z).
+#[cfg(test)]
 type CVec3 = [Complex64; 3];
 
 /// |k̂ × c| below which o and e are treated as degenerate (k along the optic axis).
@@ -160,21 +162,97 @@ const AXIS_EPS: f64 = 1e-7;
 const PIVOT_EPS: f64 = 1e-13;
 
 // ---------------------------------------------------------------------------------------------
-// Small complex-vector helpers (bilinear dot products: no conjugation unless stated).
+// The scalar of the interface problem
 
-fn cv(v: DVec3) -> CVec3 {
+/// The field amplitudes' number type: `Complex64` in general, `f64` when every wave of an
+/// event propagates. Then all refractive vectors N are real, so are the eigenwaves' fields
+/// (module doc: E_o ∝ N × c, E_e ∝ (N·c)N − n_o²c), the boundary rows and the amplitudes, and
+/// the same elimination in real arithmetic costs a quarter of the products (a complex product is
+/// four real ones and two sums). Entering the stone from air is always such an event; total
+/// internal reflection never is (its transmitted waves are evanescent). The real and the complex
+/// solution agree to rounding (tested).
+trait Amp:
+    Copy
+    + From<f64>
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Mul<f64, Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + SubAssign
+{
+    const ZERO: Self;
+    /// |z|².
+    fn norm_sqr(self) -> f64;
+    fn re(self) -> f64;
+    fn conj(self) -> Self;
+    /// 1/z with one real division (`Complex::inv` divides twice).
+    fn inv(self) -> Self;
+    fn complex(self) -> Complex64;
+    /// A root of [`Medium::normal_component`]; for `f64` only propagating (real) roots.
+    fn root(q: Complex64) -> Self;
+}
+
+impl Amp for f64 {
+    const ZERO: Self = 0.0;
+    fn norm_sqr(self) -> f64 {
+        self * self
+    }
+    fn re(self) -> f64 {
+        self
+    }
+    fn conj(self) -> Self {
+        self
+    }
+    fn inv(self) -> Self {
+        1.0 / self
+    }
+    fn complex(self) -> Complex64 {
+        Complex64::new(self, 0.0)
+    }
+    fn root(q: Complex64) -> Self {
+        q.re
+    }
+}
+
+impl Amp for Complex64 {
+    const ZERO: Self = Complex64::ZERO;
+    fn norm_sqr(self) -> f64 {
+        Complex64::norm_sqr(&self)
+    }
+    fn re(self) -> f64 {
+        self.re
+    }
+    fn conj(self) -> Self {
+        Complex64::conj(&self)
+    }
+    fn inv(self) -> Self {
+        Complex64::conj(&self) * (1.0 / Complex64::norm_sqr(&self))
+    }
+    fn complex(self) -> Complex64 {
+        self
+    }
+    fn root(q: Complex64) -> Self {
+        q
+    }
+}
+
+// Small vector helpers over [`Amp`] (bilinear dot products: no conjugation unless stated).
+
+fn cv<A: Amp>(v: DVec3) -> [A; 3] {
     [v.x.into(), v.y.into(), v.z.into()]
 }
 
-fn cre(a: CVec3) -> DVec3 {
-    DVec3::new(a[0].re, a[1].re, a[2].re)
+fn cre<A: Amp>(a: [A; 3]) -> DVec3 {
+    DVec3::new(a[0].re(), a[1].re(), a[2].re())
 }
 
-fn cdot_r(a: CVec3, b: DVec3) -> Complex64 {
+fn cdot_r<A: Amp>(a: [A; 3], b: DVec3) -> A {
     a[0] * b.x + a[1] * b.y + a[2] * b.z
 }
 
-fn ccross(a: CVec3, b: CVec3) -> CVec3 {
+fn ccross<A: Amp>(a: [A; 3], b: [A; 3]) -> [A; 3] {
     [
         a[1] * b[2] - a[2] * b[1],
         a[2] * b[0] - a[0] * b[2],
@@ -182,32 +260,29 @@ fn ccross(a: CVec3, b: CVec3) -> CVec3 {
     ]
 }
 
-fn cscale(a: CVec3, s: Complex64) -> CVec3 {
+fn cscale<A: Amp>(a: [A; 3], s: A) -> [A; 3] {
     [a[0] * s, a[1] * s, a[2] * s]
 }
 
-fn csub(a: CVec3, b: CVec3) -> CVec3 {
+fn csub<A: Amp>(a: [A; 3], b: [A; 3]) -> [A; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
 /// Hermitian norm √(Σ|aᵢ|²).
-fn cnorm(a: CVec3) -> f64 {
+#[cfg(test)]
+fn cnorm<A: Amp>(a: [A; 3]) -> f64 {
     cnorm_sqr(a).sqrt()
 }
 
-/// 1/z with one real division (`Complex::inv` divides twice).
-fn cinv(z: Complex64) -> Complex64 {
-    z.conj() * (1.0 / z.norm_sqr())
-}
-
-fn cnorm_sqr(a: CVec3) -> f64 {
+fn cnorm_sqr<A: Amp>(a: [A; 3]) -> f64 {
     a[0].norm_sqr() + a[1].norm_sqr() + a[2].norm_sqr()
 }
 
-fn cnormalize(a: CVec3) -> CVec3 {
-    let n = cnorm(a);
+fn cnormalize<A: Amp>(a: [A; 3]) -> [A; 3] {
+    let n = cnorm_sqr(a).sqrt();
     if n > 0.0 {
-        cscale(a, Complex64::from(1.0 / n))
+        let inv = 1.0 / n;
+        [a[0] * inv, a[1] * inv, a[2] * inv]
     } else {
         a
     }
@@ -219,8 +294,8 @@ fn cnormalize(a: CVec3) -> CVec3 {
 /// a_s b_e₂ − a_e₂ b_s, so Re(E_s H̃*_e₂ − E_e₂ H̃*_s). Exact, and it reuses the projections the
 /// system needs instead of two more complex cross products per wave. The value is unchanged
 /// when all four components change sign (as the reflected columns do).
-fn normal_flux(p: [Complex64; 4]) -> f64 {
-    (p[0] * p[3].conj() - p[1] * p[2].conj()).re
+fn normal_flux<A: Amp>(p: [A; 4]) -> f64 {
+    (p[0] * p[3].conj() - p[1] * p[2].conj()).re()
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -285,7 +360,7 @@ impl Uniaxial {
         io * v + (ie - io) * v.dot(self.axis) * self.axis
     }
 
-    fn inverse_permittivity_c(&self, v: CVec3) -> CVec3 {
+    fn inverse_permittivity_c<A: Amp>(&self, v: [A; 3]) -> [A; 3] {
         let io = 1.0 / (self.n_o * self.n_o);
         let ie = 1.0 / (self.n_e * self.n_e);
         let vc = cdot_r(v, self.axis) * (ie - io);
@@ -365,13 +440,19 @@ impl Uniaxial {
     }
 
     /// |N × c| < AXIS_EPS |N|, compared squared (no square roots; three calls per event).
-    fn near_axis(&self, n_vec: CVec3) -> bool {
+    fn near_axis<A: Amp>(&self, n_vec: [A; 3]) -> bool {
         cnorm_sqr(ccross(n_vec, cv(self.axis))) < AXIS_EPS * AXIS_EPS * cnorm_sqr(n_vec)
     }
 
     /// Complex unit field of an eigenwave with refractive vector `n_vec`. `fallback` selects
     /// the degenerate basis (E_o = s, E_e ∝ ε⁻¹(N × s)).
-    fn mode_field(&self, mode: CrystalMode, n_vec: CVec3, s: DVec3, fallback: bool) -> CVec3 {
+    fn mode_field<A: Amp>(
+        &self,
+        mode: CrystalMode,
+        n_vec: [A; 3],
+        s: DVec3,
+        fallback: bool,
+    ) -> [A; 3] {
         match (mode, fallback) {
             (CrystalMode::O, true) => cv(s),
             (CrystalMode::E, true) => cnormalize(self.inverse_permittivity_c(ccross(n_vec, cv(s)))),
@@ -380,7 +461,7 @@ impl Uniaxial {
                 // E_e ∝ (N·c)N − n_o² c  (= n_o²n² ε⁻¹(k × (k × c)) for real N).
                 let nc = cdot_r(n_vec, self.axis);
                 let a = cscale(n_vec, nc);
-                let b = cv(self.axis * (self.n_o * self.n_o));
+                let b = cv::<A>(self.axis * (self.n_o * self.n_o));
                 cnormalize(csub(a, b))
             }
         }
@@ -732,22 +813,49 @@ impl InterfaceResult {
     }
 }
 
-/// Per-mode internal data: refractive vector, complex unit field, propagating flag.
+/// Per-mode internal data: refractive vector, unit field, propagating flag.
 #[derive(Clone, Copy)]
-struct ModeData {
-    n_vec: CVec3,
-    field: CVec3,
+struct ModeData<A> {
+    n_vec: [A; 3],
+    field: [A; 3],
     propagating: bool,
 }
 
-/// The two eigenwaves of `medium` with tangential vector `t` leaving the interface along `d`.
-fn mode_pair(medium: &Medium, t: DVec3, d: DVec3, s: DVec3) -> [ModeData; 2] {
-    let nv = |q: Complex64| -> CVec3 { [t.x + q * d.x, t.y + q * d.y, t.z + q * d.z] };
+/// The normal components of `medium`'s two eigenwaves (the same twice for an isotropic one)
+/// with tangential vector `t` leaving the interface along `d`
+/// ([`Medium::normal_component`]).
+fn roots(medium: &Medium, t: DVec3, d: DVec3) -> [(Complex64, bool); 2] {
+    match medium {
+        Medium::Isotropic(_) => [medium.normal_component(CrystalMode::O, t, d); 2],
+        Medium::Uniaxial(_) => [
+            medium.normal_component(CrystalMode::O, t, d),
+            medium.normal_component(CrystalMode::E, t, d),
+        ],
+    }
+}
+
+/// The two eigenwaves of `medium` with tangential vector `t` leaving the interface along `d`,
+/// given their normal components ([`roots`]; real ones only if `A` is `f64`).
+fn mode_pair<A: Amp>(
+    medium: &Medium,
+    [(qo, po), (qe, pe)]: [(Complex64, bool); 2],
+    t: DVec3,
+    d: DVec3,
+    s: DVec3,
+) -> [ModeData<A>; 2] {
+    let nv = |q: Complex64| -> [A; 3] {
+        let q = A::root(q);
+        [
+            q * d.x + t.x.into(),
+            q * d.y + t.y.into(),
+            q * d.z + t.z.into(),
+        ]
+    };
     match medium {
         Medium::Isotropic(n) => {
-            let (q, propagating) = medium.normal_component(CrystalMode::O, t, d);
+            let (q, propagating) = (qo, po);
             let n_vec = nv(q);
-            let p = cscale(ccross(n_vec, cv(s)), Complex64::from(1.0 / n));
+            let p = cscale(ccross(n_vec, cv(s)), A::from(1.0 / n));
             [
                 ModeData {
                     n_vec,
@@ -762,8 +870,6 @@ fn mode_pair(medium: &Medium, t: DVec3, d: DVec3, s: DVec3) -> [ModeData; 2] {
             ]
         }
         Medium::Uniaxial(x) => {
-            let (qo, po) = medium.normal_component(CrystalMode::O, t, d);
-            let (qe, pe) = medium.normal_component(CrystalMode::E, t, d);
             let (no, ne) = (nv(qo), nv(qe));
             // Decide the degenerate basis jointly so the two fields never become parallel.
             let fallback = x.near_axis(no) || x.near_axis(ne);
@@ -784,7 +890,7 @@ fn mode_pair(medium: &Medium, t: DVec3, d: DVec3, s: DVec3) -> [ModeData; 2] {
 }
 
 /// Gaussian elimination with partial pivoting for M x = b, two right-hand sides.
-fn solve4(mut m: [[Complex64; 4]; 4], mut b: [[Complex64; 4]; 2]) -> Option<[[Complex64; 4]; 2]> {
+fn solve4<A: Amp>(mut m: [[A; 4]; 4], mut b: [[A; 4]; 2]) -> Option<[[A; 4]; 2]> {
     // Squared moduli throughout: |z|² orders pivots like |z| and avoids `hypot` (a hot spot).
     let scale2 = m
         .iter()
@@ -837,21 +943,20 @@ fn solve4(mut m: [[Complex64; 4]; 4], mut b: [[Complex64; 4]; 2]) -> Option<[[Co
 /// (E = N × s / n, H̃ = −n s) no E·s and no H̃·e₂ one (module doc: the boundary rows are E·s,
 /// E·e₂, H̃·s, H̃·e₂). So the s unknown enters only rows 0 and 3 and the p unknown only rows 1
 /// and 2; a cross-multiplied difference of each pair of rows removes it, which leaves a 2×2
-/// system for the crystal's two waves, solved with partial pivoting and the same singularity
-/// test as [`solve4`]; the isotropic amplitudes follow from the row with the larger
-/// coefficient. Only the first `columns` right-hand sides are solved (the others stay zero,
-/// as they are for a crystal eigenwave's single column). Those zeros are exact in exact
-/// arithmetic only, so the coefficients that are zero up to rounding are dropped: the answers
-/// agree with [`solve4`]'s to rounding (tested). It takes about 650 instructions per call
-/// where the general elimination took about 1 650 (a full-model path lost 1 000 of its
-/// 15 500); the interface problem was the largest single cost of a full-model render
-/// (docs/performance.md, session 5).
-fn solve_isotropic_block(
-    m: &[[Complex64; 4]; 4],
-    b: &[[Complex64; 4]; 2],
+/// system for the crystal's two waves ([`solve2`]); the isotropic amplitudes follow from the
+/// row with the larger coefficient ([`back_substitute`]). Only the first `columns`
+/// right-hand sides are solved (the others stay zero, as they are for a crystal eigenwave's
+/// single column). Those zeros are exact in exact arithmetic only, so the coefficients that
+/// are zero up to rounding are dropped: the answers agree with [`solve4`]'s to rounding
+/// (tested). It takes about 650 instructions per call where the general elimination took
+/// about 1 650 (a full-model path lost 1 000 of its 15 500); the interface problem was the
+/// largest single cost of a full-model render (docs/performance.md, session 5).
+fn solve_isotropic_block<A: Amp>(
+    m: &[[A; 4]; 4],
+    b: &[[A; 4]; 2],
     columns: usize,
     [js, jp]: [usize; 2],
-) -> Option<[[Complex64; 4]; 2]> {
+) -> Option<[[A; 4]; 2]> {
     let [ja, jb] = match js {
         0 => [2, 3],
         _ => [0, 1],
@@ -861,11 +966,32 @@ fn solve_isotropic_block(
         let (c0, c1) = (m[r0][j], m[r1][j]);
         // c1·row r0 − c0·row r1 has no column-j term.
         let row = |k: usize| c1 * m[r0][k] - c0 * m[r1][k];
-        let rhs = |rhs: &[Complex64; 4]| c1 * rhs[r0] - c0 * rhs[r1];
-        ([row(ja), row(jb)], [rhs(&b[0]), rhs(&b[1])])
+        let rhs = |c: usize| c1 * b[c][r0] - c0 * b[c][r1];
+        ([row(ja), row(jb)], [rhs(0), rhs(1)])
     };
     let (row_s, rhs_s) = pair(js, 0, 3);
     let (row_p, rhs_p) = pair(jp, 1, 2);
+    let crystal = solve2([row_s, row_p], [rhs_s, rhs_p], columns)?;
+    let mut x = [[A::ZERO; 4]; 2];
+    for (c, out) in x.iter_mut().enumerate().take(columns) {
+        let [xa, xb] = crystal[c];
+        out[ja] = xa;
+        out[jb] = xb;
+        let rest = |r: usize| b[c][r] - m[r][ja] * xa - m[r][jb] * xb;
+        out[js] = back_substitute([m[0][js], m[3][js]], |i| rest([0, 3][i]));
+        out[jp] = back_substitute([m[1][jp], m[2][jp]], |i| rest([1, 2][i]));
+    }
+    Some(x)
+}
+
+/// The 2×2 system `rows · [xa, xb] = rhs[c]` (c < `columns`) by partial pivoting on the first
+/// column, with [`solve4`]'s singularity test; reciprocals taken once (a complex division is
+/// two real ones).
+fn solve2<A: Amp>(
+    [row_s, row_p]: [[A; 2]; 2],
+    [rhs_s, rhs_p]: [[A; 2]; 2],
+    columns: usize,
+) -> Option<[[A; 2]; 2]> {
     let scale2 = [row_s[0], row_s[1], row_p[0], row_p[1]]
         .iter()
         .map(|z| z.norm_sqr())
@@ -873,48 +999,158 @@ fn solve_isotropic_block(
     if !scale2.is_finite() || scale2 <= 0.0 {
         return None;
     }
-    // Partial pivoting on the crystal's first column.
     let (top, bottom, rhs_top, rhs_bottom) = if row_s[0].norm_sqr() >= row_p[0].norm_sqr() {
         (row_s, row_p, rhs_s, rhs_p)
     } else {
         (row_p, row_s, rhs_p, rhs_s)
     };
-    let tiny = |z: Complex64| {
+    let tiny = |z: A| {
         let z2 = z.norm_sqr();
         z2.is_nan() || z2 <= PIVOT_EPS * PIVOT_EPS * scale2
     };
     if tiny(top[0]) {
         return None;
     }
-    // Reciprocals once (a complex division is two real ones): the pivots, and the larger
-    // coefficient of each isotropic unknown, whose row gives that unknown back.
-    let inv_top = cinv(top[0]);
+    let inv_top = top[0].inv();
     let f = bottom[0] * inv_top;
     let d = bottom[1] - f * top[1];
     if tiny(d) {
         return None;
     }
-    let inv_d = cinv(d);
-    let back_row = |j: usize, r0: usize, r1: usize| {
-        let r = if m[r0][j].norm_sqr() >= m[r1][j].norm_sqr() {
-            r0
-        } else {
-            r1
-        };
-        (r, cinv(m[r][j]))
-    };
-    let (rs, inv_s) = back_row(js, 0, 3);
-    let (rp, inv_p) = back_row(jp, 1, 2);
-    let mut x = [[Complex64::ZERO; 4]; 2];
+    let inv_d = d.inv();
+    let mut x = [[A::ZERO; 2]; 2];
     for (c, out) in x.iter_mut().enumerate().take(columns) {
         let xb = (rhs_bottom[c] - f * rhs_top[c]) * inv_d;
-        let xa = (rhs_top[c] - top[1] * xb) * inv_top;
-        out[ja] = xa;
-        out[jb] = xb;
-        out[js] = (b[c][rs] - m[rs][ja] * xa - m[rs][jb] * xb) * inv_s;
-        out[jp] = (b[c][rp] - m[rp][ja] * xa - m[rp][jb] * xb) * inv_p;
+        out[0] = (rhs_top[c] - top[1] * xb) * inv_top;
+        out[1] = xb;
     }
     Some(x)
+}
+
+/// An isotropic unknown from whichever of its two rows has the larger coefficient:
+/// `coefficients[i] · x = rest(i)`.
+fn back_substitute<A: Amp>(coefficients: [A; 2], rest: impl Fn(usize) -> A) -> A {
+    let i = usize::from(coefficients[0].norm_sqr() < coefficients[1].norm_sqr());
+    rest(i) * coefficients[i].inv()
+}
+
+/// Total internal reflection inside a crystal at an isotropic medium of index `n`: the
+/// transmitted s and p waves are evanescent (N = T + qν with complex q, q² = n² − |T|²),
+/// while the two reflected eigenwaves, the incident wave and their boundary rows are real.
+///
+/// The s and p columns are known in closed form (module doc: E = s, H̃ = N × s gives rows
+/// (1, 0, 0, q); E = N × s / n, H̃ = −n s gives (0, q/n, −n, 0), using T ∥ e₂ and N·N = n²), so
+/// [`solve_isotropic_block`]'s eliminated rows need only real × complex products:
+/// q·row 0 − row 3 and −n·row 1 − (q/n)·row 2, with the crystal's columns real. Same
+/// elimination, same pivots, so the same answers to rounding (tested); a TIR event was the
+/// dearest interface event of a full-model render, at about 3 700 instructions in complex
+/// arithmetic throughout (docs/performance.md, session 6).
+fn solve_tir(
+    f: &Frame,
+    x: &Uniaxial,
+    mode_in: CrystalMode,
+    n: f64,
+    [refl, trans]: [[(Complex64, bool); 2]; 2],
+) -> Option<InterfaceResult> {
+    let Frame {
+        k,
+        n_in,
+        t,
+        nu,
+        s,
+        e2,
+    } = *f;
+    let from = Medium::Uniaxial(*x);
+    let to = Medium::Isotropic(n);
+    let n_vec_in = cv::<f64>(k * n_in);
+    let field_in = x.mode_field(mode_in, n_vec_in, s, x.near_axis(n_vec_in));
+    let proj = |n_vec: [f64; 3], field: [f64; 3]| -> [f64; 4] {
+        let h = ccross(n_vec, field);
+        [
+            cdot_r(field, s),
+            cdot_r(field, e2),
+            cdot_r(h, s),
+            cdot_r(h, e2),
+        ]
+    };
+    let rhs = proj(n_vec_in, field_in);
+    let flux_in = normal_flux(rhs);
+    if flux_in.is_nan() || flux_in <= 0.0 {
+        return None;
+    }
+    let waves = mode_pair::<f64>(&from, refl, t, -nu, s);
+    // The reflected columns enter the system with a minus sign (module doc).
+    let [a, b] = waves.map(|w| proj(w.n_vec, w.field));
+    let q = trans[0].0;
+    let g = q * (1.0 / n);
+    let row_s = [q * -a[0] + a[3], q * -b[0] + b[3]];
+    let row_p = [g * a[2] + n * a[1], g * b[2] + n * b[1]];
+    let rhs_s = q * rhs[0] - rhs[3];
+    let rhs_p = g * -rhs[2] - n * rhs[1];
+    let zero = Complex64::ZERO;
+    let [[x0, x1], _] = solve2([row_s, row_p], [[rhs_s, zero], [rhs_p, zero]], 1)?;
+    let rest = |r: usize| x0 * a[r] + x1 * b[r] + rhs[r];
+    let xs = back_substitute([Complex64::ONE, q], |i| rest([0, 3][i]));
+    let xp = back_substitute([g, Complex64::from(-n)], |i| rest([1, 2][i]));
+
+    let reflected = |j: usize, w: &ModeData<f64>, col: &[f64; 4], amp: Complex64| {
+        let kind = ModeKind::new(true, false, j);
+        let flux = (-normal_flux(*col)).max(0.0);
+        outgoing_mode(
+            kind,
+            &from,
+            -nu,
+            w.propagating,
+            cre(w.n_vec),
+            cre(w.field),
+            (flux / flux_in).sqrt(),
+            [amp, zero],
+        )
+    };
+    let re_n = t + q.re * nu;
+    let evanescent = |kind: ModeKind, re_field: DVec3, amp: Complex64| {
+        outgoing_mode(kind, &to, nu, false, re_n, re_field, 0.0, [amp, zero])
+    };
+    Some(InterfaceResult {
+        normal: nu,
+        s,
+        incident_fields: [cre(field_in), DVec3::ZERO],
+        columns: 1,
+        modes: [
+            reflected(0, &waves[0], &a, x0),
+            reflected(1, &waves[1], &b, x1),
+            evanescent(ModeKind::TransmittedS, s, xs),
+            evanescent(ModeKind::TransmittedP, re_n.cross(s) * (1.0 / n), xp),
+        ],
+    })
+}
+
+/// One outgoing wave from its solved amplitudes; `w` = √(F_mode/F_in).
+fn outgoing_mode(
+    kind: ModeKind,
+    medium: &Medium,
+    d: DVec3,
+    propagating: bool,
+    re_n: DVec3,
+    re_field: DVec3,
+    w: f64,
+    amplitude: [Complex64; 2],
+) -> OutgoingMode {
+    let k = re_n.try_normalize().unwrap_or(d);
+    OutgoingMode {
+        kind,
+        propagating,
+        k,
+        re_n,
+        ray: if propagating {
+            medium.ray_direction_unit(kind.crystal_mode(), k)
+        } else {
+            k
+        },
+        re_field,
+        amplitude,
+        flux_row: [amplitude[0] * w, amplitude[1] * w],
+    }
 }
 
 /// Solve the plane-interface problem for any combination of isotropic and uniaxial media
@@ -941,9 +1177,14 @@ pub fn interface(
 /// How [`interface_solved`] solves its 4×4 system.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 enum Solver {
-    /// [`solve_isotropic_block`] when one medium is isotropic, else [`solve4`].
+    /// [`solve_isotropic_block`] when one medium is isotropic, else [`solve4`]; in real
+    /// arithmetic when every wave propagates.
     Structured,
-    /// Always [`solve4`] (the reference the structured solve is tested against).
+    /// [`Self::Structured`] always in complex arithmetic (the reference of the real one).
+    #[cfg_attr(not(test), allow(dead_code))]
+    StructuredComplex,
+    /// Always [`solve4`] in complex arithmetic (the reference the structured solve is tested
+    /// against).
     #[cfg_attr(not(test), allow(dead_code))]
     General,
 }
@@ -967,18 +1208,72 @@ fn interface_solved(
     } else {
         nu.any_orthonormal_vector()
     };
-    let e2 = nu.cross(s);
+    let frame = Frame {
+        k,
+        n_in,
+        t,
+        nu,
+        s,
+        e2: nu.cross(s),
+    };
+    let refl = roots(&from, t, -nu);
+    let trans = roots(to, t, nu);
+    let fast = solver == Solver::Structured;
+    if let (true, IncidentWave::Crystal(x, mode), Medium::Isotropic(n)) = (fast, incident, to)
+        && refl[0].1
+        && refl[1].1
+        && !trans[0].1
+    {
+        return solve_tir(&frame, &x, mode, *n, [refl, trans]);
+    }
+    let real = fast && refl.iter().chain(&trans).all(|r| r.1);
+    if real {
+        solve_event::<f64>(&frame, incident, &from, to, [refl, trans], solver)
+    } else {
+        solve_event::<Complex64>(&frame, incident, &from, to, [refl, trans], solver)
+    }
+}
 
+/// The geometry of one event: unit incident wave normal, its index, the tangential refractive
+/// vector, the oriented normal and the (s, e₂ = ν × s) basis of the interface plane.
+struct Frame {
+    k: DVec3,
+    n_in: f64,
+    t: DVec3,
+    nu: DVec3,
+    s: DVec3,
+    e2: DVec3,
+}
+
+/// The boundary system of an event built and solved in arithmetic `A` (`f64` only when every
+/// root in `roots` = [reflected, transmitted] propagates).
+#[inline(always)]
+fn solve_event<A: Amp>(
+    f: &Frame,
+    incident: IncidentWave,
+    from: &Medium,
+    to: &Medium,
+    [refl, trans]: [[(Complex64, bool); 2]; 2],
+    solver: Solver,
+) -> Option<InterfaceResult> {
+    let Frame {
+        k,
+        n_in,
+        t,
+        nu,
+        s,
+        e2,
+    } = *f;
     // Incident columns.
-    let n_vec_in = cv(k * n_in);
-    let (in_fields, columns): ([CVec3; 2], usize) = match incident {
+    let n_vec_in = cv::<A>(k * n_in);
+    let (in_fields, columns): ([[A; 3]; 2], usize) = match incident {
         IncidentWave::Isotropic(_) => ([cv(s), cv(k.cross(s))], 2),
         IncidentWave::Crystal(x, m) => {
             let fb = x.near_axis(n_vec_in);
-            ([x.mode_field(m, n_vec_in, s, fb), [Complex64::ZERO; 3]], 1)
+            ([x.mode_field(m, n_vec_in, s, fb), [A::ZERO; 3]], 1)
         }
     };
-    let proj = |md: &ModeData| -> [Complex64; 4] {
+    let proj = |md: &ModeData<A>| -> [A; 4] {
         let h = ccross(md.n_vec, md.field);
         [
             cdot_r(md.field, s),
@@ -987,11 +1282,11 @@ fn interface_solved(
             cdot_r(h, e2),
         ]
     };
-    let mut rhs = [[Complex64::ZERO; 4]; 2];
-    for (c, f) in in_fields.iter().enumerate().take(columns) {
+    let mut rhs = [[A::ZERO; 4]; 2];
+    for (c, fld) in in_fields.iter().enumerate().take(columns) {
         rhs[c] = proj(&ModeData {
             n_vec: n_vec_in,
-            field: *f,
+            field: *fld,
             propagating: true,
         });
     }
@@ -1000,11 +1295,11 @@ fn interface_solved(
         return None;
     }
 
-    let refl = mode_pair(&from, t, -nu, s);
-    let trans = mode_pair(to, t, nu, s);
+    let refl = mode_pair::<A>(from, refl, t, -nu, s);
+    let trans = mode_pair::<A>(to, trans, t, nu, s);
     let all = [refl[0], refl[1], trans[0], trans[1]];
 
-    let mut m = [[Complex64::ZERO; 4]; 4];
+    let mut m = [[A::ZERO; 4]; 4];
     for (j, md) in all.iter().enumerate() {
         let sign = if j < 2 { -1.0 } else { 1.0 };
         for (row, v) in proj(md).into_iter().enumerate() {
@@ -1013,9 +1308,10 @@ fn interface_solved(
     }
     let from_iso = matches!(from, Medium::Isotropic(_));
     let to_iso = matches!(to, Medium::Isotropic(_));
-    let x = match (solver, from_iso, to_iso) {
-        (Solver::Structured, true, false) => solve_isotropic_block(&m, &rhs, columns, [0, 1])?,
-        (Solver::Structured, false, true) => solve_isotropic_block(&m, &rhs, columns, [2, 3])?,
+    let structured = solver != Solver::General;
+    let x = match (structured, from_iso, to_iso) {
+        (true, true, false) => solve_isotropic_block(&m, &rhs, columns, [0, 1])?,
+        (true, false, true) => solve_isotropic_block(&m, &rhs, columns, [2, 3])?,
         _ => solve4(m, rhs)?,
     };
 
@@ -1025,13 +1321,11 @@ fn interface_solved(
         let md = all[j];
         let reflected = j < 2;
         let (medium, iso, d) = if reflected {
-            (&from, from_iso, -nu)
+            (from, from_iso, -nu)
         } else {
             (to, to_iso, nu)
         };
         let kind = ModeKind::new(reflected, iso, j % 2);
-        let re_n = cre(md.n_vec);
-        let kk = re_n.try_normalize().unwrap_or(d);
         let flux = if md.propagating {
             // Along d: −ν for the reflected waves.
             let along_nu = normal_flux([m[0][j], m[1][j], m[2][j], m[3][j]]);
@@ -1041,27 +1335,23 @@ fn interface_solved(
         };
         let w = (flux / flux_in).sqrt();
         let amplitude = [
-            x[0][j],
+            x[0][j].complex(),
             if columns == 2 {
-                x[1][j]
+                x[1][j].complex()
             } else {
                 Complex64::ZERO
             },
         ];
-        OutgoingMode {
+        outgoing_mode(
             kind,
-            propagating: md.propagating,
-            k: kk,
-            re_n,
-            ray: if md.propagating {
-                medium.ray_direction_unit(kind.crystal_mode(), kk)
-            } else {
-                kk
-            },
-            re_field: cre(md.field),
+            medium,
+            d,
+            md.propagating,
+            cre(md.n_vec),
+            cre(md.field),
+            w,
             amplitude,
-            flux_row: [amplitude[0] * w, amplitude[1] * w],
-        }
+        )
     };
     let modes = [mode(0), mode(1), mode(2), mode(3)];
     Some(InterfaceResult {

@@ -415,6 +415,46 @@ proptest! {
         }
     }
 
+    /// The real-arithmetic events (every wave propagating) and the total-internal-reflection
+    /// shortcut give the complex solve's amplitudes, flux rows and outgoing directions, from
+    /// either side; `tir` biases half the cases beyond the critical angle of the isotropic
+    /// medium, which a uniform direction would reach less often.
+    #[test]
+    fn real_and_tir_events_equal_the_complex_solve(
+        n_iso in 1.0f64..2.6, no in 1.3f64..2.6, ne in 1.3f64..2.6,
+        axis in unit(), normal in unit(), k in unit(), m in mode(), tir in proptest::bool::ANY,
+    ) {
+        let x = Uniaxial::new(no, ne, axis);
+        let n_iso = if tir { n_iso.min(no.min(ne)) * 0.6 } else { n_iso };
+        let (iso, crystal) = (Medium::Isotropic(n_iso), Medium::Uniaxial(x));
+        let cases = [
+            (IncidentWave::Isotropic(n_iso), crystal),
+            (IncidentWave::Crystal(x, m), iso),
+        ];
+        for (incident, to) in cases {
+            let fast = interface_solved(k, normal, incident, &to, Solver::Structured);
+            let complex = interface_solved(k, normal, incident, &to, Solver::StructuredComplex);
+            match (fast, complex) {
+                (Some(a), Some(b)) => {
+                    same_solution(&a, &b, 1e-12)?;
+                    prop_assert!((a.normal - b.normal).length() < 1e-15);
+                    prop_assert!((a.s - b.s).length() < 1e-15);
+                    for (ma, mb) in a.modes.iter().zip(&b.modes) {
+                        prop_assert!((ma.k - mb.k).length() < 1e-12, "{:?}", ma.kind);
+                        prop_assert!((ma.ray - mb.ray).length() < 1e-12, "{:?}", ma.kind);
+                        prop_assert!((ma.index() - mb.index()).abs() < 1e-12);
+                        prop_assert!((ma.e_field() - mb.e_field()).length() < 1e-12);
+                    }
+                }
+                (None, None) => {}
+                (a, b) => {
+                    let grazing = x.ray_direction(m, k).dot(normal).abs().min(k.dot(normal).abs());
+                    prop_assert!(grazing < 1e-6, "{:?} vs {:?}", a.is_some(), b.is_some());
+                }
+            }
+        }
+    }
+
     #[test]
     fn energy_isotropic_to_crystal(
         n1 in 1.0f64..2.6, no in 1.3f64..2.6, ne in 1.3f64..2.6,
@@ -565,7 +605,7 @@ proptest! {
             prop_assert!(res.length() < 1e-12, "{:?} residual {}", mode, res.length());
         }
         // The complex-vector form used by the solver agrees with the public one.
-        let nv = cv(k * x.index(CrystalMode::E, k));
+        let nv: CVec3 = cv(k * x.index(CrystalMode::E, k));
         let fe = cre(x.mode_field(CrystalMode::E, nv, DVec3::X, false));
         prop_assert!((fe - ee).length() < 1e-12);
     }
@@ -581,7 +621,8 @@ proptest! {
         let t = t.normalize() * (no.max(ne) + extra);
         let x = Uniaxial::new(no, ne, axis);
         let s = t.cross(normal).normalize();
-        for md in mode_pair(&Medium::Uniaxial(x), t, normal, s) {
+        let medium = Medium::Uniaxial(x);
+        for md in mode_pair::<Complex64>(&medium, roots(&medium, t, normal), t, normal, s) {
             prop_assert!(!md.propagating);
             prop_assert!(flux_3d(md.n_vec, md.field, normal).abs() < 1e-12);
             prop_assert!(normal_flux(tangential(md.n_vec, md.field, s, normal)).abs() < 1e-12);
@@ -602,7 +643,7 @@ proptest! {
         let d = normal * side;
         let x = Uniaxial::new(no, ne, axis);
         for medium in [Medium::Uniaxial(x), Medium::Isotropic(no)] {
-            for md in mode_pair(&medium, t, d, s) {
+            for md in mode_pair::<Complex64>(&medium, roots(&medium, t, d), t, d, s) {
                 prop_assert!(md.propagating);
                 let f3 = flux_3d(md.n_vec, md.field, normal);
                 let ft = normal_flux(tangential(md.n_vec, md.field, s, normal));
