@@ -306,10 +306,23 @@ impl Transport for Polarized {
     }
 
     fn add_unpolarized(&self, out: &mut StokesCh, l: DVec4) {
-        for (c, o) in out.iter_mut().enumerate().take(self.n) {
-            let col = self.column(c, 0);
-            for i in 0..4 {
-                o[i] += col[i] * l[c];
+        // One match for all channels (not one per channel through `column`): this runs at
+        // every light and sky a path reaches.
+        match &self.m {
+            Matrices::Shared { m, scale } => {
+                for (c, o) in out.iter_mut().enumerate().take(self.n) {
+                    let k = scale[c] * l[c];
+                    for i in 0..4 {
+                        o[i] += m.0[i][0] * k;
+                    }
+                }
+            }
+            Matrices::PerChannel(ms) => {
+                for (c, o) in out.iter_mut().enumerate().take(self.n) {
+                    for i in 0..4 {
+                        o[i] += ms[c].0[i][0] * l[c];
+                    }
+                }
             }
         }
     }

@@ -353,6 +353,9 @@ pub fn stokes_from_jones(e: JonesVector) -> Stokes {
 /// `(J ⊗ J*)[2i+j][2k+l] = J[i][k]·conj(J[j][l])`. The result is real for every `J`; the
 /// imaginary parts (rounding only) are dropped. Domain: any finite `J`.
 pub fn jones_to_mueller(j: Jones) -> Mueller {
+    if j.iter().flatten().all(|z| z.im == 0.0) {
+        return jones_to_mueller_real(j.map(|row| row.map(|z| z.re)));
+    }
     // The same product with the sparsity of A written out: every row of A has two entries
     // from {±1, ±i}, so A·K combines two rows of K and ·A⁻¹ two of its columns. The terms are
     // added in the order of the dense product and the dropped ones are exact zeros, so the
@@ -386,6 +389,46 @@ pub fn jones_to_mueller(j: Jones) -> Mueller {
         row[3] = (tr[1] * Complex64::new(0.0, -0.5) + tr[2] * Complex64::new(0.0, 0.5)).re;
     }
     Mueller(out)
+}
+
+/// [`jones_to_mueller`] of a real Jones matrix (an interface event whose waves all propagate
+/// has real amplitudes): the same sums in real arithmetic, with the terms that vanish for real
+/// `J` left out (row S3 of `A·K` is imaginary, so M is block-diagonal: the 3×3 block and M₃₃).
+/// The result equals the complex form's bit for bit, up to the sign of zeros (tested).
+fn jones_to_mueller_real(j: [[f64; 2]; 2]) -> Mueller {
+    let mut k = [[0.0; 4]; 4];
+    for a in 0..2 {
+        for b in 0..2 {
+            for c in 0..2 {
+                for d in 0..2 {
+                    k[2 * a + b][2 * c + d] = j[a][c] * j[b][d];
+                }
+            }
+        }
+    }
+    let row = |t: [f64; 4]| {
+        [
+            t[0] * 0.5 + t[3] * 0.5,
+            t[0] * 0.5 + t[3] * -0.5,
+            t[1] * 0.5 + t[2] * 0.5,
+            0.0,
+        ]
+    };
+    let t = |f: fn(f64, f64) -> f64, r: usize, s: usize| -> [f64; 4] {
+        [
+            f(k[r][0], k[s][0]),
+            f(k[r][1], k[s][1]),
+            f(k[r][2], k[s][2]),
+            f(k[r][3], k[s][3]),
+        ]
+    };
+    let y = t(|a, b| a - b, 1, 2);
+    Mueller([
+        row(t(|a, b| a + b, 0, 3)),
+        row(t(|a, b| a - b, 0, 3)),
+        row(t(|a, b| a + b, 1, 2)),
+        [0.0, 0.0, 0.0, y[1] * 0.5 - y[2] * 0.5],
+    ])
 }
 
 /// Product of two Jones matrices `a·b` (`b` acts first).
@@ -495,6 +538,7 @@ mod tests {
         Mueller(out)
     }
 
+    /// The sparse form, and the real form for real matrices, give the dense product's bits.
     #[test]
     fn sparse_jones_to_mueller_is_bit_identical_to_the_dense_product() {
         let mut seed = 0x2545_F491_4F6C_DD1Du64;
@@ -504,9 +548,11 @@ mod tests {
             seed ^= seed << 17;
             (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
         };
-        for _ in 0..10_000 {
-            let j: Jones =
-                std::array::from_fn(|_| std::array::from_fn(|_| Complex64::new(f(), f())));
+        for n in 0..20_000 {
+            // Every other matrix real, which takes the real form.
+            let j: Jones = std::array::from_fn(|_| {
+                std::array::from_fn(|_| Complex64::new(f(), if n % 2 == 0 { f() } else { 0.0 }))
+            });
             let (a, b) = (jones_to_mueller(j), jones_to_mueller_dense(j));
             assert!(
                 a.0.iter()

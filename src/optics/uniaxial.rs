@@ -584,24 +584,30 @@ pub fn outgoing_wave(
     })
 }
 
-/// Oriented normal ν (S_in·ν > 0) and tangential refractive vector of an incident wave.
+/// Oriented normal ν (S_in·ν > 0), tangential refractive vector, index and unit wave normal
+/// of an incident wave. `k` is normalised once here: the index and the ray direction take the
+/// unit vector as it is.
 fn incident_frame(
     from: &Medium,
     mode_in: CrystalMode,
     k_in: DVec3,
     normal: DVec3,
-) -> Option<(DVec3, DVec3, f64)> {
+) -> Option<(DVec3, DVec3, f64, DVec3)> {
     let k = k_in.try_normalize()?;
     let nrm = normal.try_normalize()?;
-    let n_in = from.index(mode_in, k);
-    let sn = from.ray_direction(mode_in, k).dot(nrm);
+    let n_in = match (from, mode_in) {
+        (Medium::Isotropic(n), _) => *n,
+        (Medium::Uniaxial(x), CrystalMode::O) => x.n_o,
+        (Medium::Uniaxial(x), CrystalMode::E) => x.n_e_of_theta(k.dot(x.axis)),
+    };
+    let sn = from.ray_direction_unit(mode_in, k).dot(nrm);
     // Also rejects NaN.
     if sn.abs().partial_cmp(&1e-12) != Some(std::cmp::Ordering::Greater) {
         return None;
     }
     let nu = if sn > 0.0 { nrm } else { -nrm };
     let n_vec = k * n_in;
-    Some((nu, n_vec - n_vec.dot(nu) * nu, n_in))
+    Some((nu, n_vec - n_vec.dot(nu) * nu, n_in, k))
 }
 
 /// Refraction of a wave normal: the incident wave (`mode_in` in `from`, wave normal `k_in`)
@@ -615,7 +621,7 @@ pub fn refract(
     to: &Medium,
     mode_out: CrystalMode,
 ) -> Option<PlaneWave> {
-    let (nu, t, _) = incident_frame(from, mode_in, k_in, normal)?;
+    let (nu, t, _, _) = incident_frame(from, mode_in, k_in, normal)?;
     outgoing_wave(to, mode_out, t, nu)
 }
 
@@ -629,7 +635,7 @@ pub fn reflect(
     normal: DVec3,
     mode_out: CrystalMode,
 ) -> Option<PlaneWave> {
-    let (nu, t, _) = incident_frame(medium, mode_in, k_in, normal)?;
+    let (nu, t, _, _) = incident_frame(medium, mode_in, k_in, normal)?;
     outgoing_wave(medium, mode_out, t, -nu)
 }
 
@@ -1201,9 +1207,8 @@ fn interface_solved(
         IncidentWave::Isotropic(_) => CrystalMode::O,
         IncidentWave::Crystal(_, m) => m,
     };
-    let (nu, t, n_in) = incident_frame(&from, mode_in, k_in, normal)?;
-    let k = k_in.normalize();
-    let s = if t.length() > 1e-12 * n_in {
+    let (nu, t, n_in, k) = incident_frame(&from, mode_in, k_in, normal)?;
+    let s = if t.length_squared() > 1e-24 * n_in * n_in {
         t.cross(nu).normalize()
     } else {
         nu.any_orthonormal_vector()
