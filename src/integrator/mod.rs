@@ -381,7 +381,7 @@ fn trace<T: Transport>(
                         }
                     }
                     let next = cosine_hemisphere(rng.next_f64(), rng.next_f64());
-                    beta.diffuse(albedo, next);
+                    beta.diffuse(albedo);
                     ray = Ray::new(p, next);
                     skip_gem = None;
                     count_emission = false;

@@ -5,7 +5,7 @@
 use glam::{DVec3, DVec4};
 
 use crate::materials::{Absorption, Frame, Importance, Interaction};
-use crate::optics::polarization::{Mueller, frame_basis, rotate_stokes_basis};
+use crate::optics::polarization::{Mueller, rotate_stokes_basis};
 
 /// Per-channel (linear sRGB) Stokes vectors S0…S3 arriving at the camera, in the camera frame.
 pub type StokesRgb = [[f64; 4]; 3];
@@ -35,9 +35,8 @@ pub trait Transport: Clone {
     /// `SampledWavelengths::TerminateSecondary`): the hero carries the estimate alone, ×4.
     fn terminate_secondary(&mut self);
     fn absorb(&mut self, a: &Absorption, light_dir: DVec3);
-    /// A Lambertian bounce with albedo (per channel), already divided by its pdf; the next
-    /// segment runs along `next_dir` (camera ray direction).
-    fn diffuse(&mut self, albedo: DVec4, next_dir: DVec3);
+    /// A Lambertian bounce with albedo (per channel), already divided by its pdf.
+    fn diffuse(&mut self, albedo: DVec4);
     /// Multiplies every channel (Russian roulette survival).
     fn scale(&mut self, s: f64);
     /// Per-channel weight for unpolarized light (Russian roulette, statistics).
@@ -84,7 +83,7 @@ impl Transport for Scalar {
         self.beta *= a.unpolarized();
     }
 
-    fn diffuse(&mut self, albedo: DVec4, _: DVec3) {
+    fn diffuse(&mut self, albedo: DVec4) {
         self.beta *= albedo;
     }
 
@@ -134,6 +133,12 @@ enum Matrices {
 pub struct Polarized {
     m: Matrices,
     frame: Frame,
+    /// Every column of the matrices but the first is zero: after a Lambertian bounce, until
+    /// the next event. The polarization of the light arriving then does not matter, so a
+    /// change of frame leaves the matrices as they are (a rotation's first row is
+    /// (1, 0, 0, 0)), `frame` is not kept up (it was a square root and two divisions per
+    /// floor bounce), and branch choices need no importance.
+    depolarized: bool,
     /// Channels that carry light (the others stay zero and are skipped).
     n: usize,
 }
@@ -141,6 +146,9 @@ pub struct Polarized {
 impl Polarized {
     /// M ← M · R, R taking Stokes vectors in basis `from` to the current basis.
     fn rotate_from(&mut self, from: Frame, light_dir: DVec3) {
+        if self.depolarized {
+            return;
+        }
         if let (Frame::Basis(from), Frame::Basis(cur)) = (from, self.frame)
             && from.dot(cur) < 1.0 - 1e-12
         {
@@ -185,6 +193,7 @@ impl Transport for Polarized {
                 scale: DVec4::from(std::array::from_fn(|c| if c < n { 1.0 } else { 0.0 })),
             },
             frame: Frame::Basis(frame_x),
+            depolarized: false,
             n,
         }
     }
@@ -211,6 +220,7 @@ impl Transport for Polarized {
             }
         }
         self.frame = it.in_frame;
+        self.depolarized = false;
     }
 
     fn terminate_secondary(&mut self) {
@@ -246,11 +256,12 @@ impl Transport for Polarized {
                     ms[c] = ms[c] * a.mueller(c);
                 }
                 self.frame = Frame::Basis(*frame_x);
+                self.depolarized = false;
             }
         }
     }
 
-    fn diffuse(&mut self, albedo: DVec4, next_dir: DVec3) {
+    fn diffuse(&mut self, albedo: DVec4) {
         // A Lambertian surface depolarizes: only the first column survives.
         let depolarize = |m: &mut Mueller, a: f64| {
             for row in &mut m.0 {
@@ -271,7 +282,7 @@ impl Transport for Polarized {
                 }
             }
         }
-        self.frame = Frame::Basis(frame_basis(-next_dir));
+        self.depolarized = true;
     }
 
     fn scale(&mut self, s: f64) {
@@ -293,6 +304,9 @@ impl Transport for Polarized {
     }
 
     fn importance(&self) -> Option<Importance> {
+        if self.depolarized {
+            return None;
+        }
         match self.frame {
             Frame::Basis(frame_x) => Some(Importance {
                 stokes: match &self.m {
@@ -382,6 +396,46 @@ mod tests {
         }
     }
 
+    /// After a Lambertian bounce the path skips frame changes (a rotation leaves a matrix
+    /// whose columns but the first are zero as it is) and asks for no importance; it goes on
+    /// exactly as a path that kept a frame and rotated, through the next event, an absorption
+    /// and polarized light.
+    #[test]
+    fn depolarized_paths_equal_paths_that_rotate() {
+        let x = DVec3::X;
+        let tilted = DVec3::new(0.8, 0.6, 0.0);
+        let m1 = linear_retarder(0.3, 1.1) * diattenuator(0.9, 0.4);
+        let m2 = diattenuator(0.7, 0.2) * linear_retarder(-0.8, 0.5);
+        let mut fast = Polarized::start(x, 4);
+        fast.interact(&event(m1, tilted, Frame::Basis(x), 2.0), &[m1], DVec3::Z);
+        fast.diffuse(DVec4::new(0.8, 0.6, 0.4, 0.2));
+        assert!(fast.depolarized && fast.importance().is_none());
+        // The reference keeps a frame ⟂ the next segment and rotates out of it.
+        let mut reference = fast.clone();
+        reference.depolarized = false;
+        reference.frame = Frame::Basis(DVec3::new(0.6, -0.8, 0.0));
+        let linear = reference.importance().map(|i| i.stokes);
+        assert!(linear.is_some_and(|s| s[1] == 0.0 && s[2] == 0.0 && s[3] == 0.0));
+        let mut out = [[[0.0; 4]; CHANNELS]; 2];
+        for (t, o) in [&mut fast, &mut reference].into_iter().zip(&mut out) {
+            t.add_linear(o, DVec4::new(0.5, 0.4, 0.9, 1.1), tilted, DVec3::Z);
+        }
+        assert_eq!(out[0], out[1]);
+        for t in [&mut fast, &mut reference] {
+            t.interact(&event(m2, tilted, Frame::Basis(x), 1.5), &[m2], DVec3::Z);
+            t.absorb(
+                &Absorption::Diattenuator {
+                    t_o: DVec4::splat(0.9),
+                    t_e: DVec4::new(0.2, 0.3, 0.4, 0.5),
+                    frame_x: tilted,
+                },
+                DVec3::Z,
+            );
+        }
+        assert!(!fast.depolarized);
+        close(&fast, &reference);
+    }
+
     /// The shared form (one matrix, per-channel factors) gives what per-channel matrices give,
     /// through every operation a path meets, before and after the expansion that a
     /// per-channel event forces.
@@ -405,7 +459,7 @@ mod tests {
                 },
                 &|t| t.interact(&event(m2, x, Frame::Basis(tilted), 1.5), &[m2], DVec3::Z),
                 &|t| t.scale(3.0),
-                &|t| t.diffuse(DVec4::new(0.8, 0.6, 0.4, 0.2), DVec3::new(0.0, 0.6, 0.8)),
+                &|t| t.diffuse(DVec4::new(0.8, 0.6, 0.4, 0.2)),
                 &|t| t.interact(&event(m1, x, Frame::Mode, 1.2), &[m1], DVec3::Z),
                 &|t| t.terminate_secondary(),
             ];
