@@ -102,7 +102,10 @@
 //! gives a 4×4 complex linear system, solved by Gaussian elimination with partial pivoting, for
 //! each incident column (unit s and unit p, or the single incident crystal eigenwave).
 //! Evanescent modes enter with complex N (so the system stays 4×4) and are reported with zero
-//! flux. For any two distinct eigenmodes of one medium the cross terms of the normal flux vanish
+//! flux. When every wave propagates, N, the fields and the system are real, and the same
+//! elimination runs in `f64`; total internal reflection at an isotropic medium keeps the
+//! crystal's columns real and writes the evanescent s and p columns in closed form (see
+//! `Amp` and `solve_tir`; both tested equal to the complex solve). For any two distinct eigenmodes of one medium the cross terms of the normal flux vanish
 //! (Σ|a_m|²F_m is conserved), which is what makes incoherent branch selection by flux valid.
 //!
 //! # Conventions (sign and frame)
