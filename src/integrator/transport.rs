@@ -369,6 +369,15 @@ mod tests {
         }
     }
 
+    /// A dichroic segment (weak-absorption diattenuator) with its o-axis along `frame_x`.
+    fn dichroic(frame_x: DVec3) -> Absorption {
+        Absorption::Diattenuator {
+            t_o: DVec4::splat(0.9),
+            t_e: DVec4::new(0.2, 0.3, 0.4, 0.5),
+            frame_x,
+        }
+    }
+
     fn outputs(t: &Polarized) -> (StokesCh, DVec4, Option<[f64; 4]>) {
         let mut out = [[0.0; 4]; CHANNELS];
         t.add_unpolarized(&mut out, DVec4::new(1.0, 0.7, 0.3, 0.2));
@@ -423,14 +432,7 @@ mod tests {
         assert_eq!(out[0], out[1]);
         for t in [&mut fast, &mut reference] {
             t.interact(&event(m2, tilted, Frame::Basis(x), 1.5), &[m2], DVec3::Z);
-            t.absorb(
-                &Absorption::Diattenuator {
-                    t_o: DVec4::splat(0.9),
-                    t_e: DVec4::new(0.2, 0.3, 0.4, 0.5),
-                    frame_x: tilted,
-                },
-                DVec3::Z,
-            );
+            t.absorb(&dichroic(tilted), DVec3::Z);
         }
         assert!(!fast.depolarized);
         close(&fast, &reference);
@@ -477,14 +479,7 @@ mod tests {
             for t in [&mut shared, &mut expanded] {
                 t.interact(&event(m1, tilted, Frame::Basis(x), 2.0), &[m1], DVec3::Z);
                 t.interact(&event(m1, x, Frame::Basis(tilted), 1.0), &per, DVec3::Z);
-                t.absorb(
-                    &Absorption::Diattenuator {
-                        t_o: DVec4::splat(0.9),
-                        t_e: DVec4::new(0.2, 0.3, 0.4, 0.5),
-                        frame_x: tilted,
-                    },
-                    DVec3::Z,
-                );
+                t.absorb(&dichroic(tilted), DVec3::Z);
             }
             assert!(matches!(shared.m, Matrices::PerChannel(_)));
             close(&shared, &expanded);

@@ -1062,34 +1062,20 @@ fn solve_tir(
     [refl, trans]: [[(Complex64, bool); 2]; 2],
 ) -> Option<InterfaceResult> {
     let Frame {
-        k,
-        n_in,
-        t,
-        nu,
-        s,
-        e2,
+        k, n_in, t, nu, s, ..
     } = *f;
     let from = Medium::Uniaxial(*x);
     let to = Medium::Isotropic(n);
     let n_vec_in = cv::<f64>(k * n_in);
     let field_in = x.mode_field(mode_in, n_vec_in, s, x.near_axis(n_vec_in));
-    let proj = |n_vec: [f64; 3], field: [f64; 3]| -> [f64; 4] {
-        let h = ccross(n_vec, field);
-        [
-            cdot_r(field, s),
-            cdot_r(field, e2),
-            cdot_r(h, s),
-            cdot_r(h, e2),
-        ]
-    };
-    let rhs = proj(n_vec_in, field_in);
+    let rhs = f.rows(n_vec_in, field_in);
     let flux_in = normal_flux(rhs);
     if flux_in.is_nan() || flux_in <= 0.0 {
         return None;
     }
     let waves = mode_pair::<f64>(&from, refl, t, -nu, s);
     // The reflected columns enter the system with a minus sign (module doc).
-    let [a, b] = waves.map(|w| proj(w.n_vec, w.field));
+    let [a, b] = waves.map(|w| f.rows(w.n_vec, w.field));
     let q = trans[0].0;
     let g = q * (1.0 / n);
     let row_s = [q * -a[0] + a[3], q * -b[0] + b[3]];
@@ -1253,6 +1239,20 @@ struct Frame {
     e2: DVec3,
 }
 
+impl Frame {
+    /// A wave's rows of the boundary system: the tangential components
+    /// `[E·s, E·e₂, H̃·s, H̃·e₂]` with H̃ = N × E (module doc).
+    fn rows<A: Amp>(&self, n_vec: [A; 3], field: [A; 3]) -> [A; 4] {
+        let h = ccross(n_vec, field);
+        [
+            cdot_r(field, self.s),
+            cdot_r(field, self.e2),
+            cdot_r(h, self.s),
+            cdot_r(h, self.e2),
+        ]
+    }
+}
+
 /// The boundary system of an event built and solved in arithmetic `A` (`f64` only when every
 /// root in `roots` = [reflected, transmitted] propagates).
 #[inline(always)]
@@ -1265,12 +1265,7 @@ fn solve_event<A: Amp>(
     solver: Solver,
 ) -> Option<InterfaceResult> {
     let Frame {
-        k,
-        n_in,
-        t,
-        nu,
-        s,
-        e2,
+        k, n_in, t, nu, s, ..
     } = *f;
     // Incident columns.
     let n_vec_in = cv::<A>(k * n_in);
@@ -1281,22 +1276,9 @@ fn solve_event<A: Amp>(
             ([x.mode_field(m, n_vec_in, s, fb), [A::ZERO; 3]], 1)
         }
     };
-    let proj = |md: &ModeData<A>| -> [A; 4] {
-        let h = ccross(md.n_vec, md.field);
-        [
-            cdot_r(md.field, s),
-            cdot_r(md.field, e2),
-            cdot_r(h, s),
-            cdot_r(h, e2),
-        ]
-    };
     let mut rhs = [[A::ZERO; 4]; 2];
     for (c, fld) in in_fields.iter().enumerate().take(columns) {
-        rhs[c] = proj(&ModeData {
-            n_vec: n_vec_in,
-            field: *fld,
-            propagating: true,
-        });
+        rhs[c] = f.rows(n_vec_in, *fld);
     }
     let flux_in = normal_flux(rhs[0]);
     if flux_in.is_nan() || flux_in <= 0.0 {
@@ -1310,7 +1292,7 @@ fn solve_event<A: Amp>(
     let mut m = [[A::ZERO; 4]; 4];
     for (j, md) in all.iter().enumerate() {
         let sign = if j < 2 { -1.0 } else { 1.0 };
-        for (row, v) in proj(md).into_iter().enumerate() {
+        for (row, v) in f.rows(md.n_vec, md.field).into_iter().enumerate() {
             m[row][j] = v * sign;
         }
     }

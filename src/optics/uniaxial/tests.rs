@@ -382,6 +382,38 @@ fn same_solution(a: &InterfaceResult, b: &InterfaceResult, tol: f64) -> Result<(
     Ok(())
 }
 
+/// `check(fast, reference)` on both events of one geometry, isotropic (index `n_iso`) →
+/// crystal and crystal (mode `m`) → isotropic, solved by [`Solver::Structured`] and by
+/// `reference`. Near-singular systems may be rejected by one solve and not the other; they
+/// occur only at grazing incidence.
+fn both_sides(
+    (k, normal, x, m, n_iso): (DVec3, DVec3, Uniaxial, CrystalMode, f64),
+    reference: Solver,
+    check: impl Fn(&InterfaceResult, &InterfaceResult) -> Result<(), TestCaseError>,
+) -> Result<(), TestCaseError> {
+    let (iso, crystal) = (Medium::Isotropic(n_iso), Medium::Uniaxial(x));
+    let cases = [
+        (IncidentWave::Isotropic(n_iso), crystal),
+        (IncidentWave::Crystal(x, m), iso),
+    ];
+    for (incident, to) in cases {
+        let fast = interface_solved(k, normal, incident, &to, Solver::Structured);
+        match (fast, interface_solved(k, normal, incident, &to, reference)) {
+            (Some(a), Some(b)) => check(&a, &b)?,
+            (None, None) => {}
+            (a, b) => {
+                let grazing = x
+                    .ray_direction(m, k)
+                    .dot(normal)
+                    .abs()
+                    .min(k.dot(normal).abs());
+                prop_assert!(grazing < 1e-6, "{:?} vs {:?}", a.is_some(), b.is_some());
+            }
+        }
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(cfg())]
 
@@ -394,25 +426,7 @@ proptest! {
         axis in unit(), normal in unit(), k in unit(), m in mode(),
     ) {
         let x = Uniaxial::new(no, ne, axis);
-        let (iso, crystal) = (Medium::Isotropic(n_iso), Medium::Uniaxial(x));
-        let cases = [
-            (IncidentWave::Isotropic(n_iso), crystal),
-            (IncidentWave::Crystal(x, m), iso),
-        ];
-        for (incident, to) in cases {
-            let fast = interface_solved(k, normal, incident, &to, Solver::Structured);
-            let general = interface_solved(k, normal, incident, &to, Solver::General);
-            match (fast, general) {
-                (Some(a), Some(b)) => same_solution(&a, &b, 1e-10)?,
-                (None, None) => {}
-                // Near-singular systems may be rejected by one test and not the other; they
-                // occur only at grazing incidence.
-                (a, b) => {
-                    let grazing = x.ray_direction(m, k).dot(normal).abs().min(k.dot(normal).abs());
-                    prop_assert!(grazing < 1e-6, "{:?} vs {:?}", a.is_some(), b.is_some());
-                }
-            }
-        }
+        both_sides((k, normal, x, m, n_iso), Solver::General, |a, b| same_solution(a, b, 1e-10))?;
     }
 
     /// The real-arithmetic events (every wave propagating) and the total-internal-reflection
@@ -426,33 +440,18 @@ proptest! {
     ) {
         let x = Uniaxial::new(no, ne, axis);
         let n_iso = if tir { n_iso.min(no.min(ne)) * 0.6 } else { n_iso };
-        let (iso, crystal) = (Medium::Isotropic(n_iso), Medium::Uniaxial(x));
-        let cases = [
-            (IncidentWave::Isotropic(n_iso), crystal),
-            (IncidentWave::Crystal(x, m), iso),
-        ];
-        for (incident, to) in cases {
-            let fast = interface_solved(k, normal, incident, &to, Solver::Structured);
-            let complex = interface_solved(k, normal, incident, &to, Solver::StructuredComplex);
-            match (fast, complex) {
-                (Some(a), Some(b)) => {
-                    same_solution(&a, &b, 1e-12)?;
-                    prop_assert!((a.normal - b.normal).length() < 1e-15);
-                    prop_assert!((a.s - b.s).length() < 1e-15);
-                    for (ma, mb) in a.modes.iter().zip(&b.modes) {
-                        prop_assert!((ma.k - mb.k).length() < 1e-12, "{:?}", ma.kind);
-                        prop_assert!((ma.ray - mb.ray).length() < 1e-12, "{:?}", ma.kind);
-                        prop_assert!((ma.index() - mb.index()).abs() < 1e-12);
-                        prop_assert!((ma.e_field() - mb.e_field()).length() < 1e-12);
-                    }
-                }
-                (None, None) => {}
-                (a, b) => {
-                    let grazing = x.ray_direction(m, k).dot(normal).abs().min(k.dot(normal).abs());
-                    prop_assert!(grazing < 1e-6, "{:?} vs {:?}", a.is_some(), b.is_some());
-                }
+        both_sides((k, normal, x, m, n_iso), Solver::StructuredComplex, |a, b| {
+            same_solution(a, b, 1e-12)?;
+            prop_assert!((a.normal - b.normal).length() < 1e-15);
+            prop_assert!((a.s - b.s).length() < 1e-15);
+            for (ma, mb) in a.modes.iter().zip(&b.modes) {
+                prop_assert!((ma.k - mb.k).length() < 1e-12, "{:?}", ma.kind);
+                prop_assert!((ma.ray - mb.ray).length() < 1e-12, "{:?}", ma.kind);
+                prop_assert!((ma.index() - mb.index()).abs() < 1e-12);
+                prop_assert!((ma.e_field() - mb.e_field()).length() < 1e-12);
             }
-        }
+            Ok(())
+        })?;
     }
 
     #[test]
