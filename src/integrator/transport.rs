@@ -369,6 +369,13 @@ mod tests {
         }
     }
 
+    /// Two frame axes ⟂ z and two elements that both retard and diattenuate.
+    fn elements() -> (DVec3, DVec3, [Mueller; 2]) {
+        let m1 = linear_retarder(0.3, 1.1) * diattenuator(0.9, 0.4);
+        let m2 = diattenuator(0.7, 0.2) * linear_retarder(-0.8, 0.5);
+        (DVec3::X, DVec3::new(0.8, 0.6, 0.0), [m1, m2])
+    }
+
     /// A dichroic segment (weak-absorption diattenuator) with its o-axis along `frame_x`.
     fn dichroic(frame_x: DVec3) -> Absorption {
         Absorption::Diattenuator {
@@ -411,10 +418,7 @@ mod tests {
     /// and polarized light.
     #[test]
     fn depolarized_paths_equal_paths_that_rotate() {
-        let x = DVec3::X;
-        let tilted = DVec3::new(0.8, 0.6, 0.0);
-        let m1 = linear_retarder(0.3, 1.1) * diattenuator(0.9, 0.4);
-        let m2 = diattenuator(0.7, 0.2) * linear_retarder(-0.8, 0.5);
+        let (x, tilted, [m1, m2]) = elements();
         let mut fast = Polarized::start(x, 4);
         fast.interact(&event(m1, tilted, Frame::Basis(x), 2.0), &[m1], DVec3::Z);
         fast.diffuse(DVec4::new(0.8, 0.6, 0.4, 0.2));
@@ -443,10 +447,7 @@ mod tests {
     /// per-channel event forces.
     #[test]
     fn shared_matrices_equal_per_channel_ones() {
-        let x = DVec3::X;
-        let tilted = DVec3::new(0.8, 0.6, 0.0);
-        let m1 = linear_retarder(0.3, 1.1) * diattenuator(0.9, 0.4);
-        let m2 = diattenuator(0.7, 0.2) * linear_retarder(-0.8, 0.5);
+        let (x, tilted, [m1, m2]) = elements();
         for channels in [3, 4] {
             let mut shared = Polarized::start(x, channels);
             let mut expanded = shared.clone();

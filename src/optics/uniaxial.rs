@@ -105,8 +105,9 @@
 //! flux. When every wave propagates, N, the fields and the system are real, and the same
 //! elimination runs in `f64`; total internal reflection at an isotropic medium keeps the
 //! crystal's columns real and writes the evanescent s and p columns in closed form (see
-//! `Amp` and `solve_tir`; both tested equal to the complex solve). For any two distinct eigenmodes of one medium the cross terms of the normal flux vanish
-//! (Σ|a_m|²F_m is conserved), which is what makes incoherent branch selection by flux valid.
+//! `Amp` and `solve_tir`; both tested equal to the complex solve). For any two distinct
+//! eigenmodes of one medium the cross terms of the normal flux vanish (Σ|a_m|²F_m is
+//! conserved), which is what makes incoherent branch selection by flux valid.
 //!
 //! # Conventions (sign and frame)
 //!
@@ -153,7 +154,7 @@
 
 use glam::DVec3;
 use num_complex::Complex64;
-use std::ops::{Add, Div, Mul, Neg, Sub, SubAssign};
+use std::ops::{Add, Div, Mul, Sub, SubAssign};
 
 /// Complex 3-vector (components x, y, z).
 #[cfg(test)]
@@ -182,7 +183,6 @@ trait Amp:
     + Mul<Output = Self>
     + Mul<f64, Output = Self>
     + Div<Output = Self>
-    + Neg<Output = Self>
     + SubAssign
 {
     const ZERO: Self;
@@ -1255,7 +1255,6 @@ impl Frame {
 
 /// The boundary system of an event built and solved in arithmetic `A` (`f64` only when every
 /// root in `roots` = [reflected, transmitted] propagates).
-#[inline(always)]
 fn solve_event<A: Amp>(
     f: &Frame,
     incident: IncidentWave,
