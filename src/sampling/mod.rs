@@ -26,20 +26,27 @@
 /// paper (with a later hash): that crate stops at 2¹⁶ samples per sequence and gives `f32`,
 /// while a progressive render here may run past 65 536 samples per pixel; this is forty
 /// lines.
+///
+/// Computed in the bit-reversed domain, where a nested uniform scramble `rev ∘ LK ∘ rev` is
+/// the Laine–Karras permutation alone: the reversed shuffled index is `LK(rev index)`, whose
+/// bit k is the index's bit 31 − k, and the reversed coordinate is the XOR of the reversed
+/// direction numbers ([`SOBOL_REVERSED`]), so only the input and the four outputs are reversed
+/// (5 reversals, not 10: without a bit-reverse instruction on x86-64 each is about a dozen
+/// instructions). The same bits as the direct form (tested).
 pub fn sobol_owen(index: u32, seed: u32) -> [f64; 4] {
-    let mut i = nested_uniform_scramble(index, seed);
-    // One pass over the set bits of the index for all four coordinates.
+    let mut j = laine_karras_permutation(index.reverse_bits(), seed);
+    // One pass over the set bits of the shuffled index for all four coordinates.
     let mut x = [0u32; 4];
-    while i != 0 {
-        let k = i.trailing_zeros() as usize;
+    while j != 0 {
+        let k = j.trailing_zeros() as usize;
         for d in 0..4 {
-            x[d] ^= SOBOL[d][k];
+            x[d] ^= SOBOL_REVERSED[d][k];
         }
-        i &= i - 1;
+        j &= j - 1;
     }
     std::array::from_fn(|d| {
         let s = hash32(seed ^ (d as u32 + 1).wrapping_mul(0x9E37_79B9));
-        f64::from(nested_uniform_scramble(x[d], s)) * (1.0 / 4_294_967_296.0)
+        f64::from(laine_karras_permutation(x[d], s).reverse_bits()) * (1.0 / 4_294_967_296.0)
     })
 }
 
@@ -64,6 +71,7 @@ fn laine_karras_permutation(mut x: u32, seed: u32) -> u32 {
     x
 }
 
+#[cfg(test)]
 fn nested_uniform_scramble(x: u32, seed: u32) -> u32 {
     laine_karras_permutation(x.reverse_bits(), seed).reverse_bits()
 }
@@ -78,6 +86,22 @@ const SOBOL: [[u32; 32]; 4] = [
     directions(2, 1, &[1, 3]),
     directions(3, 1, &[1, 3, 1]),
 ];
+
+/// `SOBOL_REVERSED[d][k]` is `SOBOL[d][31 − k]` bit-reversed: the direction numbers in the
+/// bit-reversed domain of [`sobol_owen`], indexed by the reversed index's bit.
+const SOBOL_REVERSED: [[u32; 32]; 4] = {
+    let mut r = [[0u32; 32]; 4];
+    let mut d = 0;
+    while d < 4 {
+        let mut k = 0;
+        while k < 32 {
+            r[d][k] = SOBOL[d][31 - k].reverse_bits();
+            k += 1;
+        }
+        d += 1;
+    }
+    r
+};
 
 const fn directions(s: usize, a: u32, m: &[u32]) -> [u32; 32] {
     let mut v = [0u32; 32];
@@ -156,6 +180,35 @@ impl Rng {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Burley's listing 2 as written: shuffle the index, sum the direction numbers of its set
+    /// bits, scramble each coordinate (10 bit reversals).
+    fn sobol_owen_direct(index: u32, seed: u32) -> [f64; 4] {
+        let i = nested_uniform_scramble(index, seed);
+        std::array::from_fn(|d| {
+            let x = (0..32)
+                .filter(|k| (i >> k) & 1 == 1)
+                .fold(0, |x, k| x ^ SOBOL[d][k]);
+            let s = hash32(seed ^ (d as u32 + 1).wrapping_mul(0x9E37_79B9));
+            f64::from(nested_uniform_scramble(x, s)) * (1.0 / 4_294_967_296.0)
+        })
+    }
+
+    #[test]
+    fn reversed_domain_sobol_is_the_direct_form() {
+        let mut rng = Rng::new(5, 9);
+        for _ in 0..20_000 {
+            let (index, seed) = (rng.next_u32(), rng.next_u32());
+            assert_eq!(
+                sobol_owen(index, seed),
+                sobol_owen_direct(index, seed),
+                "{index} {seed}"
+            );
+        }
+        for index in 0..1024 {
+            assert_eq!(sobol_owen(index, 7), sobol_owen_direct(index, 7));
+        }
+    }
 
     /// The first 2ᵐ points of a pixel, for m up to 10 and several seeds: each coordinate puts
     /// exactly one point in each of 2ᵐ equal intervals, the first two coordinates form a
