@@ -83,10 +83,11 @@ pub fn cmf(lambda_nm: f64) -> [f64; 3] {
     lerp_1nm(&CIE1931_2DEG, lambda_nm)
 }
 
-/// A 1 nm table over 360–830 nm, linearly interpolated; `[0, 0, 0]` outside (and for NaN).
-fn lerp_1nm(table: &[[f64; 3]; CMF_LEN], lambda_nm: f64) -> [f64; 3] {
+/// A 1 nm table over 360–830 nm, linearly interpolated; zero outside (and for NaN).
+fn lerp_1nm<const N: usize>(table: &[[f64; N]; CMF_LEN], lambda_nm: f64) -> [f64; N] {
+    let mut out = [0.0; N];
     if !(CMF_LAMBDA_MIN..=CMF_LAMBDA_MAX).contains(&lambda_nm) {
-        return [0.0; 3];
+        return out;
     }
     // t ≥ 0 here, so truncation is the floor (`f64::floor` is a libm call on the x86-64
     // baseline, which has no SSE4.1 rounding instruction: 1.5 % of a spectral path).
@@ -94,20 +95,23 @@ fn lerp_1nm(table: &[[f64; 3]; CMF_LEN], lambda_nm: f64) -> [f64; 3] {
     let i = (t as usize).min(CMF_LEN - 2);
     let f = t - i as f64;
     let (a, b) = (table[i], table[i + 1]);
-    [
-        a[0] + (b[0] - a[0]) * f,
-        a[1] + (b[1] - a[1]) * f,
-        a[2] + (b[2] - a[2]) * f,
-    ]
+    for c in 0..N {
+        out[c] = a[c] + (b[c] - a[c]) * f;
+    }
+    out
 }
 
-/// The table of [`cmf`] taken to linear sRGB ([`XYZ_TO_SRGB`] applied to each 1 nm entry),
-/// so that [`cmf_linear_srgb`] interpolates it directly: the matrix is linear, so this equals
-/// `xyz_to_linear_srgb(cmf(λ))` up to rounding (tested), without the 3×3 product per lookup.
-const CMF_SRGB: [[f64; 3]; CMF_LEN] = cmf_srgb_table();
+/// Per 1 nm entry: the table of [`cmf`] taken to linear sRGB ([`XYZ_TO_SRGB`] applied), then
+/// the renderer's white light (D65 at that wavelength times `CIE_Y_INTEGRAL / D65_Y_SUM`,
+/// [`crate::spectrum::sampling::illuminant_d65_normalized`]). Interpolated directly: the matrix
+/// is linear, so the first three equal `xyz_to_linear_srgb(cmf(λ))` up to rounding, and D65's
+/// 5 nm table interpolated linearly is linear between these 1 nm points, so the fourth equals
+/// the white light up to rounding (both tested), for one lookup where a spectral path made
+/// two and a 3×3 product.
+const CMF_SRGB_WHITE: [[f64; 4]; CMF_LEN] = cmf_srgb_white_table();
 
-const fn cmf_srgb_table() -> [[f64; 3]; CMF_LEN] {
-    let mut t = [[0.0; 3]; CMF_LEN];
+const fn cmf_srgb_white_table() -> [[f64; 4]; CMF_LEN] {
+    let mut t = [[0.0; 4]; CMF_LEN];
     let mut i = 0;
     while i < CMF_LEN {
         let v = CIE1931_2DEG[i];
@@ -117,6 +121,7 @@ const fn cmf_srgb_table() -> [[f64; 3]; CMF_LEN] {
             t[i][r] = m[0] * v[0] + m[1] * v[1] + m[2] * v[2];
             r += 1;
         }
+        t[i][3] = d65_at_integer_nm(360 + i) * (CIE_Y_INTEGRAL / D65_Y_SUM);
         i += 1;
     }
     t
@@ -125,7 +130,16 @@ const fn cmf_srgb_table() -> [[f64; 3]; CMF_LEN] {
 /// `xyz_to_linear_srgb(cmf(λ))`, to rounding: the colour-matching functions in linear sRGB,
 /// interpolated like [`cmf`]; `[0, 0, 0]` outside 360–830 nm (and for NaN).
 pub fn cmf_linear_srgb(lambda_nm: f64) -> [f64; 3] {
-    lerp_1nm(&CMF_SRGB, lambda_nm)
+    let [r, g, b, _] = cmf_linear_srgb_and_white(lambda_nm);
+    [r, g, b]
+}
+
+/// [`cmf_linear_srgb`] and the renderer's white light
+/// ([`crate::spectrum::sampling::illuminant_d65_normalized`]) at `lambda_nm`, from one lookup:
+/// `[r̄, ḡ, b̄, white]`. Zero outside 360–830 nm, where the white light is not (it starts at
+/// 300 nm); a path's wavelengths are never there.
+pub fn cmf_linear_srgb_and_white(lambda_nm: f64) -> [f64; 4] {
+    lerp_1nm(&CMF_SRGB_WHITE, lambda_nm)
 }
 
 /// CIE illuminant D65 relative spectral power (100 at 560 nm), linearly interpolated
@@ -246,6 +260,20 @@ mod tests {
             }
         }
         assert_eq!(cmf_linear_srgb(f64::NAN), [0.0; 3]);
+    }
+
+    #[test]
+    fn tabled_white_light_is_the_interpolated_d65() {
+        use crate::spectrum::sampling::illuminant_d65_normalized;
+        for k in 0..=4700 {
+            let l = 360.0 + k as f64 * 0.1;
+            let w = cmf_linear_srgb_and_white(l)[3];
+            let d = illuminant_d65_normalized(l);
+            assert!((w - d).abs() <= 1e-14 * d, "λ = {l}: {w} vs {d}");
+        }
+        for l in [359.9, 830.1, f64::NAN] {
+            assert_eq!(cmf_linear_srgb_and_white(l), [0.0; 4]);
+        }
     }
 
     #[test]

@@ -16,9 +16,9 @@
 //! is still uniform (unbiased) while the samples of one pixel spread over the spectrum
 //! instead of clumping: the colour noise of a spectral render falls faster than 1/√N.
 
-use super::colour::{CIE_Y_INTEGRAL, cmf_linear_srgb};
+use super::colour::{CIE_Y_INTEGRAL, cmf_linear_srgb_and_white};
 use super::rgb_basis::rgb_basis;
-use super::sampling::{N_LAMBDA, Wavelengths, illuminant_d65_normalized, sample_visible};
+use super::sampling::{N_LAMBDA, Wavelengths, sample_visible};
 
 /// The wavelength sample `u` ∈ [0, 1) for a pixel sample whose stratified value is `within` and
 /// whose per-sample random number is `r` (both uniform in [0, 1)).
@@ -41,7 +41,8 @@ pub struct PathSpectrum {
     pub wavelengths: Wavelengths,
     /// `rgb_basis(λ_i)`.
     basis: [[f64; 3]; N_LAMBDA],
-    /// The renderer's white light at λ_i ([`illuminant_d65_normalized`]).
+    /// The renderer's white light at λ_i
+    /// ([`illuminant_d65_normalized`](super::illuminant_d65_normalized); 360–830 nm).
     white: [f64; N_LAMBDA],
     /// Linear sRGB of a unit radiance at λ_i through the estimator of
     /// [`to_xyz`](super::to_xyz): `M_sRGB · cmf(λ_i) / (pdf_i · N · CIE_Y_INTEGRAL)`.
@@ -66,12 +67,12 @@ impl PathSpectrum {
         for i in 0..N_LAMBDA {
             let l = wavelengths.lambda[i];
             s.basis[i] = rgb_basis(l);
-            s.white[i] = illuminant_d65_normalized(l);
+            let [r, g, b, white] = cmf_linear_srgb_and_white(l);
+            s.white[i] = white;
             let p = wavelengths.pdf[i];
             if p != 0.0 {
                 let k = 1.0 / (p * N_LAMBDA as f64 * CIE_Y_INTEGRAL);
-                let w = cmf_linear_srgb(l);
-                s.srgb[i] = [w[0] * k, w[1] * k, w[2] * k];
+                s.srgb[i] = [r * k, g * k, b * k];
             }
         }
         s
@@ -132,8 +133,8 @@ mod tests {
     use super::*;
     use crate::sampling::sobol_owen;
     use crate::spectrum::{
-        rgb_absorption_to_spectrum, rgb_reflectance_to_spectrum, sample_visible, to_xyz,
-        xyz_to_linear_srgb,
+        illuminant_d65_normalized, rgb_absorption_to_spectrum, rgb_reflectance_to_spectrum,
+        sample_visible, to_xyz, xyz_to_linear_srgb,
     };
 
     const TRIPLES: [[f64; 3]; 6] = [
@@ -178,7 +179,8 @@ mod tests {
         let dim = p.radiance([0.25; 3]);
         for i in 0..N_LAMBDA {
             let l = p.wavelengths.lambda[i];
-            assert_eq!(white[i], illuminant_d65_normalized(l));
+            let d = illuminant_d65_normalized(l);
+            assert!((white[i] - d).abs() <= 1e-14 * d, "{} vs {d}", white[i]);
             assert!((dim[i] - 0.25 * white[i]).abs() < 1e-15);
         }
         assert_eq!(p.radiance([0.0; 3]), [0.0; N_LAMBDA]);
