@@ -72,11 +72,17 @@ fn smootherstep(x: f64) -> f64 {
 /// at every λ. Outside 360–830 nm they are constant (pure R). NaN gives [0, 0, 0]
 /// (each term's `max` drops the NaN).
 pub fn rgb_basis(lambda_nm: f64) -> [f64; 3] {
-    // Beyond half a transition width (with a margin far above rounding) from its boundary a
-    // smootherstep is clamped to exactly 1 (below λ) or 0 (above), so only the one to three
-    // boundaries near λ are evaluated, with the same arithmetic: the same bits, for about
-    // two thirds of the instructions (four calls per spectral path; 146 fewer per path).
-    const REACH: f64 = 0.5 * TRANSITION_WIDTH_NM + 1e-6;
+    // Most wavelengths lie beyond REACH of every boundary, where the basis is exactly one
+    // channel's 1: the table says which, without the loop (about 60 instructions a call).
+    let t = lambda_nm - ONE_HOT_FROM_NM;
+    if (0.0..ONE_HOT.len() as f64).contains(&t) {
+        let c = ONE_HOT[t as usize] as usize;
+        if c < 3 {
+            let mut b = [0.0; 3];
+            b[c] = 1.0;
+            return b;
+        }
+    }
     let mut b = [0.0; 3];
     let mut h_prev = 1.0;
     for (j, &channel) in SEGMENT_CHANNEL.iter().enumerate() {
@@ -92,6 +98,48 @@ pub fn rgb_basis(lambda_nm: f64) -> [f64; 3] {
     }
     b
 }
+
+/// Beyond half a transition width (with a margin far above rounding) from its boundary a
+/// smootherstep is clamped to exactly 1 (below λ) or 0 (above), so [`rgb_basis`] evaluates only
+/// the one to three boundaries near λ, with the same arithmetic: the same bits, for about two
+/// thirds of the instructions (four calls per spectral path; 146 fewer per path).
+const REACH: f64 = 0.5 * TRANSITION_WIDTH_NM + 1e-6;
+
+/// Start of [`ONE_HOT`]'s first 1 nm interval.
+const ONE_HOT_FROM_NM: f64 = 360.0;
+
+/// Per 1 nm interval [360 + n, 361 + n] nm: the channel whose basis function is exactly 1 on
+/// all of it, or 255 where a boundary is within [`REACH`] (widened by 10⁻⁶ nm, far above the
+/// rounding of `λ − 360`). There every smootherstep of [`rgb_basis`]'s loop is clamped to 0 or
+/// 1, so the loop would give that channel 1 and the others 0: the table gives the same bits
+/// (tested against the full evaluation on a 0.001 nm grid). About 80 % of a spectral path's
+/// wavelengths take it (the visible-response density puts them mostly 450–650 nm).
+const ONE_HOT: [u8; 471] = {
+    let mut table = [255u8; 471];
+    let mut n = 0;
+    while n < table.len() {
+        let (lo, hi) = (
+            ONE_HOT_FROM_NM + n as f64 - 1e-6,
+            ONE_HOT_FROM_NM + n as f64 + 1.0 + 1e-6,
+        );
+        let (mut passed, mut near) = (0, false);
+        let mut j = 0;
+        while j < BOUNDARIES_NM.len() {
+            let t = BOUNDARIES_NM[j];
+            if lo >= t + REACH {
+                passed += 1;
+            } else if hi > t - REACH {
+                near = true;
+            }
+            j += 1;
+        }
+        if !near {
+            table[n] = SEGMENT_CHANNEL[passed] as u8;
+        }
+        n += 1;
+    }
+    table
+};
 
 /// [`rgb_basis`] evaluated at every boundary, as it was written first: the reference for the
 /// windowed evaluation.
@@ -195,6 +243,18 @@ mod tests {
         }
         assert_eq!(rgb_basis(f64::NAN), [0.0; 3]);
         assert_eq!(rgb_basis_every_boundary(f64::NAN), [0.0; 3]);
+    }
+
+    /// The one-hot table covers what its documentation says: 409 of its 471 intervals, 82 %
+    /// of the visible-response density (a table that were all "near" would pass the bit test
+    /// above and save nothing).
+    #[test]
+    fn one_hot_table_covers_most_wavelengths() {
+        let flat: Vec<usize> = (0..ONE_HOT.len()).filter(|&n| ONE_HOT[n] < 3).collect();
+        assert_eq!(flat.len(), 409);
+        let p = |n: usize| crate::spectrum::sampling::visible_wavelength_pdf(360.5 + n as f64);
+        let mass = flat.iter().map(|&n| p(n)).sum::<f64>() / (0..471).map(p).sum::<f64>();
+        assert!((mass - 0.8156).abs() < 1e-3, "{mass}");
     }
 
     #[test]
