@@ -5,7 +5,7 @@
 use glam::{DVec3, DVec4};
 
 use crate::materials::{Absorption, Frame, Importance, Interaction};
-use crate::optics::polarization::{Mueller, rotate_stokes_basis};
+use crate::optics::polarization::{Mueller, stokes_basis_rotation};
 
 /// Per-channel (linear sRGB) Stokes vectors S0…S3 arriving at the camera, in the camera frame.
 pub type StokesRgb = [[f64; 4]; 3];
@@ -152,12 +152,12 @@ impl Polarized {
         if let (Frame::Basis(from), Frame::Basis(cur)) = (from, self.frame)
             && from.dot(cur) < 1.0 - 1e-12
         {
-            let r = rotate_stokes_basis(light_dir, from, cur);
+            let (c, s) = stokes_basis_rotation(light_dir, from, cur);
             match &mut self.m {
-                Matrices::Shared { m, .. } => *m = *m * r,
+                Matrices::Shared { m, .. } => m.rotate_columns(c, s),
                 Matrices::PerChannel(ms) => {
                     for m in &mut ms[..self.n] {
-                        *m = *m * r;
+                        m.rotate_columns(c, s);
                     }
                 }
             }
@@ -202,7 +202,12 @@ impl Transport for Polarized {
         self.rotate_from(it.out_frame, light_dir);
         match (&mut self.m, m) {
             (Matrices::Shared { m, scale }, [shared]) => {
-                *m = *m * *shared;
+                // After a Lambertian bounce only the first column is non-zero.
+                *m = if self.depolarized {
+                    m.first_column_times(shared)
+                } else {
+                    *m * *shared
+                };
                 *scale *= it.weight;
             }
             (Matrices::PerChannel(ms), [shared]) => {
