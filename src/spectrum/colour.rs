@@ -90,9 +90,11 @@ fn lerp_1nm<const N: usize>(table: &[[f64; N]; CMF_LEN], lambda_nm: f64) -> [f64
         return out;
     }
     // t ≥ 0 here, so truncation is the floor (`f64::floor` is a libm call on the x86-64
-    // baseline, which has no SSE4.1 rounding instruction: 1.5 % of a spectral path).
+    // baseline, which has no SSE4.1 rounding instruction: 1.5 % of a spectral path). Through
+    // u32: the baseline converts a double to a 64-bit unsigned only with a branchy sequence
+    // (15 instructions here against 4; t < 471).
     let t = lambda_nm - CMF_LAMBDA_MIN;
-    let i = (t as usize).min(CMF_LEN - 2);
+    let i = (t as u32 as usize).min(CMF_LEN - 2);
     let f = t - i as f64;
     let (a, b) = (table[i], table[i + 1]);
     for c in 0..N {

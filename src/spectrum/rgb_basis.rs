@@ -76,7 +76,8 @@ pub fn rgb_basis(lambda_nm: f64) -> [f64; 3] {
     // channel's 1: the table says which, without the loop (about 60 instructions a call).
     let t = lambda_nm - ONE_HOT_FROM_NM;
     if (0.0..ONE_HOT.len() as f64).contains(&t) {
-        let c = ONE_HOT[t as usize] as usize;
+        // Through u32, as in `colour::lerp_1nm`: a direct f64 → usize is a branchy sequence.
+        let c = ONE_HOT[t as u32 as usize] as usize;
         if c < 3 {
             let mut b = [0.0; 3];
             b[c] = 1.0;
