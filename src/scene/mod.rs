@@ -188,6 +188,17 @@ impl PrintedText {
     }
 }
 
+/// ⌊w⌋, exactly, without the libm call that `f64::floor` is on the x86-64 baseline (it has no
+/// SSE4.1 rounding instruction): truncation through i64, one step down for a negative
+/// non-integer. From 2⁵² up every double is an integer; beyond that, and for NaN, `f64::floor`.
+fn floor(w: f64) -> f64 {
+    if !(w.abs() < 4_503_599_627_370_496.0) {
+        return w.floor();
+    }
+    let t = w as i64 as f64;
+    if t > w { t - 1.0 } else { t }
+}
+
 impl Floor {
     pub fn albedo_at(&self, p: DVec3) -> DVec3 {
         if self.text.as_ref().is_some_and(|t| t.inked(p.x, p.y)) {
@@ -197,7 +208,7 @@ impl Floor {
             let near = |v: f64| {
                 // The fraction as w − ⌊w⌋: `rem_euclid` is a software `fmod`.
                 let w = v / self.grid;
-                let f = (w - w.floor()) * self.grid;
+                let f = (w - floor(w)) * self.grid;
                 f.min(self.grid - f) < 0.5 * self.line_width
             };
             if near(p.x) || near(p.y) {
@@ -600,6 +611,29 @@ fn coherence(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn floor_without_libm_is_the_floor() {
+        let mut rng = crate::sampling::Rng::new(3, 4);
+        let big = 4_503_599_627_370_496.0;
+        let mut cases = vec![0.0, -0.0, 1.0, -1.0, 0.5, -0.5, big, -big, 1e300, -1e300];
+        cases.extend([big - 0.5, -big + 0.5, f64::INFINITY, f64::NEG_INFINITY]);
+        for k in (-40..40).filter(|&k| k != 0) {
+            let x = k as f64 * 0.25;
+            cases.extend([
+                x,
+                f64::from_bits(x.to_bits() + 1),
+                f64::from_bits(x.to_bits() - 1),
+            ]);
+        }
+        for _ in 0..100_000 {
+            cases.push((rng.next_f64() - 0.5) * 10f64.powi((rng.next_f64() * 40.0) as i32 - 10));
+        }
+        for w in cases {
+            assert_eq!(floor(w), w.floor(), "{w}");
+        }
+        assert!(floor(f64::NAN).is_nan());
+    }
 
     #[test]
     fn dome_models_and_head_shadow() {

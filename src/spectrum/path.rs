@@ -29,9 +29,9 @@ use super::sampling::{N_LAMBDA, Wavelengths, sample_visible};
 /// (which alone survives a dispersive refraction) is still drawn uniformly. Each `u` is
 /// exactly uniform on [0, 1) when `within` and `r` are.
 pub fn wavelength_sample(within: f64, r: f64) -> f64 {
-    let quarter = (r * N_LAMBDA as f64)
-        .floor()
-        .clamp(0.0, (N_LAMBDA - 1) as f64);
+    // Truncation through u32 is the floor clamped below at 0 (NaN gives 0), without the libm
+    // call `f64::floor` is on the x86-64 baseline.
+    let quarter = ((r * N_LAMBDA as f64) as u32).min(N_LAMBDA as u32 - 1) as f64;
     ((quarter + within) / N_LAMBDA as f64).min(1.0 - f64::EPSILON)
 }
 
