@@ -20,7 +20,7 @@ use crate::materials::{CrystalModel, Inside, Interaction, Models, SpectralStone,
 use crate::optics::polarization::Mueller;
 use crate::optics::uniaxial::CrystalMode;
 use crate::sampling::Rng;
-use crate::scene::Scene;
+use crate::scene::{RectLight, Scene};
 use crate::spectrum::PathSpectrum;
 pub use transport::{CHANNELS, Polarized, Scalar, StokesCh, StokesRgb, Transport};
 
@@ -201,6 +201,14 @@ impl Channels {
         }
     }
 
+    /// A softbox's emitted radiance.
+    fn light(&self, light: &RectLight) -> DVec4 {
+        match &self.0 {
+            None => light.radiance.extend(0.0),
+            Some(w) => DVec4::from(w.emission(&light.emission)),
+        }
+    }
+
     fn reflectance(&self, rgb: DVec3) -> DVec4 {
         match &self.0 {
             None => rgb.extend(0.0),
@@ -313,7 +321,7 @@ fn trace<T: Transport>(
                 Hit::Light(i) => {
                     if count_emission {
                         let light = &scene.lights[i];
-                        let radiance = channels.radiance(light.radiance);
+                        let radiance = channels.light(light);
                         match light.polarizer {
                             Some(axis) => {
                                 let k = -ray.dir;
@@ -374,10 +382,7 @@ fn trace<T: Transport>(
                             let g = std::f64::consts::FRAC_1_PI * cos_p * cos_l * light.area
                                 / dist2
                                 * sheet;
-                            beta.add_unpolarized(
-                                &mut l,
-                                albedo * channels.radiance(light.radiance) * g,
-                            );
+                            beta.add_unpolarized(&mut l, albedo * channels.light(light) * g);
                         }
                     }
                     let next = cosine_hemisphere(rng.next_f64(), rng.next_f64());

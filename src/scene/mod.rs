@@ -228,6 +228,8 @@ pub struct RectLight {
     pub half_v: DVec3,
     pub normal: DVec3,
     pub radiance: DVec3,
+    /// `radiance` prepared for spectral paths.
+    pub emission: crate::spectrum::Emission,
     pub area: f64,
     /// Axis of a polarizing sheet over the light (unit, ⟂ normal), if any.
     pub polarizer: Option<DVec3>,
@@ -390,6 +392,7 @@ impl Scene {
                     half_v: v * (0.5 * s.height_mm),
                     normal,
                     radiance: DVec3::from(s.radiance),
+                    emission: crate::spectrum::Emission::new(s.radiance),
                     area: s.width_mm * s.height_mm,
                 }
             })

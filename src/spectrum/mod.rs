@@ -24,7 +24,7 @@ pub use colour::{
     CIE_Y_INTEGRAL, cmf, d65, integrate_xyz, linear_srgb_to_xyz, srgb_decode, srgb_encode,
     xyz_to_linear_srgb, xyz_to_xy,
 };
-pub use path::{PathSpectrum, wavelength_sample};
+pub use path::{Emission, PathSpectrum, wavelength_sample};
 pub use rgb_basis::{rgb_absorption_to_spectrum, rgb_basis, rgb_reflectance_to_spectrum};
 pub use sampling::{
     LAMBDA_MAX, LAMBDA_MIN, N_LAMBDA, Wavelengths, illuminant_d65_normalized, sample_uniform,

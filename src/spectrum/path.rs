@@ -35,6 +35,38 @@ pub fn wavelength_sample(within: f64, r: f64) -> f64 {
     ((quarter + within) / N_LAMBDA as f64).min(1.0 - f64::EPSILON)
 }
 
+/// An RGB emitter (a softbox) prepared once for [`PathSpectrum::emission`]: its largest
+/// component `scale` and its chromaticity `x = rgb / scale` (clamped to [0, 1]) split as the
+/// basis combination uses it, `m = min x` and `d = x − m`. A spectral path reaches two
+/// softboxes from every floor point; this spares each visit three divisions and the clamps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Emission {
+    scale: f64,
+    m: f64,
+    d: [f64; 3],
+}
+
+impl Emission {
+    pub fn new(rgb: [f64; 3]) -> Self {
+        let scale = rgb[0].max(rgb[1]).max(rgb[2]);
+        if !(scale > 0.0) {
+            return Self {
+                scale: 0.0,
+                m: 0.0,
+                d: [0.0; 3],
+            };
+        }
+        let c = |v: f64| if v > 0.0 { v.min(1.0) } else { 0.0 };
+        let x = [c(rgb[0] / scale), c(rgb[1] / scale), c(rgb[2] / scale)];
+        let m = x[0].min(x[1]).min(x[2]);
+        Self {
+            scale,
+            m,
+            d: [x[0] - m, x[1] - m, x[2] - m],
+        }
+    }
+}
+
 /// A path's wavelengths with the RGB basis, the white light and the sRGB weight of each.
 #[derive(Clone, Copy, Debug)]
 pub struct PathSpectrum {
@@ -105,15 +137,22 @@ impl PathSpectrum {
     /// Emitted radiance of an RGB light: its largest component times the white light times
     /// the reflectance spectrum of its chromaticity (white (1, 1, 1) is D65 with Y = 1).
     pub fn radiance(&self, rgb: [f64; 3]) -> [f64; N_LAMBDA] {
-        let s = rgb[0].max(rgb[1]).max(rgb[2]);
-        if !(s > 0.0) {
-            return [0.0; N_LAMBDA];
+        self.emission(&Emission::new(rgb))
+    }
+
+    /// [`PathSpectrum::radiance`] of a prepared emitter: the same values, without the
+    /// divisions, clamps and minimum that depend on the light alone.
+    pub fn emission(&self, e: &Emission) -> [f64; N_LAMBDA] {
+        let mut out = [0.0; N_LAMBDA];
+        if !(e.scale > 0.0) {
+            return out;
         }
-        let mut r = self.reflectance([rgb[0] / s, rgb[1] / s, rgb[2] / s]);
-        for (r, w) in r.iter_mut().zip(self.white) {
-            *r *= s * w;
+        for (i, o) in out.iter_mut().enumerate() {
+            let b = self.basis[i];
+            let r = e.m + e.d[0] * b[0] + e.d[1] * b[1] + e.d[2] * b[2];
+            *o = r.clamp(0.0, 1.0) * (e.scale * self.white[i]);
         }
-        r
+        out
     }
 
     /// Linear sRGB of the radiance carried at the wavelengths: `xyz_to_linear_srgb(to_xyz(..))`.
@@ -168,6 +207,32 @@ mod tests {
                         "{srgb:?} vs {direct:?}"
                     );
                 }
+            }
+        }
+    }
+
+    /// A prepared emitter gives the bits of the definition: the reflectance spectrum of the
+    /// chromaticity times the largest component times the white light.
+    #[test]
+    fn prepared_emission_is_the_definition() {
+        let mut triples = TRIPLES.to_vec();
+        triples.extend([
+            [3.0, 1.5, 0.2],
+            [0.0; 3],
+            [-1.0, -2.0, 0.0],
+            [f64::NAN, 1.0, 0.5],
+        ]);
+        for k in 0..50 {
+            let p = PathSpectrum::sample((k as f64 + 0.61) / 50.0);
+            for rgb in &triples {
+                let s = rgb[0].max(rgb[1]).max(rgb[2]);
+                let definition = if s > 0.0 {
+                    let r = p.reflectance(rgb.map(|v| v / s));
+                    std::array::from_fn(|i| r[i] * (s * p.white[i]))
+                } else {
+                    [0.0; N_LAMBDA]
+                };
+                assert_eq!(p.emission(&Emission::new(*rgb)), definition, "{rgb:?}");
             }
         }
     }
