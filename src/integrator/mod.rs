@@ -117,11 +117,21 @@ fn occluded(scene: &Scene, p: DVec3, q: DVec3, target: usize) -> bool {
             .any(|(i, l)| i != target && l.hit(&ray, t_max).is_some())
 }
 
-/// Cosine-weighted direction about +z (Malley's method, pbrt-v4 §A.5.3).
-fn cosine_hemisphere(u1: f64, u2: f64) -> DVec3 {
-    let r = u1.sqrt();
-    let phi = std::f64::consts::TAU * u2;
-    DVec3::new(r * phi.cos(), r * phi.sin(), (1.0 - u1).max(0.0).sqrt())
+/// Cosine-weighted direction about +z (Malley's method, pbrt-v4 §A.5.3): a uniform point of
+/// the unit disk, by rejection from its square (exact; 4/π ≈ 1.27 tries on average), lifted to
+/// the hemisphere. The polar form r = √u₁, φ = 2πu₂ needs a sine and a cosine, and glibc's
+/// `sincos` (which saves and restores the rounding mode) was 1.4–2.3 % of a full-model render
+/// (docs/performance.md, session 7). After 64 rejections, (1 − π/4)⁶⁴ ≈ 10⁻⁴³, straight up.
+fn cosine_hemisphere(rng: &mut Rng) -> DVec3 {
+    for _ in 0..64 {
+        let x = 2.0 * rng.next_f64() - 1.0;
+        let y = 2.0 * rng.next_f64() - 1.0;
+        let r2 = x * x + y * y;
+        if r2 < 1.0 {
+            return DVec3::new(x, y, (1.0 - r2).sqrt());
+        }
+    }
+    DVec3::Z
 }
 
 /// The sample values of a path that the pixel's scrambled Sobol' sequence stratifies
@@ -385,7 +395,7 @@ fn trace<T: Transport>(
                             beta.add_unpolarized(&mut l, albedo * channels.light(light) * g);
                         }
                     }
-                    let next = cosine_hemisphere(rng.next_f64(), rng.next_f64());
+                    let next = cosine_hemisphere(rng);
                     beta.diffuse(albedo);
                     ray = Ray::new(p, next);
                     skip_gem = None;
@@ -484,4 +494,39 @@ fn per_channel<T: Transport>(
     *secondaries = false;
     beta.terminate_secondary();
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Cosine-weighted: unit vectors in the upper hemisphere with E[z] = 2/3, E[z²] = 1/2
+    /// (∫ cosⁿθ · cosθ/π dω = 2/(n + 2)), E[x] = E[y] = E[xy] = 0 and E[x²] = E[y²] = 1/4;
+    /// the tolerances are about four standard errors of 200 000 samples.
+    #[test]
+    fn cosine_hemisphere_has_the_cosine_moments() {
+        let mut rng = Rng::new(11, 3);
+        let n = 200_000;
+        let mut m = [0.0f64; 6];
+        for _ in 0..n {
+            let d = cosine_hemisphere(&mut rng);
+            assert!((d.length() - 1.0).abs() < 1e-12 && d.z >= 0.0, "{d}");
+            for (s, v) in m
+                .iter_mut()
+                .zip([d.z, d.z * d.z, d.x, d.y, d.x * d.y, d.x * d.x])
+            {
+                *s += v / n as f64;
+            }
+        }
+        let want = [2.0 / 3.0, 0.5, 0.0, 0.0, 0.0, 0.25];
+        let tol = [2.2e-3, 2.6e-3, 4.5e-3, 4.5e-3, 1.8e-3, 2.2e-3];
+        for k in 0..6 {
+            assert!(
+                (m[k] - want[k]).abs() < tol[k],
+                "moment {k}: {} vs {}",
+                m[k],
+                want[k]
+            );
+        }
+    }
 }
