@@ -32,17 +32,17 @@
 /// bit k is the index's bit 31 − k, and the reversed coordinate is the XOR of the reversed
 /// direction numbers ([`SOBOL_REVERSED`]), so only the input and the four outputs are reversed
 /// (5 reversals, not 10: without a bit-reverse instruction on x86-64 each is about a dozen
-/// instructions). The same bits as the direct form (tested).
+/// instructions). The direction numbers of the shuffled index's set bits are summed four bits
+/// at a time from [`SOBOL_NIBBLES`] (8 lookups, not one step per set bit). The same bits as
+/// the direct form (tested).
 pub fn sobol_owen(index: u32, seed: u32) -> [f64; 4] {
-    let mut j = laine_karras_permutation(index.reverse_bits(), seed);
-    // One pass over the set bits of the shuffled index for all four coordinates.
+    let j = laine_karras_permutation(index.reverse_bits(), seed);
     let mut x = [0u32; 4];
-    while j != 0 {
-        let k = j.trailing_zeros() as usize;
+    for (p, table) in SOBOL_NIBBLES.iter().enumerate() {
+        let t = &table[(j >> (4 * p) & 15) as usize];
         for d in 0..4 {
-            x[d] ^= SOBOL_REVERSED[d][k];
+            x[d] ^= t[d];
         }
-        j &= j - 1;
     }
     std::array::from_fn(|d| {
         let s = hash32(seed ^ (d as u32 + 1).wrapping_mul(0x9E37_79B9));
@@ -101,6 +101,32 @@ const SOBOL_REVERSED: [[u32; 32]; 4] = {
         d += 1;
     }
     r
+};
+
+/// `SOBOL_NIBBLES[p][v][d]`: the XOR of `SOBOL_REVERSED[d][4p + b]` over the set bits b of
+/// the nibble v, so that bits 4p..4p + 3 of the reversed index contribute one lookup (2 KiB).
+const SOBOL_NIBBLES: [[[u32; 4]; 16]; 8] = {
+    let mut t = [[[0u32; 4]; 16]; 8];
+    let mut p = 0;
+    while p < 8 {
+        let mut v = 0;
+        while v < 16 {
+            let mut d = 0;
+            while d < 4 {
+                let mut b = 0;
+                while b < 4 {
+                    if (v >> b) & 1 == 1 {
+                        t[p][v][d] ^= SOBOL_REVERSED[d][4 * p + b];
+                    }
+                    b += 1;
+                }
+                d += 1;
+            }
+            v += 1;
+        }
+        p += 1;
+    }
+    t
 };
 
 const fn directions(s: usize, a: u32, m: &[u32]) -> [u32; 32] {
