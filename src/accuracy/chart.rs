@@ -259,7 +259,7 @@ fn measure(
             pool.install(|| film.add_wave(scene, n, &never));
         }
         seconds += t.elapsed().as_secs_f64();
-        let (sa, sb) = (films[0].mean(), films[1].mean());
+        let (sa, sb) = pool.install(|| (films[0].mean(), films[1].mean()));
         let stokes: Vec<_> = sa
             .iter()
             .zip(&sb)

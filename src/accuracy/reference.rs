@@ -87,7 +87,7 @@ pub fn render_halves(
             let n = (half_spp - film.spp).min(64);
             pool.install(|| film.add_wave(&scene, n, &never));
         }
-        halves.push(film.mean());
+        halves.push(pool.install(|| film.mean()));
     }
     let seconds = t.elapsed().as_secs_f64();
     let (a, b) = (&halves[0], &halves[1]);

@@ -145,8 +145,8 @@ head_shadow_deg = 0.0
         pool.install(|| film.add_wave(&scene, effort.spp, &never));
         // One value per pixel: the three channels of a grey furnace follow the same paths, so
         // counting them separately would understate the standard error by √3.
-        let v: Vec<f64> = film
-            .mean()
+        let v: Vec<f64> = pool
+            .install(|| film.mean())
             .iter()
             .map(|p| (f64::from(p[0]) + f64::from(p[4]) + f64::from(p[8])) / 3.0)
             .collect();
@@ -680,7 +680,11 @@ fn floor_image(
     let mut film = Film::new(scene.width, scene.height);
     let never = || false;
     pool.install(|| film.add_wave(&scene, effort.spp, &never));
-    Ok(film.mean().iter().map(|p| f64::from(p[0])).collect())
+    Ok(pool
+        .install(|| film.mean())
+        .iter()
+        .map(|p| f64::from(p[0]))
+        .collect())
 }
 
 /// The report as a Markdown table.

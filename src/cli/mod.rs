@@ -485,7 +485,7 @@ fn render_cmd(
     };
     bar.finish_and_clear();
     let elapsed = start.elapsed().as_secs_f64();
-    let stokes = film.mean();
+    let stokes = pool.install(|| film.mean());
     output::save_image(
         out,
         film.width,
@@ -672,7 +672,11 @@ pub struct BenchReport {
     pub height: u32,
     pub threads: usize,
     pub preview_ms: f64,
+    /// The first 1-spp pass of a fresh process: every film buffer newly faulted in.
     pub first_pass_ms: f64,
+    /// The first 1-spp pass after a restart, as after a slider change: on a film recycled
+    /// from the previous one ([`Film::recycle`]), as the viewer's session does.
+    pub restart_pass_ms: f64,
     pub spp: u32,
     pub seconds: f64,
     pub paths_per_s: f64,
@@ -698,7 +702,11 @@ fn bench_cmd(args: &SceneArgs, spp: u32, json: bool, bound: bool) -> Result<()> 
     let t = Instant::now();
     let first = render_film(&scene, 1, &pool, |_| {});
     let first_pass_ms = t.elapsed().as_secs_f64() * 1e3;
-    drop(first);
+    let t = Instant::now();
+    let mut again = first.recycle(scene.width, scene.height);
+    pool.install(|| again.add_wave(&scene, 1, &|| false));
+    let restart_pass_ms = t.elapsed().as_secs_f64() * 1e3;
+    drop(again);
     let t = Instant::now();
     let film = render_film(&scene, spp.max(1), &pool, |_| {});
     let seconds = t.elapsed().as_secs_f64();
@@ -717,6 +725,7 @@ fn bench_cmd(args: &SceneArgs, spp: u32, json: bool, bound: bool) -> Result<()> 
         threads,
         preview_ms,
         first_pass_ms,
+        restart_pass_ms,
         spp: film.spp,
         seconds,
         paths_per_s: p.paths as f64 / seconds,
@@ -736,7 +745,10 @@ fn bench_cmd(args: &SceneArgs, spp: u32, json: bool, bound: bool) -> Result<()> 
             report.width, report.height, report.threads
         );
         println!("preview (8×8)    {:.1} ms", report.preview_ms);
-        println!("first 1-spp pass {:.1} ms", report.first_pass_ms);
+        println!(
+            "first 1-spp pass {:.1} ms ({:.1} ms after a restart)",
+            report.first_pass_ms, report.restart_pass_ms
+        );
         println!(
             "throughput       {:.3} Mpaths/s, {:.3} Msegments/s ({:.2} segments/path) over {} spp in {:.2} s",
             report.paths_per_s / 1e6,

@@ -102,6 +102,12 @@ pub struct Film {
     tiles: Vec<Tile>,
     /// Per tile of `tiles`, its pixels row by row; empty while `spp` is 0.
     sums: Vec<TileSums>,
+    /// Tile buffers no longer read (a replaced wave's, or those of the film this one was
+    /// recycled from), which the next wave writes into: their pages are already faulted in.
+    /// A fresh 800×800 film is 77 MB, and faulting it in was about 35 ms of a first pass
+    /// (docs/performance.md, session 7). At most two films' worth: a wave's output and the
+    /// one it replaced.
+    spare: Vec<TileSums>,
     pub stats: WaveStats,
 }
 
@@ -113,26 +119,49 @@ impl Film {
             spp: 0,
             tiles: tiles(width, height),
             sums: Vec::new(),
+            spare: Vec::new(),
             stats: WaveStats::default(),
         }
     }
 
-    /// Each pixel's sum times 1/spp, row-major from the top-left.
-    fn means<const N: usize>(&self, sums: impl Fn(&TileSums) -> &[[f64; N]]) -> Vec<[f32; N]> {
-        let mut image = vec![[0.0; N]; self.width as usize * self.height as usize];
+    /// An empty film of the given size that reuses this one's buffers: what a restart does,
+    /// so that the first pass after a slider change writes into memory already in use.
+    pub fn recycle(mut self, width: u32, height: u32) -> Self {
+        let mut film = Self::new(width, height);
+        self.spare.append(&mut self.sums);
+        film.spare = self.spare;
+        film.trim_spare();
+        film
+    }
+
+    /// Each pixel's sum times 1/spp, row-major from the top-left. One band of tiles per task
+    /// on the current rayon pool: on one thread an 800×800 image took 10 ms, 27 ms with its
+    /// 38 MB freshly faulted in, after every wave the viewer shows (docs/performance.md,
+    /// session 7).
+    fn means<const N: usize>(
+        &self,
+        sums: impl Fn(&TileSums) -> &[[f64; N]] + Sync,
+    ) -> Vec<[f32; N]> {
+        let w = self.width as usize;
+        let mut image = vec![[0.0; N]; w * self.height as usize];
         let k = if self.spp > 0 {
             1.0 / self.spp as f64
         } else {
             0.0
         };
-        for (tile, s) in self.tiles.iter().zip(&self.sums) {
-            for (row, src) in sums(s).chunks_exact(tile.w as usize).enumerate() {
-                let start = ((tile.y0 + row as u32) * self.width + tile.x0) as usize;
-                for (dst, v) in image[start..start + src.len()].iter_mut().zip(src) {
-                    *dst = v.map(|x| (x * k) as f32);
+        let cols = self.width.div_ceil(TILE) as usize;
+        let bands = image.par_chunks_mut(w * TILE as usize);
+        let tiles = self.tiles.par_chunks(cols).zip(self.sums.par_chunks(cols));
+        bands.zip(tiles).for_each(|(band, (tiles, tile_sums))| {
+            for (tile, s) in tiles.iter().zip(tile_sums) {
+                for (row, src) in sums(s).chunks_exact(tile.w as usize).enumerate() {
+                    let start = row * w + tile.x0 as usize;
+                    for (dst, v) in band[start..start + src.len()].iter_mut().zip(src) {
+                        *dst = v.map(|x| (x * k) as f32);
+                    }
                 }
             }
-        }
+        });
         image
     }
 
@@ -157,42 +186,71 @@ impl Film {
     ) -> bool {
         let first = self.spp;
         let old = &self.sums;
-        let done: Option<Vec<(TileSums, WaveStats)>> = self
+        let keep = self.spare.len().saturating_sub(self.tiles.len());
+        let mut into: Vec<TileSums> = self.spare.split_off(keep);
+        into.resize_with(self.tiles.len(), Default::default);
+        // A cancelled tile hands its buffers back unused (`Err`), so that a restart, which
+        // cancels the wave in flight, keeps every buffer for the film that follows.
+        let done: Vec<Result<(TileSums, WaveStats), TileSums>> = self
             .tiles
             .par_iter()
+            .zip(into)
             .enumerate()
-            .map(|(i, &tile)| {
+            .map(|(i, (&tile, into))| {
                 if cancelled() {
-                    return None;
+                    return Err(into);
                 }
-                let out = render_tile(scene, tile, old.get(i), first, count);
+                let out = render_tile(scene, tile, old.get(i), first, count, into);
                 std::thread::yield_now();
-                Some(out)
+                Ok(out)
             })
             .collect();
-        let Some(done) = done else { return false };
-        self.sums = Vec::with_capacity(done.len());
-        for (sums, stats) in done {
-            self.sums.push(sums);
+        if done.iter().any(Result::is_err) {
+            self.spare
+                .extend(done.into_iter().map(|r| r.map_or_else(|b| b, |(s, _)| s)));
+            self.trim_spare();
+            return false;
+        }
+        let mut sums = Vec::with_capacity(done.len());
+        for (s, stats) in done.into_iter().flatten() {
+            sums.push(s);
             self.stats.add(&stats);
         }
+        self.spare
+            .append(&mut std::mem::replace(&mut self.sums, sums));
+        self.trim_spare();
         self.spp += count;
         true
+    }
+
+    /// The spare buffers the next waves can use, and no more: one film's worth while the film
+    /// holds sums (each wave hands back the set it replaces), two while it is empty (its
+    /// first wave replaces nothing). So a film and its spares never exceed two films'
+    /// worth, what a wave needs anyway (the sums it reads and those it writes).
+    fn trim_spare(&mut self) {
+        let sets = if self.sums.is_empty() { 2 } else { 1 };
+        self.spare.truncate(sets * self.tiles.len());
     }
 }
 
 type TileSums = (Vec<Sum>, Vec<PathSum>);
 
-/// Renders `count` samples of every pixel of `tile` onto its sums so far (`old`; none: zero).
+/// Renders `count` samples of every pixel of `tile` onto its sums so far (`old`; none: zero),
+/// into the buffers of `into` (emptied first; their allocation is what is reused).
 fn render_tile(
     scene: &Scene,
     tile: Tile,
     old: Option<&TileSums>,
     first: u32,
     count: u32,
+    into: TileSums,
 ) -> (TileSums, WaveStats) {
     let n = (tile.w * tile.h) as usize;
-    let (mut buf, mut pbuf) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let (mut buf, mut pbuf) = into;
+    buf.clear();
+    pbuf.clear();
+    buf.reserve(n);
+    pbuf.reserve(n);
     let mut stats = WaveStats::default();
     for y in tile.y0..tile.y0 + tile.h {
         for x in tile.x0..tile.x0 + tile.w {
@@ -362,6 +420,77 @@ mod tests {
             assert_eq!(one.mean_paths()[(y * 45 + x) as usize], paths);
         }
         assert!(Film::new(45, 37).mean().iter().all(|p| *p == [0.0; 12]));
+    }
+
+    /// Where each tile buffer's pixels live: to see which allocations a wave reused.
+    fn addresses(sums: &[TileSums]) -> Vec<(usize, usize)> {
+        sums.iter()
+            .map(|(s, p)| (s.as_ptr() as usize, p.as_ptr() as usize))
+            .collect()
+    }
+
+    /// Spare buffers change nothing but where the sums live: a recycled film (of the same
+    /// size, or of another) gives the bits of a fresh one; from the third wave on a film
+    /// writes into the buffers two waves old; a cancelled wave hands its buffers back, and a
+    /// film with its spares never holds more than two films' worth.
+    #[test]
+    fn recycled_buffers_give_the_same_bits() {
+        let mut desc = default_desc();
+        desc.render.width = 45;
+        desc.render.height = 37;
+        let scene = Scene::build(&desc).expect("scene");
+        let mut fresh = Film::new(45, 37);
+        for n in [1, 1, 2] {
+            assert!(fresh.add_wave(&scene, n, &|| false));
+        }
+        let mut film = Film::new(45, 37);
+        assert!(film.add_wave(&scene, 1, &|| false));
+        let first = addresses(&film.sums);
+        assert!(film.add_wave(&scene, 1, &|| false));
+        assert_eq!(film.spare.len(), film.tiles.len());
+        assert!(film.add_wave(&scene, 2, &|| false));
+        assert_eq!(
+            addresses(&film.sums),
+            first,
+            "the third wave reuses the first's buffers"
+        );
+        assert_eq!(film.mean(), fresh.mean());
+        assert_eq!(film.mean_paths(), fresh.mean_paths());
+        assert!(!film.add_wave(&scene, 4, &|| true));
+        assert_eq!(
+            film.spare.len(),
+            film.tiles.len(),
+            "cancelled: buffers handed back"
+        );
+        assert_eq!(film.mean(), fresh.mean());
+
+        // Recycled at another size, then at this one again.
+        let mut small = Film::new(20, 10);
+        assert!(
+            small.add_wave(
+                &Scene::build(&{
+                    let mut d = desc.clone();
+                    (d.render.width, d.render.height) = (20, 10);
+                    d
+                })
+                .expect("small"),
+                1,
+                &|| false
+            )
+        );
+        let mut other = small.recycle(45, 37);
+        assert!(other.spare.len() <= 2 * other.tiles.len());
+        let mut again = film.recycle(45, 37);
+        assert_eq!(again.spare.len(), 2 * again.tiles.len());
+        for f in [&mut other, &mut again] {
+            for n in [1, 1, 2] {
+                assert!(f.add_wave(&scene, n, &|| false));
+                assert!(f.spare.len() <= f.tiles.len());
+            }
+            assert_eq!(f.spp, 4);
+            assert_eq!(f.mean(), fresh.mean());
+            assert_eq!(f.mean_paths(), fresh.mean_paths());
+        }
     }
 
     /// The path-statistics views count what the integrator did: every sample traces at least

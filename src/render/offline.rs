@@ -178,9 +178,13 @@ fn run(
 ) -> Finished {
     let cancelled = || cancel.load(Ordering::Relaxed);
     let mut saved = Vec::new();
+    let mut last: Option<Film> = None;
     for (scene, path) in plan {
         let target = scene.desc.render.spp;
-        let mut f = Film::new(scene.width, scene.height);
+        let mut f = match last.take() {
+            Some(l) => l.recycle(scene.width, scene.height),
+            None => Film::new(scene.width, scene.height),
+        };
         while f.spp < target {
             let n = film::wave_size(f.spp, target, 4);
             if !pool.install(|| f.add_wave(&scene, n, &cancelled)) {
@@ -188,7 +192,7 @@ fn run(
             }
             done.fetch_add(n as u64, Ordering::Relaxed);
         }
-        let stokes = f.mean();
+        let stokes = pool.install(|| f.mean());
         let written = output::save_image(
             &path,
             f.width,
@@ -203,6 +207,7 @@ fn run(
             return (saved, Some(format!("{}: {e}", path.display())));
         }
         saved.push(path);
+        last = Some(f);
     }
     (saved, None)
 }

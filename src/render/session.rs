@@ -206,6 +206,8 @@ impl Drop for RenderSession {
 
 fn coordinate(shared: &Shared, pool: &rayon::ThreadPool, options: &SessionOptions) {
     let mut finished = 0u64;
+    // The last generation's film, whose buffers the next one reuses (`Film::recycle`).
+    let mut last: Option<Film> = None;
     loop {
         let (scene, generation) = {
             let mut req = lock(&shared.request);
@@ -253,7 +255,10 @@ fn coordinate(shared: &Shared, pool: &rayon::ThreadPool, options: &SessionOption
             let image = pool.install(|| film::preview(&scene, block.max(2), &mut preview_stats));
             publish(0, block, image, preview_stats, 0);
         }
-        let mut film = Film::new(scene.width, scene.height);
+        let mut film = match last.take() {
+            Some(f) => f.recycle(scene.width, scene.height),
+            None => Film::new(scene.width, scene.height),
+        };
         let target = scene.desc.render.spp;
         while film.spp < target && !cancelled() {
             {
@@ -278,11 +283,12 @@ fn coordinate(shared: &Shared, pool: &rayon::ThreadPool, options: &SessionOption
             publish(
                 film.spp,
                 1,
-                (film.mean(), film.mean_paths()),
+                pool.install(|| (film.mean(), film.mean_paths())),
                 stats,
                 film.stats.bad_samples,
             );
         }
+        last = Some(film);
         if !cancelled() {
             finished = generation;
         }
