@@ -9,7 +9,8 @@ With two binaries (say an old commit's and this one's) each round runs both, so 
 come from the same minutes of this noisy machine. Each run is `gemscope bench
 scenes/tourmaline.toml --spp 2 --json` on 2 threads; the last binary's full-model runs add
 `--bound` (the kernel bound). Prints, per binary and model, the 8×8 preview and the first
-800×800 1-spp pass (ms), paths/s and segments/s, then the cheapest/full ratio per round and the
+800×800 1-spp pass (ms; of a fresh process, and after a restart where the binary reports it),
+paths/s and segments/s, then the cheapest/full ratio per round and the
 old/new ratios. Python standard library only.
 """
 import json
@@ -57,10 +58,12 @@ def main():
         print(b)
         for model in MODELS:
             js = res[(b, model)]
+            restart = [j["restart_pass_ms"] for j in js if "restart_pass_ms" in j]
             print(
                 f"  {model:5} preview {span([j['preview_ms'] for j in js], '{:.1f}')} ms, "
                 f"first pass {span([j['first_pass_ms'] for j in js])} ms, "
-                f"{st.median([j['paths_per_s'] for j in js]) / 1e6:.2f} M paths/s, "
+                + (f"after a restart {span(restart)} ms, " if restart else "")
+                + f"{st.median([j['paths_per_s'] for j in js]) / 1e6:.2f} M paths/s, "
                 f"{st.median([j['segments_per_s'] for j in js]) / 1e6:.2f} M segments/s"
             )
         r = [c["paths_per_s"] / f["paths_per_s"] for f, c in zip(res[(b, "full")], res[(b, "cheap")])]
