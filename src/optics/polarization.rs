@@ -570,29 +570,35 @@ mod tests {
         Mueller(out)
     }
 
-    /// The sparse form, and the real form for real matrices, give the dense product's bits.
-    #[test]
-    fn sparse_jones_to_mueller_is_bit_identical_to_the_dense_product() {
-        let mut seed = 0x2545_F491_4F6C_DD1Du64;
-        let mut f = || {
+    /// Uniform numbers in [−1, 1) from a xorshift64 stream.
+    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
             seed ^= seed << 13;
             seed ^= seed >> 7;
             seed ^= seed << 17;
             (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        }
+    }
+
+    /// Whether two matrices are equal element by element (`==`: up to the sign of zeros).
+    fn same(a: &Mueller, b: &Mueller) -> bool {
+        a.0.iter()
+            .flatten()
+            .zip(b.0.iter().flatten())
+            .all(|(x, y)| x == y)
+    }
+
+    /// The sparse form, and the real form for real matrices, give the dense product's bits.
+    #[test]
+    fn sparse_jones_to_mueller_is_bit_identical_to_the_dense_product() {
+        let mut f = uniform(0x2545_F491_4F6C_DD1D);
         for n in 0..20_000 {
             // Every other matrix real, which takes the real form.
             let j: Jones = std::array::from_fn(|_| {
                 std::array::from_fn(|_| Complex64::new(f(), if n % 2 == 0 { f() } else { 0.0 }))
             });
             let (a, b) = (jones_to_mueller(j), jones_to_mueller_dense(j));
-            assert!(
-                a.0.iter()
-                    .flatten()
-                    .zip(b.0.iter().flatten())
-                    .all(|(x, y)| x == y),
-                "{a:?} {b:?}"
-            );
+            assert!(same(&a, &b), "{a:?} {b:?}");
         }
     }
 
@@ -600,19 +606,7 @@ mod tests {
     /// sign of zeros), for random matrices and random changes of frame.
     #[test]
     fn structured_products_equal_the_general_product() {
-        let mut seed = 0x9E37_79B9_7F4A_7C15u64;
-        let mut f = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
-        let same = |a: &Mueller, b: &Mueller| {
-            a.0.iter()
-                .flatten()
-                .zip(b.0.iter().flatten())
-                .all(|(x, y)| x == y)
-        };
+        let mut f = uniform(0x9E37_79B9_7F4A_7C15);
         for _ in 0..20_000 {
             let m = Mueller(std::array::from_fn(|_| std::array::from_fn(|_| f())));
             let rhs = Mueller(std::array::from_fn(|_| std::array::from_fn(|_| f())));

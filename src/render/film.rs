@@ -375,6 +375,15 @@ mod tests {
     use super::*;
     use crate::scene::{Scene, default_desc};
 
+    /// The default scene at 45×37, no multiple of the tile size.
+    fn odd_sized() -> (crate::scene::SceneDesc, Scene) {
+        let mut desc = default_desc();
+        desc.render.width = 45;
+        desc.render.height = 37;
+        let scene = Scene::build(&desc).expect("scene");
+        (desc, scene)
+    }
+
     fn film_of(desc: &crate::scene::SceneDesc) -> Film {
         let scene = Scene::build(desc).expect("scene");
         let mut f = Film::new(scene.width, scene.height);
@@ -387,10 +396,7 @@ mod tests {
     /// the same bits, and a cancelled wave must leave the film exactly as it was.
     #[test]
     fn tiles_land_in_place_and_cancelled_waves_change_nothing() {
-        let mut desc = default_desc();
-        desc.render.width = 45;
-        desc.render.height = 37;
-        let scene = Scene::build(&desc).expect("scene");
+        let (_, scene) = odd_sized();
         let mut one = Film::new(45, 37);
         assert!(one.add_wave(&scene, 3, &|| false));
         let mut split = Film::new(45, 37);
@@ -435,10 +441,7 @@ mod tests {
     /// film with its spares never holds more than two films' worth.
     #[test]
     fn recycled_buffers_give_the_same_bits() {
-        let mut desc = default_desc();
-        desc.render.width = 45;
-        desc.render.height = 37;
-        let scene = Scene::build(&desc).expect("scene");
+        let (desc, scene) = odd_sized();
         let mut fresh = Film::new(45, 37);
         for n in [1, 1, 2] {
             assert!(fresh.add_wave(&scene, n, &|| false));
