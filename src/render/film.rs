@@ -149,6 +149,9 @@ impl Film {
         } else {
             0.0
         };
+        if image.is_empty() {
+            return image;
+        }
         let cols = self.width.div_ceil(TILE) as usize;
         let bands = image.par_chunks_mut(w * TILE as usize);
         let tiles = self.tiles.par_chunks(cols).zip(self.sums.par_chunks(cols));
@@ -426,6 +429,7 @@ mod tests {
             assert_eq!(one.mean_paths()[(y * 45 + x) as usize], paths);
         }
         assert!(Film::new(45, 37).mean().iter().all(|p| *p == [0.0; 12]));
+        assert!(Film::new(0, 37).mean().is_empty() && Film::new(45, 0).mean_paths().is_empty());
     }
 
     /// Where each tile buffer's pixels live: to see which allocations a wave reused.
