@@ -71,11 +71,6 @@ fn laine_karras_permutation(mut x: u32, seed: u32) -> u32 {
     x
 }
 
-#[cfg(test)]
-fn nested_uniform_scramble(x: u32, seed: u32) -> u32 {
-    laine_karras_permutation(x.reverse_bits(), seed).reverse_bits()
-}
-
 /// Sobol' direction numbers V_k (bit 31 first) of dimensions 1–4: van der Corput, then the
 /// primitive polynomials of degree s = 1, 2, 3 with coefficients a = 0, 1, 1 and initial
 /// m = (1), (1, 3), (1, 3, 1) (Joe & Kuo), by the recurrence V_k = V_{k−s} ⊕ (V_{k−s} ≫ s) ⊕
@@ -206,6 +201,11 @@ impl Rng {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Burley's nested uniform scramble (listing 1's permutation between two reversals).
+    fn nested_uniform_scramble(x: u32, seed: u32) -> u32 {
+        laine_karras_permutation(x.reverse_bits(), seed).reverse_bits()
+    }
 
     /// Burley's listing 2 as written: shuffle the index, sum the direction numbers of its set
     /// bits, scramble each coordinate (10 bit reversals).
