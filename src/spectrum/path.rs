@@ -17,7 +17,7 @@
 //! instead of clumping: the colour noise of a spectral render falls faster than 1/√N.
 
 use super::colour::{CIE_Y_INTEGRAL, cmf_linear_srgb_and_white};
-use super::rgb_basis::rgb_basis;
+use super::rgb_basis::{rgb_basis, unit_component};
 use super::sampling::{N_LAMBDA, Wavelengths, sample_visible};
 
 /// The wavelength sample `u` ∈ [0, 1) for a pixel sample whose stratified value is `within` and
@@ -56,8 +56,7 @@ impl Emission {
                 d: [0.0; 3],
             };
         }
-        let c = |v: f64| if v > 0.0 { v.min(1.0) } else { 0.0 };
-        let x = [c(rgb[0] / scale), c(rgb[1] / scale), c(rgb[2] / scale)];
+        let x = rgb.map(|v| unit_component(v / scale));
         let m = x[0].min(x[1]).min(x[2]);
         Self {
             scale,
@@ -119,8 +118,7 @@ impl PathSpectrum {
 
     /// [`rgb_reflectance_to_spectrum`](super::rgb_reflectance_to_spectrum) at each wavelength.
     pub fn reflectance(&self, rgb: [f64; 3]) -> [f64; N_LAMBDA] {
-        let c = |v: f64| if v > 0.0 { v.min(1.0) } else { 0.0 };
-        let x = [c(rgb[0]), c(rgb[1]), c(rgb[2])];
+        let x = rgb.map(unit_component);
         let mut out = [0.0; N_LAMBDA];
         for (i, o) in out.iter_mut().enumerate() {
             *o = self.combine(x, i).clamp(0.0, 1.0);

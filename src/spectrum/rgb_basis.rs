@@ -159,6 +159,11 @@ fn rgb_basis_every_boundary(lambda_nm: f64) -> [f64; 3] {
     b
 }
 
+/// A reflectance component clamped to [0, 1] (NaN → 0).
+pub(super) fn unit_component(v: f64) -> f64 {
+    if v > 0.0 { v.min(1.0) } else { 0.0 }
+}
+
 fn combine(x: [f64; 3], lambda_nm: f64) -> f64 {
     let m = x[0].min(x[1]).min(x[2]);
     let b = rgb_basis(lambda_nm);
@@ -180,7 +185,7 @@ pub fn rgb_absorption_to_spectrum(rgb: [f64; 3], lambda_nm: f64) -> f64 {
 /// ([`crate::spectrum::sampling::illuminant_d65_normalized`]) the spectrum's linear sRGB is `rgb`
 /// (to ~1·10⁻⁴, the precision of the IEC matrix; see the tests).
 pub fn rgb_reflectance_to_spectrum(rgb: [f64; 3], lambda_nm: f64) -> f64 {
-    let x = rgb.map(|v| if v > 0.0 { v.min(1.0) } else { 0.0 });
+    let x = rgb.map(unit_component);
     combine(x, lambda_nm).clamp(0.0, 1.0)
 }
 
