@@ -134,6 +134,13 @@ impl Film {
         film
     }
 
+    /// Lets the spare buffers go, keeping the sums: for a film that is done and waits, so that
+    /// it holds one film's worth (enough for the first pass of a [`Film::recycle`]d one), not
+    /// two.
+    pub fn shed_spares(&mut self) {
+        self.spare = Vec::new();
+    }
+
     /// Each pixel's sum times 1/spp, row-major from the top-left. One band of tiles per task
     /// on the current rayon pool: on one thread an 800×800 image took 10 ms, 27 ms with its
     /// 38 MB freshly faulted in, after every wave the viewer shows (docs/performance.md,
@@ -441,8 +448,8 @@ mod tests {
 
     /// Spare buffers change nothing but where the sums live: a recycled film (of the same
     /// size, or of another) gives the bits of a fresh one; from the third wave on a film
-    /// writes into the buffers two waves old; a cancelled wave hands its buffers back, and a
-    /// film with its spares never holds more than two films' worth.
+    /// writes into the buffers two waves old; a cancelled wave hands its buffers back; a film
+    /// with its spares never holds more than two films' worth, one once it sheds them.
     #[test]
     fn recycled_buffers_give_the_same_bits() {
         let (desc, scene) = odd_sized();
@@ -487,6 +494,13 @@ mod tests {
         );
         let mut other = small.recycle(45, 37);
         assert!(other.spare.len() <= 2 * other.tiles.len());
+        let mut shed = film.clone();
+        shed.shed_spares();
+        assert_eq!(
+            shed.recycle(45, 37).spare.len(),
+            film.tiles.len(),
+            "shed: the sums only"
+        );
         let mut again = film.recycle(45, 37);
         assert_eq!(again.spare.len(), 2 * again.tiles.len());
         for f in [&mut other, &mut again] {

@@ -288,10 +288,12 @@ fn coordinate(shared: &Shared, pool: &rayon::ThreadPool, options: &SessionOption
                 film.stats.bad_samples,
             );
         }
-        last = Some(film);
         if !cancelled() {
             finished = generation;
+            // Done and waiting for the next change: its first pass needs one film's worth.
+            film.shed_spares();
         }
+        last = Some(film);
         if shared.stopping.load(Ordering::SeqCst) {
             return;
         }
