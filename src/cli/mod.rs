@@ -162,6 +162,11 @@ pub enum Command {
         /// interface event) and report the renderer's fraction of the bound they imply.
         #[arg(long)]
         bound: bool,
+        /// Also time one 1-spp pass sample by sample on one thread, split into the samples
+        /// whose path met a stone and the others: what a change of the stone's optics
+        /// re-renders at the least.
+        #[arg(long)]
+        split: bool,
     },
 }
 
@@ -182,7 +187,8 @@ pub fn main() -> ExitCode {
             spp,
             json,
             bound,
-        }) => bench_cmd(&scene, spp, json, bound),
+            split,
+        }) => bench_cmd(&scene, spp, json, bound, split),
         Some(Command::Reference { scene, out, spp }) => reference_cmd(&scene, &out, spp),
         Some(Command::Design { scene, out }) => design_cmd(&scene, &out),
         Some(Command::Sequence {
@@ -688,9 +694,12 @@ pub struct BenchReport {
     /// segments_per_s / kernel_bound.segments_per_s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fraction_of_bound: Option<f64>,
+    /// With `--split`: one pass's samples timed by whether their path met a stone.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub split: Option<crate::render::bound::PassSplit>,
 }
 
-fn bench_cmd(args: &SceneArgs, spp: u32, json: bool, bound: bool) -> Result<()> {
+fn bench_cmd(args: &SceneArgs, spp: u32, json: bool, bound: bool, split: bool) -> Result<()> {
     let scene = scene_from_args(args)?;
     let pool = pool(args.threads)?;
     let mut st = PathStats::default();
@@ -717,6 +726,7 @@ fn bench_cmd(args: &SceneArgs, spp: u32, json: bool, bound: bool) -> Result<()> 
         .then(|| crate::render::bound::measure(&scene, threads, 0.3))
         .flatten()
         .map(|b| b.with_counts(&p));
+    let split = split.then(|| crate::render::bound::split_pass(&scene));
     let segments_per_s = p.segments as f64 / seconds;
     let report = BenchReport {
         scene: args.scene.display().to_string(),
@@ -735,6 +745,7 @@ fn bench_cmd(args: &SceneArgs, spp: u32, json: bool, bound: bool) -> Result<()> 
         fraction_of_bound: kernel_bound
             .and_then(|b| b.segments_per_s)
             .map(|b| segments_per_s / b),
+        split,
     };
     if json {
         println!("{}", serde_json::to_string_pretty(&report)?);
@@ -780,6 +791,18 @@ fn bench_cmd(args: &SceneArgs, spp: u32, json: bool, bound: bool) -> Result<()> 
             }
         } else if bound {
             println!("kernel bound     no camera ray meets a stone");
+        }
+        if let Some(s) = report.split {
+            println!(
+                "split (1 thread) {} samples met a stone, {:.0} ns each; {} others, {:.0} ns each",
+                s.stone_samples, s.stone_ns_per_sample, s.other_samples, s.other_ns_per_sample
+            );
+            println!(
+                "                 the stone's samples are {:.0} % of the pass: alone, {:.1} ms on {} threads",
+                100.0 * s.stone_share(),
+                s.stone_only_pass_ms(report.threads),
+                report.threads
+            );
         }
     }
     Ok(())

@@ -24,6 +24,7 @@ use glam::DVec3;
 use crate::geometry::Ray;
 use crate::integrator::PathStats;
 use crate::materials::{Importance, Inside};
+use crate::render::film::sample_pixel;
 use crate::sampling::Rng;
 use crate::scene::Scene;
 
@@ -259,4 +260,103 @@ pub fn measure(scene: &Scene, threads: usize, seconds: f64) -> Option<KernelBoun
         crystal_segments_per_s: threads as f64 * 1e9 / (exit_ns + inside_event_ns),
         segments_per_s: None,
     })
+}
+
+/// One 1-spp pass timed sample by sample on one thread, split into the samples whose path
+/// met a stone (an `enter` hit followed by an interface event, from the camera ray or any
+/// later one; a shadow ray the stone blocks does not count) and all the others. The samples
+/// of the first class are the only ones a change of the stone's optics (indices,
+/// absorption, optic axis) alters: so their time alone bounds from below what a first pass
+/// after such a slider change could cost even if every other sample were reused.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct PassSplit {
+    pub stone_samples: u64,
+    pub other_samples: u64,
+    /// Mean time per sample, the clock's own cost taken off.
+    pub stone_ns_per_sample: f64,
+    pub other_ns_per_sample: f64,
+}
+
+impl PassSplit {
+    /// The stone samples' share of the pass's time.
+    pub fn stone_share(&self) -> f64 {
+        let stone = self.stone_samples as f64 * self.stone_ns_per_sample;
+        stone / (stone + self.other_samples as f64 * self.other_ns_per_sample)
+    }
+
+    /// A pass of the stone samples alone on `threads` threads, in ms, if they divided
+    /// perfectly.
+    pub fn stone_only_pass_ms(&self, threads: usize) -> f64 {
+        self.stone_samples as f64 * self.stone_ns_per_sample / threads.max(1) as f64 / 1e6
+    }
+}
+
+/// Times sample 0 of every pixel (the first pass's samples) on the current thread.
+pub fn split_pass(scene: &Scene) -> PassSplit {
+    // What reading the clock twice costs, which every timed sample includes.
+    let clock_ns = {
+        let n = 10_000;
+        let t = Instant::now();
+        let mut sink = 0u128;
+        for _ in 0..n {
+            sink += black_box(Instant::now()).elapsed().as_nanos();
+        }
+        black_box(sink);
+        t.elapsed().as_nanos() as f64 / n as f64
+    };
+    let mut stats = PathStats::default();
+    let (mut n, mut ns) = ([0u64; 2], [0u128; 2]);
+    for y in 0..scene.height {
+        for x in 0..scene.width {
+            let before = stats.stone_entries;
+            let t = Instant::now();
+            black_box(sample_pixel(scene, x, y, 0, &mut stats));
+            let dt = t.elapsed().as_nanos();
+            let class = usize::from(stats.stone_entries == before);
+            n[class] += 1;
+            ns[class] += dt;
+        }
+    }
+    let mean = |c: usize| (ns[c] as f64 / n[c].max(1) as f64 - clock_ns).max(0.0);
+    PassSplit {
+        stone_samples: n[0],
+        other_samples: n[1],
+        stone_ns_per_sample: mean(0),
+        other_ns_per_sample: mean(1),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene;
+
+    fn scene(set: &[&str]) -> Scene {
+        let mut overrides = vec![
+            "render.width=40".to_string(),
+            "render.height=40".to_string(),
+        ];
+        overrides.extend(set.iter().map(|s| s.to_string()));
+        let desc = scene::parse(scene::DEFAULT_SCENE_TOML, "default", &overrides)
+            .expect("valid overrides");
+        Scene::build(&desc).expect("the default scene builds")
+    }
+
+    /// Every pixel's sample lands in one class; the default stone fills part of the frame
+    /// (and floor paths bounce into it), a stone shrunk to 10 µm is met by no sample.
+    #[test]
+    fn the_split_counts_the_samples_that_meet_the_stone() {
+        let s = split_pass(&scene(&[]));
+        assert_eq!(s.stone_samples + s.other_samples, 1600);
+        assert!(
+            s.stone_samples > 200 && s.other_samples > 200,
+            "{} stone, {} other",
+            s.stone_samples,
+            s.other_samples
+        );
+        assert!(s.stone_share() > 0.0 && s.stone_share() < 1.0);
+        let tiny = split_pass(&scene(&["gem.0.size_mm=0.01"]));
+        assert_eq!((tiny.stone_samples, tiny.other_samples), (0, 1600));
+        assert_eq!(tiny.stone_only_pass_ms(2), 0.0);
+    }
 }
