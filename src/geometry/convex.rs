@@ -286,8 +286,9 @@ impl ConvexSolid {
 /// allowed. Measured on this machine (docs/performance.md, 2026-12-13 session 3): lanes are
 /// 0.7–0.9× the scalar loop with the baseline target and 1.5–1.6× (enter) and 1.1× (exit) with
 /// `-C target-cpu=x86-64-v3`; so a build for AVX2 picks the lanes, every other build the
-/// scalar loop. Run-time dispatch (the `multiversion` crate) would need `unsafe`, which this
-/// crate forbids.
+/// scalar loop. Run-time dispatch is not worth a dependency: `multiversion` would need
+/// `unsafe` here, which this crate forbids, and `pulp` (safe) could at best give what a build
+/// for this machine's AVX-512 gives the whole renderer, ≤ 5 % (docs/performance.md, session 8).
 impl ConvexSolid {
     #[cfg(target_feature = "avx2")]
     fn enter_planes(&self, ray: &Ray, t_max: f64) -> Option<SurfaceHit> {

@@ -8,7 +8,8 @@ Defaults: 6 rounds, target/release/gemscope (build it first with `cargo build --
 With two binaries (say an old commit's and this one's) each round runs both, so their ratios
 come from the same minutes of this noisy machine. Each run is `gemscope bench
 scenes/tourmaline.toml --spp 2 --json` on 2 threads; the last binary's full-model runs add
-`--bound` (the kernel bound). Prints, per binary and model, the 8×8 preview and the first
+`--bound` (the kernel bound) and all its runs `--split` (one pass timed sample by sample:
+the samples whose path met a stone against the others). Prints, per binary and model, the 8×8 preview and the first
 800×800 1-spp pass (ms; of a fresh process, and after a restart where the binary reports it),
 paths/s and segments/s, then the cheapest/full ratio per round and the
 old/new ratios. Python standard library only.
@@ -33,10 +34,12 @@ MODELS = {
 }
 
 
-def bench(binary, extra, bound):
+def bench(binary, extra, bound, split):
     cmd = [binary, "bench", SCENE, "--spp", "2", "--threads", "2", "--json"] + extra
     if bound:
         cmd.append("--bound")
+    if split:
+        cmd.append("--split")
     out = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout
     return json.loads(out[out.index("{"):])
 
@@ -53,7 +56,8 @@ def main():
         for b in bins:
             for model, extra in MODELS.items():
                 bound = model == "full" and b == bins[-1]
-                res.setdefault((b, model), []).append(bench(b, extra, bound))
+                split = b == bins[-1]
+                res.setdefault((b, model), []).append(bench(b, extra, bound, split))
     for b in bins:
         print(b)
         for model in MODELS:
@@ -66,6 +70,17 @@ def main():
                 + f"{st.median([j['paths_per_s'] for j in js]) / 1e6:.2f} M paths/s, "
                 f"{st.median([j['segments_per_s'] for j in js]) / 1e6:.2f} M segments/s"
             )
+            sp = [j["split"] for j in js if "split" in j]
+            if sp:
+                n = sp[0]["stone_samples"] + sp[0]["other_samples"]
+                cost = [(s["stone_samples"] * s["stone_ns_per_sample"], s["other_samples"] * s["other_ns_per_sample"]) for s in sp]
+                alone = [a / j["threads"] / 1e6 for (a, _), j in zip(cost, js)]
+                print(
+                    f"        split: {100 * sp[0]['stone_samples'] / n:.1f} % of the samples met a stone, "
+                    f"{span([s['stone_ns_per_sample'] for s in sp])} ns each; the others "
+                    f"{span([s['other_ns_per_sample'] for s in sp])} ns; the stone's share of the pass "
+                    f"{span([100 * a / (a + o) for a, o in cost])} %; its samples alone on the threads {span(alone)} ms"
+                )
         r = [c["paths_per_s"] / f["paths_per_s"] for f, c in zip(res[(b, "full")], res[(b, "cheap")])]
         print(f"  cheapest/full paths/s per round {[round(x, 2) for x in r]}, median {st.median(r):.2f}")
     fractions = [j["fraction_of_bound"] for j in res[(bins[-1], "full")] if j.get("fraction_of_bound")]
