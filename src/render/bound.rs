@@ -293,16 +293,13 @@ impl PassSplit {
 
 /// Times sample 0 of every pixel (the first pass's samples) on the current thread.
 pub fn split_pass(scene: &Scene) -> PassSplit {
-    // What reading the clock twice costs, which every timed sample includes.
+    // What the clock reports for an empty interval, which every timed sample includes.
     let clock_ns = {
-        let n = 10_000;
-        let t = Instant::now();
-        let mut sink = 0u128;
-        for _ in 0..n {
-            sink += black_box(Instant::now()).elapsed().as_nanos();
-        }
-        black_box(sink);
-        t.elapsed().as_nanos() as f64 / n as f64
+        let n = 10_000u32;
+        let empty: u128 = (0..n)
+            .map(|_| black_box(Instant::now()).elapsed().as_nanos())
+            .sum();
+        empty as f64 / f64::from(n)
     };
     let mut stats = PathStats::default();
     let (mut n, mut ns) = ([0u64; 2], [0u128; 2]);

@@ -9,10 +9,10 @@ With two binaries (say an old commit's and this one's) each round runs both, so 
 come from the same minutes of this noisy machine. Each run is `gemscope bench
 scenes/tourmaline.toml --spp 2 --json` on 2 threads; the last binary's full-model runs add
 `--bound` (the kernel bound) and all its runs `--split` (one pass timed sample by sample:
-the samples whose path met a stone against the others). Prints, per binary and model, the 8×8 preview and the first
-800×800 1-spp pass (ms; of a fresh process, and after a restart where the binary reports it),
-paths/s and segments/s, then the cheapest/full ratio per round and the
-old/new ratios. Python standard library only.
+the samples whose path met a stone against the others). Prints, per binary and model, the
+8×8 preview and the first 800×800 1-spp pass (ms; of a fresh process, and after a restart
+where the binary reports it), paths/s and segments/s, the split where measured, then the
+cheapest/full ratio per round and the old/new ratios. Python standard library only.
 """
 import json
 import statistics as st
