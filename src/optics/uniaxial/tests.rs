@@ -4,6 +4,11 @@ use super::*;
 use proptest::prelude::*;
 use std::f64::consts::{FRAC_1_SQRT_2, PI};
 
+use super::complex::{CVec3, ccross, cdot_r, cnorm, cre, csub, cv, normal_flux};
+use super::interface::{Solver, interface_solved, mode_pair, roots};
+use glam::DVec3;
+use num_complex::Complex64;
+
 const CAL_O: f64 = 1.65834;
 const CAL_E: f64 = 1.48613;
 
