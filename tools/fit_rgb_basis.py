@@ -3,6 +3,7 @@
 
 Python 3 standard library only. Usage (from the crate root, about 30 s):
     python3 tools/fit_rgb_basis.py [DATA_DIR] > src/spectrum/rgb_basis/params.rs
+DATA_DIR defaults to the repository's assets/data (the CIE 1931 2° observer and D65 CSVs).
 
 Model (see the module doc of src/spectrum/rgb_basis.rs): the 360-830 nm range is cut into
 segments, each owned by one RGB channel (LABELS below); the boundaries t_j are
@@ -27,8 +28,11 @@ import itertools
 import math
 import os
 import sys
+from pathlib import Path
 
-DATA_DIR = sys.argv[1] if len(sys.argv) > 1 else "../shared/data"
+# The CIE tables (see assets/data/README.md), found from this script's own location.
+DEFAULT_DATA_DIR = Path(__file__).resolve().parent.parent / "assets" / "data"
+DATA_DIR = sys.argv[1] if len(sys.argv) > 1 else str(DEFAULT_DATA_DIR)
 R, G, B = 0, 1, 2
 LABELS = [R, G, B, R, G, B, G, R]
 # Starting guess for the boundaries (nm); found by an exploratory LP on 5 nm boxes

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Generate src/spectrum/cie_tables.rs from the CIE CSV files in ../shared/data.
+"""Generate src/spectrum/cie_tables.rs from the CIE CSV files in assets/data.
 
 Python 3 standard library only. The numeric fields are copied verbatim (as
 text) from the CSV files, so no value is re-rounded; the header comment lines
@@ -7,15 +7,19 @@ text) from the CSV files, so no value is re-rounded; the header comment lines
 
 Usage (from the crate root):
     python3 tools/gen_cie_tables.py [DATA_DIR] > src/spectrum/cie_tables.rs
-DATA_DIR defaults to ../shared/data. The output is already in rustfmt's
+DATA_DIR defaults to the repository's assets/data (found from this script's own
+location, so the working directory does not matter for it; see
+assets/data/README.md). The output is already in rustfmt's
 layout, so `cargo fmt` leaves it unchanged (the generated file can be
 diffed against a fresh run).
 """
 
 import os
 import sys
+from pathlib import Path
 
-DATA_DIR = sys.argv[1] if len(sys.argv) > 1 else "../shared/data"
+DEFAULT_DATA_DIR = Path(__file__).resolve().parent.parent / "assets" / "data"
+DATA_DIR = sys.argv[1] if len(sys.argv) > 1 else str(DEFAULT_DATA_DIR)
 CMF_FILE = "cie1931_2deg_1nm.csv"
 D65_FILE = "cie_d65_5nm.csv"
 
@@ -76,11 +80,11 @@ def main():
     w("//! illuminant D65, embedded as `f64` tables.")
     w("//!")
     w("//! **Generated file — do not edit.** Produced by `tools/gen_cie_tables.py` from")
-    w(f"//! `../shared/data/{CMF_FILE}` and `../shared/data/{D65_FILE}`;")
+    w(f"//! `assets/data/{CMF_FILE}` and `assets/data/{D65_FILE}`;")
     w("//! every number is the CSV's text copied verbatim.")
     w("//!")
     w("//! Standards: CIE 15:2004 *Colorimetry*, 3rd ed.; ISO 11664-1 (CIE 1931")
-    w("//! observer) and ISO 11664-2 (D65). See also gemscope `physics.md` §7.")
+    w("//! observer) and ISO 11664-2 (D65). See also docs/physics.md §7.")
     w("//!")
     w(f"//! Provenance, copied from the header of `{CMF_FILE}`:")
     w("//!")

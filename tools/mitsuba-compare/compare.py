@@ -101,7 +101,7 @@ def mitsuba_scene(sc, obj, integrator="volpathmis", sampler="independent"):
     normals, a `dielectric` interface (int_ior = n, ext_ior = 1: gemscope's outside is
     vacuum/air of index 1; Mitsuba's default ext_ior is air, 1.000277) enclosing a
     `homogeneous` medium with albedo 0 (pure absorber) and sigma_t = alpha in 1/mm, the
-    scene being in mm; Beer-Lambert T = exp(-sigma_t d) (physics.md section 2).
+    scene being in mm; Beer-Lambert T = exp(-sigma_t d) (docs/physics.md section 2).
     `volpathmis` integrator (the volumetric path tracer with spectral MIS: `volpath` samples
     free flights with one randomly chosen channel's sigma_t and weights the others by the
     ratio of transmittances, which with alpha = 0.30 vs 0.03 /mm gives fireflies: on this
