@@ -1,16 +1,16 @@
 //! Kernel benchmarks: ray–gem intersection (entering from outside and leaving from inside) for
 //! the two built-in cuts, one interface event of the default scene with its full model
 //! (polarized, full o/e, pleochroic), one sample of the default scene, and the kernel bound
-//! derived from the first two ([`gemscope::render::bound`]).
+//! derived from the first two ([`gemscope::accuracy::bound`]).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::DVec3;
 use std::hint::black_box;
 
+use gemscope::accuracy::bound::{self, KernelCases};
 use gemscope::geometry::Ray;
 use gemscope::geometry::cuts::{EmeraldCut, RoundBrilliant};
 use gemscope::integrator::PathStats;
-use gemscope::render::bound::{self, KernelCases};
 use gemscope::render::film::sample_pixel;
 use gemscope::sampling::Rng;
 use gemscope::scene::{Scene, default_desc};

@@ -10,6 +10,7 @@ pub mod accuracy;
 pub mod cli;
 pub mod geometry;
 pub mod integrator;
+pub mod io;
 pub mod materials;
 pub mod optics;
 pub mod render;

@@ -1,8 +1,8 @@
 //! A pixel's n-th sample depends only on (pixel, n, seed): the image is bit-identical whatever
 //! the thread count or the way samples are split into waves (viewer and CLI agree).
 
-use gemscope::cli::render_film;
 use gemscope::render::Film;
+use gemscope::render::render_film;
 use gemscope::scene::{Scene, default_desc};
 
 fn scene(seed: u64) -> Scene {
@@ -23,8 +23,8 @@ fn pool(n: usize) -> rayon::ThreadPool {
 #[test]
 fn same_seed_same_bits_with_one_and_two_threads() {
     let s = scene(3);
-    let a = render_film(&s, 5, &pool(1), |_| {}).mean();
-    let b = render_film(&s, 5, &pool(2), |_| {}).mean();
+    let a = render_film(&s, 5, &pool(1)).mean();
+    let b = render_film(&s, 5, &pool(2)).mean();
     assert!(
         a.iter()
             .zip(&b)
@@ -40,6 +40,6 @@ fn same_seed_same_bits_with_one_and_two_threads() {
             .all(|(x, y)| x.map(f32::to_bits) == y.map(f32::to_bits))
     );
     // And a different seed changes the picture.
-    let c = render_film(&scene(4), 5, &pool(2), |_| {}).mean();
+    let c = render_film(&scene(4), 5, &pool(2)).mean();
     assert!(a.iter().zip(&c).any(|(x, y)| x != y));
 }

@@ -1,5 +1,5 @@
 //! End-to-end validation of the tables and the colour pipeline against gemscope
-//! `physics.md` §4: a retarder of retardation Γ (Δn constant in λ) at 45° between crossed
+//! docs/physics.md §4: a retarder of retardation Γ (Δn constant in λ) at 45° between crossed
 //! polarizers transmits T(λ) = sin²(π Γ / λ). Under D65 with the CIE 1931 observer, the
 //! relative luminance (T ≡ 1 → Y = 1) and chromaticity must match the printed values
 //! (Michel-Lévy interference colours).
@@ -26,7 +26,7 @@ fn white_reference_has_y_one() {
 
 #[test]
 fn interference_colours_physics_md_section_4() {
-    // (Γ nm, Y, optional xy) as printed in physics.md §4; ±0.002 for Y, ±0.003 for xy.
+    // (Γ nm, Y, optional xy) as printed in docs/physics.md §4; ±0.002 for Y, ±0.003 for xy.
     let cases: [(f64, f64, Option<[f64; 2]>); 6] = [
         (100.0, 0.290, None),
         (273.0, 0.986, None),
@@ -54,7 +54,7 @@ fn interference_colours_physics_md_section_4() {
 
 #[test]
 fn interference_colour_hues() {
-    // Qualitative names of physics.md §4, in linear sRGB: 550 nm red-violet (R, B > G),
+    // Qualitative names of docs/physics.md §4, in linear sRGB: 550 nm red-violet (R, B > G),
     // 273 nm near (slightly yellowish) white, 800 nm green-yellow (G > B), 1100 nm violet (B > G).
     let rgb = |g: f64| xyz_to_linear_srgb(xyz_under_d65(crossed_retarder(g)));
     let c = rgb(550.0);

@@ -4,8 +4,8 @@
 
 mod common;
 
-use gemscope::cli::load_desc;
 use gemscope::geometry::Shape;
+use gemscope::scene::load_desc;
 use gemscope::scene::{Scene, parse};
 
 /// A path that loses its way inside a leaky mesh (no exit found) ends dark, one that slips

@@ -1,12 +1,12 @@
-//! Crystal optics through the real renderer, measured on the film (shared/physics.md §1–§3).
+//! Crystal optics through the real renderer, measured on the film (docs/physics.md §1–§3).
 //! Statistical checks state their sample counts; tolerances are a few σ of the render's own
 //! noise or the stated model error, never loose enough to pass a wrong model.
 
 mod common;
 
 use common::{mean_and_sigma, render};
-use gemscope::cli::render_film;
 use gemscope::render::output::colour;
+use gemscope::render::render_film;
 use gemscope::scene::{Scene, parse};
 
 /// Mean and standard error of the first channel through an optional polarizer.
@@ -168,7 +168,7 @@ axis_azimuth_deg = {axis2_azimuth_deg}
 
 /// Two dichroic plates cut parallel to c (2 mm, t_o = e^−4, t_e = e^−0.1) at normal incidence.
 /// At normal incidence reflection keeps each polarization, so every polarization line is a
-/// scalar problem with incoherent multiple reflections (Born & Wolf §1.6; physics.md §2): a slab
+/// scalar problem with incoherent multiple reflections (Born & Wolf §1.6; docs/physics.md §2): a slab
 /// transmits T = (1 − R)²t/(1 − R²t²) and reflects R_s = R + (1 − R)²R t²/(1 − R²t²); two slabs
 /// pass T₁T₂/(1 − R_s1 R_s2). Parallel: ½[T_e²/(1 − R_se²) + T_o²/(1 − R_so²)]; crossed (e of one
 /// plate is o of the other): T_e T_o/(1 − R_se R_so).
@@ -340,7 +340,7 @@ fn nearly_isotropic_crystal_renders_like_the_isotropic_stone() {
     let run = |overrides: Vec<String>| {
         let d = parse(base, "default", &overrides).expect("parse");
         let s = Scene::build(&d).expect("build");
-        render_film(&s, 96, &pool, |_| {}).mean()
+        render_film(&s, 96, &pool).mean()
     };
     let iso = run(set("1.64", "isotropic-mean"));
     let xtal = run(set("1.6400001", "full"));
@@ -393,7 +393,7 @@ axis_azimuth_deg = 45.0
     )
 }
 
-/// physics.md §4: 30 µm of quartz (retardation 273 nm) between crossed polarizers at 45°
+/// docs/physics.md §4: 30 µm of quartz (retardation 273 nm) between crossed polarizers at 45°
 /// transmits sin²(2φ)·sin²(π·d·Δn/λ) = 0.98674 at 589.3 nm. The plate's Fresnel losses are
 /// the same for both analyzer settings, so the measured fraction is crossed / (crossed +
 /// parallel).
@@ -414,7 +414,7 @@ fn thin_quartz_plate_between_crossed_polarizers() {
 
 /// The first-order red-violet of the Michel-Lévy chart: retardation 550 nm, crossed
 /// polarizers at 45°, rendered spectrally under D65: Y = 0.052 of the open transmission and
-/// chromaticity xy = (0.221, 0.086) (physics.md §4).
+/// chromaticity xy = (0.221, 0.086) (docs/physics.md §4).
 #[test]
 fn michel_levy_first_order_red_violet() {
     let (scene, stokes) = render(&quartz_plate(550e-6 / 0.0091, "spectral"), 64);

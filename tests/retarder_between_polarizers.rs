@@ -1,4 +1,4 @@
-//! physics.md §4: a birefringent plate between crossed polarizers, built from the dispersion
+//! docs/physics.md §4: a birefringent plate between crossed polarizers, built from the dispersion
 //! presets and the Mueller matrices (a cross-module check of sections 4 and 5).
 
 use gemscope::optics::dispersion::{LAMBDA_D_NM, birefringence, quartz_e, quartz_o};

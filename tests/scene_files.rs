@@ -1,6 +1,6 @@
 //! Scene files: every shipped scene loads and renders; malformed ones give located errors.
 
-use gemscope::cli::render_film;
+use gemscope::render::render_film;
 use gemscope::scene::{Scene, SceneError, default_desc, load_file, parse};
 
 fn err(source: &str) -> SceneError {
@@ -22,7 +22,7 @@ fn every_shipped_scene_loads_and_renders_without_nan() {
             let desc = load_file(&path, &["render.width=8".into(), "render.height=8".into()])
                 .unwrap_or_else(|e| panic!("{e}"));
             let scene = Scene::build(&desc).expect("build");
-            let film = render_film(&scene, 1, &pool, |_| {});
+            let film = render_film(&scene, 1, &pool);
             assert_eq!(film.stats.bad_samples, 0, "{}", path.display());
             count += 1;
         }
@@ -121,13 +121,13 @@ fn every_shipped_design_and_mesh_opens_and_renders() {
     for dir in ["assets/designs", "assets/meshes"] {
         for entry in std::fs::read_dir(dir).expect(dir) {
             let path = entry.expect("entry").path();
-            let desc = gemscope::cli::load_desc(
+            let desc = gemscope::scene::load_desc(
                 &path,
                 &["render.width=8".into(), "render.height=8".into()],
             )
             .unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
             let scene = Scene::build(&desc).expect("build");
-            let film = render_film(&scene, 1, &pool, |_| {});
+            let film = render_film(&scene, 1, &pool);
             assert_eq!(film.stats.bad_samples, 0, "{}", path.display());
             count += 1;
         }

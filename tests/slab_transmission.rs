@@ -1,5 +1,5 @@
 //! A 10 mm slab (n = 1.5) seen orthographically against a uniform emitter behind it, rendered by
-//! the real path tracer. shared/physics.md §2: with all incoherent internal bounces the
+//! the real path tracer. docs/physics.md §2: with all incoherent internal bounces the
 //! transmittance is (1 − R)²Tᵢ/(1 − R²Tᵢ²) = 0.339111 for α = 0.1/mm, and (1 − R)/(1 + R) =
 //! 0.923077 for a clear slab. Tolerance: 3σ of the render's own noise (σ from the spread of
 //! independent pixels), and σ itself is bounded so the test keeps its power.

@@ -17,6 +17,7 @@ use serde::{Deserialize, Serialize};
 use crate::materials::{AbsorptionModel, CrystalModel, Models};
 use crate::render::film::Film;
 use crate::render::output::{colour, to_srgb8};
+use crate::render::progressive::{self, Budget};
 use crate::scene::Scene;
 use crate::scene::description::{AbsorptionSwitch, ColourSwitch, CrystalSwitch, SceneDesc, Switch};
 
@@ -247,16 +248,16 @@ fn measure(
         Film::new(scene_a.width, scene_a.height),
         Film::new(scene_b.width, scene_b.height),
     ];
-    let never = || false;
     let mut seconds = 0.0;
     let mut points = Vec::new();
     let ref_noise2 = reference.noise_rms_delta_e.powi(2);
     let ref_rel2 = reference.noise_rel_rmse.powi(2);
     while 2 * films[0].spp < max_spp {
-        let n = films[0].spp.max(1);
+        // Each film doubles its samples in one wave (1, 2, 4 … spp), the chart's checkpoints.
+        let budget = Budget::Samples(films[0].spp + films[0].spp.max(1));
         let t = Instant::now();
         for (film, scene) in films.iter_mut().zip([&scene_a, &scene_b]) {
-            pool.install(|| film.add_wave(scene, n, &never));
+            progressive::render(scene, film, budget, u32::MAX, pool, &|| false, |_| {});
         }
         seconds += t.elapsed().as_secs_f64();
         let (sa, sb) = pool.install(|| (films[0].mean(), films[1].mean()));
@@ -806,8 +807,8 @@ pub fn write(run: &ChartRun, out_dir: &Path) -> anyhow::Result<()> {
             "FAILED on at least one scene (see above)"
         }
     )?;
-    crate::render::output::write_atomic(&out_dir.join("speed-vs-accuracy.md"), md.as_bytes())?;
-    crate::render::output::write_atomic(
+    crate::io::write_atomic(&out_dir.join("speed-vs-accuracy.md"), md.as_bytes())?;
+    crate::io::write_atomic(
         &charts.join("chart-data.json"),
         serde_json::to_string_pretty(run)?.as_bytes(),
     )?;

@@ -12,8 +12,7 @@
 //! the file atomically (render to memory, write a temporary file in the target directory,
 //! rename over the target).
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;
@@ -59,11 +58,8 @@ pub enum PlotError {
     #[error("chart rendering failed: {0}")]
     Render(String),
     /// Creating, writing or renaming the file failed.
-    #[error("cannot write {path}: {source}")]
-    Io {
-        path: PathBuf,
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Write(#[from] crate::io::WriteError),
 }
 
 fn render_err<E: std::fmt::Display>(e: E) -> PlotError {
@@ -412,33 +408,6 @@ fn render_svg(
     Ok(svg)
 }
 
-/// Write `contents` to `path` atomically: a temporary file in the same directory, flushed to
-/// disk, then renamed over `path`, so readers see the old file or the whole new one.
-fn write_atomically(path: &Path, contents: &str) -> Result<(), PlotError> {
-    let io = |source| PlotError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(".gemscope-chart-").suffix(".svg.tmp");
-    // A chart is an ordinary document: readable by all (subject to the umask), unlike the
-    // owner-only default of temporary files.
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        builder.permissions(std::fs::Permissions::from_mode(0o644));
-    }
-    let mut tmp = builder.tempfile_in(dir).map_err(io)?;
-    tmp.write_all(contents.as_bytes()).map_err(io)?;
-    tmp.as_file().sync_all().map_err(io)?;
-    tmp.persist(path).map_err(|e| io(e.error))?;
-    Ok(())
-}
-
 fn chart_svg(
     path: &Path,
     title: &str,
@@ -451,7 +420,7 @@ fn chart_svg(
 ) -> Result<(), PlotError> {
     let (chart, y_range) = prepare(title, x_label, y_label, series, hline, log_x, log_y)?;
     let svg = render_svg(&chart, y_range, log_x, log_y)?;
-    write_atomically(path, &svg)
+    Ok(crate::io::write_atomic(path, svg.as_bytes())?)
 }
 
 /// Write a log–log line chart (e.g. error against render time) of `series` to `path` as a

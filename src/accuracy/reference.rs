@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use crate::render::film::{Film, PixelStokes};
 use crate::render::output::{colour, to_srgb8};
+use crate::render::progressive::{self, Budget};
 use crate::scene::Scene;
 use crate::scene::description::{AbsorptionSwitch, ColourSwitch, CrystalSwitch, SceneDesc, Switch};
 
@@ -82,11 +83,9 @@ pub fn render_halves(
         d.render.seed = desc.render.seed.wrapping_mul(2).wrapping_add(k + 1_000_003);
         let scene = Scene::build(&d)?;
         let mut film = Film::new(scene.width, scene.height);
-        let never = || false;
-        while film.spp < half_spp {
-            let n = (half_spp - film.spp).min(64);
-            pool.install(|| film.add_wave(&scene, n, &never));
-        }
+        // Waves of up to 64 samples: nobody watches a reference refine.
+        let budget = Budget::Samples(half_spp);
+        progressive::render(&scene, &mut film, budget, 64, pool, &|| false, |_| {});
         halves.push(pool.install(|| film.mean()));
     }
     let seconds = t.elapsed().as_secs_f64();

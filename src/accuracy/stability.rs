@@ -14,7 +14,7 @@ use serde::Serialize;
 
 use crate::optics::fresnel;
 use crate::optics::uniaxial::{self, CrystalMode, IncidentWave, Medium, Uniaxial};
-use crate::render::film::Film;
+use crate::render::render_film;
 use crate::scene::{Scene, parse};
 
 /// One row of the report.
@@ -140,9 +140,7 @@ head_shadow_deg = 0.0
     fn render(&self, effort: Effort, pool: &rayon::ThreadPool) -> Result<Furnace, String> {
         let desc = parse(&self.toml(effort), "stability.toml", &[]).map_err(|e| e.to_string())?;
         let scene = Scene::build(&desc)?;
-        let mut film = Film::new(scene.width, scene.height);
-        let never = || false;
-        pool.install(|| film.add_wave(&scene, effort.spp, &never));
+        let film = render_film(&scene, effort.spp, pool);
         // One value per pixel: the three channels of a grey furnace follow the same paths, so
         // counting them separately would understate the standard error by √3.
         let v: Vec<f64> = pool
@@ -677,9 +675,7 @@ fn floor_image(
     );
     let desc = parse(&toml, "stability.toml", &[]).map_err(|e| e.to_string())?;
     let scene = Scene::build(&desc)?;
-    let mut film = Film::new(scene.width, scene.height);
-    let never = || false;
-    pool.install(|| film.add_wave(&scene, effort.spp, &never));
+    let film = render_film(&scene, effort.spp, pool);
     Ok(pool
         .install(|| film.mean())
         .iter()

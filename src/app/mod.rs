@@ -11,7 +11,6 @@ use std::sync::atomic::{AtomicI32, Ordering};
 use eframe::egui;
 use glam::{DQuat, DVec3, EulerRot};
 
-use crate::materials::library::Library;
 use crate::render::offline::{Export, ExportJob, Outcome};
 use crate::render::views::{ViewMode, dichroscope_pixels, dop_aop, stokes_luminance, view_pixels};
 use crate::render::{RenderSession, SessionOptions, Snapshot, output};
@@ -19,6 +18,7 @@ use crate::scene::description::{
     AbsorptionSwitch, Coherence, ColourSwitch, CrystalSwitch, DomeModel, Instrument, Switch,
 };
 use crate::scene::instruments::Motion;
+use crate::scene::library::Library;
 use crate::scene::{Scene, SceneDesc};
 
 mod cut_panel;
@@ -263,7 +263,7 @@ impl GemscopeApp {
         );
         let mut app = Self::with_renderer(desc, source, Renderer::Live(session), scene);
         app.repaint = Some(repaint);
-        if let Some(dir) = crate::materials::library::config_dir() {
+        if let Some(dir) = crate::scene::library::config_dir() {
             app.use_library(&dir);
         }
         Ok(app)
@@ -403,7 +403,7 @@ impl GemscopeApp {
             } else {
                 output::PngDepth::Eight
             },
-            &crate::cli::png_metadata(&snap.scene.desc, snap.spp),
+            &crate::render::output::png_metadata(&snap.scene.desc, snap.spp),
         )
         .map_err(|e| e.to_string())?;
         Ok(path)
@@ -841,8 +841,9 @@ impl GemscopeApp {
     /// Loads a scene (`.toml`), a GemCad design (`.asc`) or a mesh (`.obj`); on failure the
     /// previous scene stays and the error is shown.
     pub fn open(&mut self, path: &std::path::Path) {
-        match crate::cli::load_desc(path, &[])
-            .and_then(|d| Scene::build(&d).map(|_| d).map_err(anyhow::Error::msg))
+        match crate::scene::load_desc(path, &[])
+            .map_err(|e| e.to_string())
+            .and_then(|d| Scene::build(&d).map(|_| d))
         {
             Ok(desc) => {
                 self.state.original = desc.clone();
@@ -1072,7 +1073,7 @@ impl GemscopeApp {
                     .collect();
                 let saved = output::encode_png(img.size[0] as u32, img.size[1] as u32, &rgb, &[])
                     .map_err(|e| e.to_string())
-                    .and_then(|b| output::write_atomic(&path, &b).map_err(|e| e.to_string()));
+                    .and_then(|b| crate::io::write_atomic(&path, &b).map_err(|e| e.to_string()));
                 if let Err(e) = &saved {
                     eprintln!("gemscope: cannot save the smoke screenshot: {e}");
                 }
@@ -1253,7 +1254,7 @@ fn controls(ui: &mut egui::Ui, state: &mut ViewerState, reasons: &[String]) -> b
             .selected_text("choose…")
             .height(600.0)
             .show_ui(ui, |ui| {
-                for p in crate::materials::presets::ALL {
+                for p in crate::scene::presets::ALL {
                     if ui
                         .selectable_label(false, p.name)
                         .on_hover_text(p.source)

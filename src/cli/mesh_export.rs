@@ -82,7 +82,7 @@ pub(super) fn mesh_cmd(args: &super::SceneArgs, out: &std::path::Path) -> anyhow
         "flat facets, fan-triangulated, outward winding, no normals".to_string(),
     ];
     let (text, stats) = shape_to_obj(&gem.solid, &header);
-    crate::render::output::write_atomic(out, text.as_bytes())?;
+    crate::io::write_atomic(out, text.as_bytes())?;
     println!(
         "wrote {} ({} facets, {} vertices, {} triangles, volume {} mm³)",
         out.display(),

@@ -9,8 +9,8 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
 use crate::integrator::PathStats;
-use crate::render::{Film, film, output};
-use crate::scene::{self, Scene, SceneDesc};
+use crate::render::{Budget, Film, film, output, progressive, render_film};
+use crate::scene::{self, Scene, load_desc};
 
 mod mesh_export;
 
@@ -244,106 +244,6 @@ fn run_viewer(_scene: Option<PathBuf>) -> Result<()> {
     )
 }
 
-/// Loads a scene file (or the built-in one for `default`) with overrides applied.
-pub fn load_desc(path: &Path, overrides: &[String]) -> Result<SceneDesc> {
-    if path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("asc"))
-    {
-        return scene_for_design(path, overrides);
-    }
-    if path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("obj"))
-    {
-        return scene_for_mesh(path, overrides);
-    }
-    if path.as_os_str() == "default" {
-        return Ok(scene::parse(
-            scene::DEFAULT_SCENE_TOML,
-            "scenes/tourmaline.toml (built in)",
-            overrides,
-        )?);
-    }
-    Ok(scene::load_file(path, overrides)?)
-}
-
-/// A GemCad design shown in the default studio: a clear stone of the design's index, table up,
-/// resting just above the paper.
-pub fn scene_for_design(path: &Path, overrides: &[String]) -> Result<SceneDesc> {
-    use crate::geometry::cuts::{Cut, Facets};
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let design = crate::geometry::gemcad::parse(&text)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    let solid = design.solid().map_err(|e| {
-        anyhow::anyhow!("{}: the design is not a closed stone: {e}", path.display())
-    })?;
-    let planes: Vec<[f64; 4]> = solid
-        .planes()
-        .iter()
-        .map(|p| [p.normal.x, p.normal.y, p.normal.z, p.d])
-        .collect();
-    let cut = Cut::Facets(Facets {
-        source: path.display().to_string(),
-        planes,
-    });
-    stone_scene(
-        path,
-        cut,
-        design.index_of_refraction.unwrap_or(1.54),
-        overrides,
-    )
-}
-
-/// An OBJ mesh shown like a design: a clear stone (n = 1.54) resting just above the paper.
-/// The mesh is checked and repaired on loading; a broken one is refused with what is wrong.
-pub fn scene_for_mesh(path: &Path, overrides: &[String]) -> Result<SceneDesc> {
-    use crate::geometry::cuts::{Cut, MeshCut};
-    let (mesh, report) =
-        crate::geometry::mesh::load_obj(path, &crate::geometry::ObjOptions::default())?;
-    eprintln!("{}: {report}", path.display());
-    let cut = Cut::Mesh(MeshCut {
-        file: path.display().to_string(),
-        smooth: false,
-        vertices: mesh.positions().iter().map(|p| p.to_array()).collect(),
-        triangles: mesh.triangles().to_vec(),
-    });
-    stone_scene(path, cut, 1.54, overrides)
-}
-
-/// The built-in studio with its stone replaced by `cut`, a clear stone of index `n`, table up,
-/// resting 0.2 mm above the paper; `overrides` applied on top.
-fn stone_scene(
-    path: &Path,
-    cut: crate::geometry::cuts::Cut,
-    n: f64,
-    overrides: &[String],
-) -> Result<SceneDesc> {
-    let mut desc = scene::default_desc();
-    let gem = desc
-        .gems
-        .first_mut()
-        .ok_or_else(|| anyhow::anyhow!("the built-in scene has no stone"))?;
-    gem.material = crate::scene::description::MaterialDesc {
-        n: None,
-        n_o: n,
-        n_e: n,
-        ..Default::default()
-    };
-    gem.cut = cut;
-    let (unit, length) = gem.cut.shape(n)?;
-    let lowest = unit
-        .vertices()
-        .iter()
-        .map(|v| v.z)
-        .fold(f64::INFINITY, f64::min);
-    gem.position_mm[2] = -lowest * gem.size_mm / length + 0.2;
-    // Re-apply overrides on top (through the TOML path, so keys are checked as usual).
-    let toml = toml::to_string(&desc)?;
-    Ok(scene::parse(&toml, &path.display().to_string(), overrides)?)
-}
-
 fn scene_from_args(args: &SceneArgs) -> Result<Arc<Scene>> {
     let mut set = args.set.clone();
     if let Some(w) = args.width {
@@ -367,28 +267,6 @@ fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
         b = b.num_threads(t.max(1));
     }
     b.build().context("cannot start render threads")
-}
-
-/// Renders `spp` samples per pixel with the viewer's wave schedule, so the pixels are the
-/// ones the viewer shows after the same number of samples.
-pub fn render_film(
-    scene: &Scene,
-    spp: u32,
-    pool: &rayon::ThreadPool,
-    mut progress: impl FnMut(u32),
-) -> Film {
-    let mut film = Film::new(scene.width, scene.height);
-    let never = || false;
-    while film.spp < spp {
-        let n = film::wave_size(
-            film.spp,
-            spp,
-            crate::render::SessionOptions::default().wave_cap,
-        );
-        pool.install(|| film.add_wave(scene, n, &never));
-        progress(film.spp);
-    }
-    film
 }
 
 pub use crate::render::output::png_metadata;
@@ -462,33 +340,35 @@ fn render_cmd(
         .progress_chars("=> "),
     );
     let start = Instant::now();
-    let film = match time {
+    let budget = match time {
         Some(secs) => {
             if !(secs.is_finite() && secs > 0.0) {
                 anyhow::bail!("--time must be a positive number of seconds");
             }
-            let limit = Duration::from_secs_f64(secs);
             bar.set_length(0);
-            let mut film = Film::new(scene.width, scene.height);
-            let never = || false;
-            while film.spp == 0 || start.elapsed() < limit {
-                let n = film::wave_size(
-                    film.spp,
-                    u32::MAX,
-                    crate::render::SessionOptions::default().wave_cap,
-                );
-                pool.install(|| film.add_wave(&scene, n, &never));
-                bar.set_length(film.spp as u64);
-                bar.set_position(film.spp as u64);
-            }
-            film
+            Budget::Time(Duration::from_secs_f64(secs))
         }
         None => {
             let spp = spp.unwrap_or(scene.desc.render.spp).max(1);
             bar.set_length(spp as u64);
-            render_film(&scene, spp, &pool, |s| bar.set_position(s as u64))
+            Budget::Samples(spp)
         }
     };
+    let mut film = Film::new(scene.width, scene.height);
+    progressive::render(
+        &scene,
+        &mut film,
+        budget,
+        progressive::WAVE_CAP,
+        &pool,
+        &|| false,
+        |f| {
+            if time.is_some() {
+                bar.set_length(f.spp as u64);
+            }
+            bar.set_position(f.spp as u64);
+        },
+    );
     bar.finish_and_clear();
     let elapsed = start.elapsed().as_secs_f64();
     let stokes = pool.install(|| film.mean());
@@ -548,7 +428,7 @@ fn design_cmd(args: &SceneArgs, out: &Path) -> Result<()> {
             "Generated by `gemscope design`; same licence as gemscope (MIT OR Apache-2.0).".into(),
         ],
     );
-    output::write_atomic(out, design.to_asc().as_bytes())?;
+    crate::io::write_atomic(out, design.to_asc().as_bytes())?;
     println!(
         "wrote {} ({} facets in {} tiers)",
         out.display(),
@@ -625,7 +505,7 @@ fn stability_cmd(quick: bool, out: &Path, threads: Option<usize>) -> Result<()> 
         total,
     );
     std::fs::create_dir_all(out)?;
-    output::write_atomic(&out.join("stability.md"), md.as_bytes())?;
+    crate::io::write_atomic(&out.join("stability.md"), md.as_bytes())?;
     let failed = cases.iter().filter(|c| !c.passed).count();
     if failed > 0 {
         anyhow::bail!(
@@ -690,13 +570,13 @@ pub struct BenchReport {
     pub segments_per_path: f64,
     /// With `--bound`: the kernels timed alone and the segments/s they allow.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub kernel_bound: Option<crate::render::bound::KernelBound>,
+    pub kernel_bound: Option<crate::accuracy::bound::KernelBound>,
     /// segments_per_s / kernel_bound.segments_per_s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fraction_of_bound: Option<f64>,
     /// With `--split`: one pass's samples timed by whether their path met a stone.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub split: Option<crate::render::bound::PassSplit>,
+    pub split: Option<crate::accuracy::bound::PassSplit>,
 }
 
 fn bench_cmd(args: &SceneArgs, spp: u32, json: bool, bound: bool, split: bool) -> Result<()> {
@@ -709,7 +589,7 @@ fn bench_cmd(args: &SceneArgs, spp: u32, json: bool, bound: bool, split: bool) -
     pool.install(|| film::preview(&scene, 8, &mut st));
     let preview_ms = t.elapsed().as_secs_f64() * 1e3;
     let t = Instant::now();
-    let first = render_film(&scene, 1, &pool, |_| {});
+    let first = render_film(&scene, 1, &pool);
     let first_pass_ms = t.elapsed().as_secs_f64() * 1e3;
     let t = Instant::now();
     let mut again = first.recycle(scene.width, scene.height);
@@ -717,16 +597,16 @@ fn bench_cmd(args: &SceneArgs, spp: u32, json: bool, bound: bool, split: bool) -
     let restart_pass_ms = t.elapsed().as_secs_f64() * 1e3;
     drop(again);
     let t = Instant::now();
-    let film = render_film(&scene, spp.max(1), &pool, |_| {});
+    let film = render_film(&scene, spp.max(1), &pool);
     let seconds = t.elapsed().as_secs_f64();
     let p = film.stats.paths;
     let threads = pool.current_num_threads();
     // After the render, so the timing loops do not share the cores with it.
     let kernel_bound = bound
-        .then(|| crate::render::bound::measure(&scene, threads, 0.3))
+        .then(|| crate::accuracy::bound::measure(&scene, threads, 0.3))
         .flatten()
         .map(|b| b.with_counts(&p));
-    let split = split.then(|| crate::render::bound::split_pass(&scene));
+    let split = split.then(|| crate::accuracy::bound::split_pass(&scene));
     let segments_per_s = p.segments as f64 / seconds;
     let report = BenchReport {
         scene: args.scene.display().to_string(),

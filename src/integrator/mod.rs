@@ -32,7 +32,7 @@ pub struct PathStats {
     pub segments: u64,
     /// Segments that ended on a stone from outside (an `enter` hit and a `from_outside`
     /// event) and segments inside a stone (an `exit` query and a `from_inside` event): the
-    /// kernel counts behind [`crate::render::bound`].
+    /// kernel counts behind [`crate::accuracy::bound`].
     pub stone_entries: u64,
     pub stone_inner: u64,
     /// Of the segments inside a stone, those travelled as the extraordinary wave.

@@ -25,12 +25,10 @@
 //! [`crate::optics::polarization`] exp(+iωt): Jones matrices from the first are conjugated
 //! before they become Mueller matrices (tested against the isotropic Fresnel matrices).
 
-pub mod library;
-pub mod presets;
-
 use glam::{DVec3, DVec4};
 use num_complex::Complex64;
 
+use crate::optics::absorption;
 use crate::optics::dispersion::{IndexModel, LAMBDA_D_NM};
 use crate::optics::fresnel::{self, s_axis};
 use crate::optics::polarization::{
@@ -59,7 +57,7 @@ pub enum CrystalModel {
 pub enum AbsorptionModel {
     /// One coefficient per channel, the mean of the tensor's trace, (2α_o + α_e)/3.
     Isotropic,
-    /// α_o for the o-wave, α_o cos²θ + α_e sin²θ for the e-wave (physics.md §2).
+    /// α_o for the o-wave, α_o cos²θ + α_e sin²θ for the e-wave (docs/physics.md §2).
     Pleochroic,
 }
 
@@ -171,8 +169,9 @@ pub struct Interaction {
     pub weight: f64,
 }
 
-/// Conjugates a Jones matrix from the exp(−iωt) solver into the exp(+iωt) convention.
-fn conj(j: [[Complex64; 2]; 2]) -> Jones {
+/// The one place where the exp(−iωt) convention of [`crate::optics::uniaxial`] becomes the
+/// exp(+iωt) of [`crate::optics::polarization`]: a Jones matrix is complex-conjugated.
+fn jones_from_solver(j: [[Complex64; 2]; 2]) -> Jones {
     j.map(|row| row.map(|z| z.conj()))
 }
 
@@ -454,7 +453,7 @@ impl Stone {
             // vector and so its s are reversed, the p of each air wave is unchanged.
             let dir = rev.modes[0].ray;
             let (rs, rp) = (rev.modes[0].flux_row, rev.modes[1].flux_row);
-            let j = conj([[rs[0], -rp[0]], [-rs[1], rp[1]]]);
+            let j = jones_from_solver([[rs[0], -rp[0]], [-rs[1], rp[1]]]);
             let s = -rev.s;
             return Some(Interaction {
                 dir,
@@ -473,7 +472,7 @@ impl Stone {
         };
         // Crystal → air: s is shared with the reversed event, the outgoing air wave's p is
         // the reversed incident p with k̂ reversed, hence −p.
-        let j = conj([[m.flux_row[0], z], [-m.flux_row[1], z]]);
+        let j = jones_from_solver([[m.flux_row[0], z], [-m.flux_row[1], z]]);
         Some(Interaction {
             dir: m.ray,
             inside: Some(Inside::Mode { mode, k: m.k }),
@@ -526,7 +525,7 @@ impl Stone {
                 CrystalMode::E
             };
             // Eigenwave to eigenwave: a 1×1 Jones matrix, only |S|² = |S_rev|² matters.
-            let j = conj([[rm.flux_row[0], z], [z, z]]);
+            let j = jones_from_solver([[rm.flux_row[0], z], [z, z]]);
             return Some(Interaction {
                 dir: rm.ray,
                 inside: Some(Inside::Mode {
@@ -543,7 +542,7 @@ impl Stone {
         // reversed transmitted p with k̂ reversed, hence −p.
         let dir = rev.modes[2].ray;
         let row = [rev.modes[2].flux_row[0], -rev.modes[3].flux_row[0]];
-        let j = conj([row, [z, z]]);
+        let j = jones_from_solver([row, [z, z]]);
         Some(Interaction {
             dir,
             inside: None,
@@ -567,18 +566,15 @@ impl Stone {
     ) -> Absorption {
         let t = |a: DVec4| (-a * dist).exp();
         let pleochroic = models.absorption == AbsorptionModel::Pleochroic && self.pleochroic();
+        let mean = || absorption::alpha_isotropic_mean(self.alpha_o, self.alpha_e);
         let alpha_e_at = |cos_theta: f64| {
-            if !pleochroic {
-                return (self.alpha_o * 2.0 + self.alpha_e) / 3.0;
+            if pleochroic {
+                absorption::alpha_extraordinary(self.alpha_o, self.alpha_e, cos_theta)
+            } else {
+                mean()
             }
-            let c2 = cos_theta * cos_theta;
-            self.alpha_o * c2 + self.alpha_e * (1.0 - c2)
         };
-        let alpha_o = if pleochroic {
-            self.alpha_o
-        } else {
-            (self.alpha_o * 2.0 + self.alpha_e) / 3.0
-        };
+        let alpha_o = if pleochroic { self.alpha_o } else { mean() };
         let coherent = self.coherent && self.birefringent() && inside == Inside::Iso;
         if !pleochroic && !coherent {
             return Absorption::Scalar(t(alpha_o));
@@ -596,7 +592,7 @@ impl Stone {
                 // Without double refraction, the wave's component with E ⟂ (k, c) travels as
                 // the o-wave and the other as the e-wave: a diattenuator (weak-absorption
                 // dichroism) and, for a thin plate whose o and e waves recombine coherently, a
-                // retarder with δ = 2π·L·(n(θ) − n_o)/λ (physics.md §4; Born & Wolf §15.4.3).
+                // retarder with δ = 2π·L·(n(θ) − n_o)/λ (docs/physics.md §4; Born & Wolf §15.4.3).
                 let k_light = -d;
                 let e_o = k_light.cross(self.axis);
                 let cos_theta = d.dot(self.axis);
@@ -642,7 +638,7 @@ impl Stone {
         if b == 0 {
             let dir = rev.modes[0].ray;
             let ph = interface(-dir, n, IncidentWave::Isotropic(1.0), &crystal)?;
-            let j = conj([ph.modes[0].flux_row, ph.modes[1].flux_row]);
+            let j = jones_from_solver([ph.modes[0].flux_row, ph.modes[1].flux_row]);
             return Some(Interaction {
                 dir,
                 inside: None,
@@ -665,7 +661,7 @@ impl Stone {
             &Medium::Isotropic(1.0),
         )?;
         let z = Complex64::ZERO;
-        let j = conj([[ph.modes[2].flux_row[0], z], [ph.modes[3].flux_row[0], z]]);
+        let j = jones_from_solver([[ph.modes[2].flux_row[0], z], [ph.modes[3].flux_row[0], z]]);
         Some(Interaction {
             dir: m.ray,
             inside: Some(Inside::Mode { mode, k: m.k }),
@@ -699,7 +695,7 @@ impl Stone {
                 CrystalMode::E
             };
             let ph = interface(-rm.k, n_out, IncidentWave::Crystal(x, from), &air)?;
-            let j = conj([[ph.modes[slot(mode)].flux_row[0], z], [z, z]]);
+            let j = jones_from_solver([[ph.modes[slot(mode)].flux_row[0], z], [z, z]]);
             return Some(Interaction {
                 dir: rm.ray,
                 inside: Some(Inside::Mode {
@@ -715,7 +711,7 @@ impl Stone {
         let dir = rev.modes[2].ray;
         let ph: InterfaceResult = interface(-dir, n_out, IncidentWave::Isotropic(1.0), &crystal)?;
         let row = ph.modes[2 + slot(mode)].flux_row;
-        let j = conj([row, [z, z]]);
+        let j = jones_from_solver([row, [z, z]]);
         Some(Interaction {
             dir,
             inside: None,
@@ -784,7 +780,7 @@ impl Absorption {
     }
 
     /// Transmittance for unpolarized light: the mean of the two transmittances, never of the
-    /// absorbances (physics.md §2).
+    /// absorbances (docs/physics.md §2).
     pub fn unpolarized(&self) -> DVec4 {
         match self {
             Absorption::Scalar(t) => *t,

@@ -40,7 +40,10 @@ fn solver_jones_conjugated_matches_fresnel_mueller_including_tir_phase() {
             &Medium::Isotropic(n2),
         )
         .expect("solve");
-        let m = jones_to_mueller(conj([r.modes[0].flux_row, r.modes[1].flux_row]));
+        let m = jones_to_mueller(jones_from_solver([
+            r.modes[0].flux_row,
+            r.modes[1].flux_row,
+        ]));
         let want = fresnel::mueller_reflection(t.cos(), n2 / n1);
         assert!(
             m.max_abs_diff(&want) < 1e-9,
@@ -207,7 +210,7 @@ fn thin_quartz_plate_is_a_retarder_with_the_textbook_phase() {
     let want = std::f64::consts::TAU * 30_000.0 * 0.0091 / 589.3;
     assert!((delta.x - want).abs() < 1e-9, "{} vs {want}", delta.x);
     assert_eq!(t_o, glam::DVec4::ONE);
-    // Between crossed polarizers at 45°: T = sin²(2φ)·sin²(δ/2) = 0.98674 (physics.md §4).
+    // Between crossed polarizers at 45°: T = sin²(2φ)·sin²(δ/2) = 0.98674 (docs/physics.md §4).
     use crate::optics::polarization::{Stokes, linear_polarizer};
     let m = linear_polarizer(3.0 * std::f64::consts::FRAC_PI_4)
         * a.mueller(0)

@@ -1,22 +1,20 @@
 //! Bulk absorption: Beer–Lambert attenuation, slab transmission with incoherent multiple
 //! reflections, and the weak-absorption pleochroism model of uniaxial crystals.
 //!
-//! # Conventions (physics.md §2)
+//! # Conventions (docs/physics.md §2)
 //!
 //! * `α` is the (natural-log, intensity) absorption coefficient in **1/mm**:
 //!   `T = exp(−α·d)` with `d` in mm, measured along the **ray** (energy, Poynting) path
-//!   (the Beer–Lambert law; physics.md §2). Published data in cm⁻¹ or as decadic
+//!   (the Beer–Lambert law; docs/physics.md §2). Published data in cm⁻¹ or as decadic
 //!   absorbance `A₁₀ = α·d / ln 10` must be converted on input ([`alpha_per_mm_from_per_cm`],
 //!   [`alpha_from_decadic_absorbance`]).
 //! * Pleochroism: absorption tensor `diag(α_o, α_o, α_e)` in the crystal frame (`c` = optic
 //!   axis). An o-wave sees `α_o`; an e-wave whose **wave normal** makes angle θ with `c` sees
-//!   `α(θ) = α_o cos²θ + α_e sin²θ` (physics.md §2, after Guy & Soler 2004 citing Born & Wolf; the
+//!   `α(θ) = α_o cos²θ + α_e sin²θ` (docs/physics.md §2, after Guy & Soler 2004 citing Born & Wolf; the
 //!   Born & Wolf form could not be checked). At θ = 0 the e-wave is an o-wave (`α_o`), at 90° its
 //!   field is along `c` (`α_e`).
 //! * For the colour of an unpolarized view, average the polarized *transmittances*, never the
-//!   absorption coefficients (physics.md §2).
-
-use glam::DVec3;
+//!   absorption coefficients (docs/physics.md §2).
 
 /// Beer–Lambert transmittance `exp(−α·d)` for `alpha_per_mm` (1/mm) over `distance_mm` (mm).
 ///
@@ -51,27 +49,28 @@ pub fn alpha_from_decadic_absorbance(a10: f64, path_mm: f64) -> f64 {
 }
 
 /// Absorption coefficient of an **extraordinary** wave whose wave normal makes angle θ with the
-/// optic axis: `α_o cos²θ + α_e sin²θ`, with `sin²θ = 1 − cos²θ`.
+/// optic axis, in the weak-absorption model with the tensor diag(α_o, α_o, α_e) in the crystal
+/// frame: `α(θ) = α_o cos²θ + α_e sin²θ` (docs/physics.md §2). The ordinary wave sees `α_o`.
 ///
-/// Domain: `cos_theta` is clamped to `[−1, 1]` (the sign is irrelevant); `α_o, α_e ≥ 0`.
-/// The ordinary wave always sees `α_o`.
-pub fn alpha_extraordinary(alpha_o: f64, alpha_e: f64, cos_theta: f64) -> f64 {
-    let c2 = cos_theta.clamp(-1.0, 1.0).powi(2);
+/// The one copy of this formula: generic so that the renderer applies it to all four channels
+/// at once (`DVec4`) and the tests to one (`f64`). Domain: `α_o, α_e ≥ 0`; the sign of
+/// `cos_theta` is irrelevant, and `cos²θ` is capped at 1, where rounding in a dot product of
+/// unit vectors can put it.
+pub fn alpha_extraordinary<T>(alpha_o: T, alpha_e: T, cos_theta: f64) -> T
+where
+    T: std::ops::Mul<f64, Output = T> + std::ops::Add<Output = T>,
+{
+    let c2 = (cos_theta * cos_theta).min(1.0);
     alpha_o * c2 + alpha_e * (1.0 - c2)
 }
 
-/// [`alpha_extraordinary`] from vectors: the angle between `wave_normal` and `optic_axis`
-/// (neither needs to be normalized). Edge case: a zero vector gives `α_o` (θ treated as 0).
-pub fn alpha_extraordinary_dir(
-    alpha_o: f64,
-    alpha_e: f64,
-    wave_normal: DVec3,
-    optic_axis: DVec3,
-) -> f64 {
-    match (wave_normal.try_normalize(), optic_axis.try_normalize()) {
-        (Some(k), Some(c)) => alpha_extraordinary(alpha_o, alpha_e, k.dot(c)),
-        _ => alpha_o,
-    }
+/// The isotropic model's single coefficient, the mean of the absorption tensor's trace,
+/// `(2α_o + α_e)/3`: what a stone absorbs averaged over every direction and polarization.
+pub fn alpha_isotropic_mean<T>(alpha_o: T, alpha_e: T) -> T
+where
+    T: std::ops::Mul<f64, Output = T> + std::ops::Add<Output = T> + std::ops::Div<f64, Output = T>,
+{
+    (alpha_o * 2.0 + alpha_e) / 3.0
 }
 
 /// Transmittance of a plane-parallel slab for a single straight pass:
@@ -81,7 +80,7 @@ pub fn slab_single_pass(r: f64, t_internal: f64) -> f64 {
 }
 
 /// Transmittance of a slab summing all incoherent internal reflections (a geometric series):
-/// `(1 − R)²·T_i / (1 − R²·T_i²)` (physics.md §2; Hecht 5th ed. §9.6 treats the
+/// `(1 − R)²·T_i / (1 − R²·T_i²)` (docs/physics.md §2; Hecht 5th ed. §9.6 treats the
 /// coherent analogue). Without absorption (`T_i = 1`) this is `(1 − R)/(1 + R)`.
 ///
 /// Domain: `R, T_i ∈ [0, 1]`. Edge case: `R = T_i = 1` (a lossless perfect mirror pair) is `0/0`;
@@ -98,6 +97,7 @@ pub fn slab_incoherent(r: f64, t_internal: f64) -> f64 {
 mod tests {
     use super::*;
     use crate::optics::fresnel::reflectance_unpolarized;
+    use glam::DVec4;
 
     #[test]
     fn beer_lambert() {
@@ -123,7 +123,7 @@ mod tests {
 
     #[test]
     fn slab_reference_values() {
-        // physics.md §2: n = 1.5, α = 0.1/mm, d = 10 mm, normal incidence, R from Fresnel.
+        // docs/physics.md §2: n = 1.5, α = 0.1/mm, d = 10 mm, normal incidence, R from Fresnel.
         let r = reflectance_unpolarized(1.0, 1.5);
         assert!((r - 0.04).abs() < 1e-15);
         let ti = transmittance(0.1, 10.0);
@@ -151,16 +151,14 @@ mod tests {
         // θ = 60°: cos² = 1/4.
         let c = 60f64.to_radians().cos();
         assert!((alpha_extraordinary(ao, ae, c) - (0.25 * ao + 0.75 * ae)).abs() < 1e-15);
-        // Clamped outside [−1, 1].
+        // cos²θ capped at 1 (a dot product of unit vectors rounded past 1).
         assert!((alpha_extraordinary(ao, ae, 1.5) - ao).abs() < 1e-15);
-        // Vector form.
-        let axis = DVec3::new(0.0, 0.0, 2.0);
-        assert!((alpha_extraordinary_dir(ao, ae, DVec3::Z, axis) - ao).abs() < 1e-15);
-        assert!((alpha_extraordinary_dir(ao, ae, DVec3::X, axis) - ae).abs() < 1e-15);
-        let k = DVec3::new(3f64.sqrt(), 0.0, 1.0); // 60° from z
-        assert!((alpha_extraordinary_dir(ao, ae, k, axis) - (0.25 * ao + 0.75 * ae)).abs() < 1e-15);
-        assert_eq!(alpha_extraordinary_dir(ao, ae, DVec3::ZERO, axis), ao);
-        // Isotropic limit α_o = α_e: independent of direction (physics.md §8.5).
+        // All four channels at once give what each gives alone.
+        let v = alpha_extraordinary(DVec4::new(0.8, 0.1, 0.3, 0.0), DVec4::splat(0.1), c);
+        assert_eq!(v.x, alpha_extraordinary(0.8, 0.1, c));
+        assert_eq!(v.z, alpha_extraordinary(0.3, 0.1, c));
+        assert!((alpha_isotropic_mean(0.8, 0.2) - 0.6).abs() < 1e-15);
+        // Isotropic limit α_o = α_e: independent of direction (docs/physics.md §8.5).
         for i in 0..10 {
             let c = -1.0 + 0.2 * i as f64;
             assert!((alpha_extraordinary(0.3, 0.3, c) - 0.3).abs() < 1e-15);

@@ -6,14 +6,14 @@
 //!   `λ_µm = λ_nm / 1000`, the unit in which all coefficients below are published.
 //! * Indices are relative to air for N-BK7 (Schott's convention) and to vacuum for the crystal fits
 //!   as published; the difference (≈ 3·10⁻⁴) is below the accuracy of a renderer and is ignored.
-//! * Forms (physics.md §5; the leading `1` is part of both):
+//! * Forms (docs/physics.md §5; the leading `1` is part of both):
 //!   - **F1** (Malitson's form): `n² = 1 + Σᵢ Bᵢ λ² / (λ² − Cᵢ²)`, `Cᵢ` in µm.
 //!   - **F2** (Ghosh's form):   `n² = 1 + C₁ + Σᵢ Bᵢ λ² / (λ² − Cᵢ)`, `Cᵢ` in µm².
 //!   - **Cauchy**, two terms:   `n = A + B / λ²`, `B` in µm².
 //! * Gem "dispersion" is the B–G value `n(430.8 nm) − n(686.7 nm)` (Fraunhofer G and B lines, GIA
 //!   usage); the reference index is `n_D = n(589.3 nm)`.
 //!
-//! # Sources of the presets (physics.md §5 and §6)
+//! # Sources of the presets (docs/physics.md §5 and §6)
 //!
 //! | preset | form | source |
 //! |---|---|---|
@@ -227,7 +227,7 @@ pub const TOURMALINE_DISPERSION_BG: f64 = 0.017;
 /// Tourmaline (elbaite), ordinary ray: Cauchy fit to n_D = 1.640 and B–G dispersion 0.017.
 ///
 /// **Illustrative, not measured as a curve.** No published Sellmeier fit for tourmaline is known
-/// to us (physics.md §6). The values are mid-range figures for elbaite from the GIA Gem Reference
+/// to us (docs/physics.md §6). The values are mid-range figures for elbaite from the GIA Gem Reference
 /// Guide (n_o 1.635–1.650, n_e 1.615–1.632, birefringence ≈ 0.020, dispersion ≈ 0.017; also the
 /// Handbook of Mineralogy); the same dispersion is assumed for both rays.
 pub fn tourmaline_o() -> IndexModel {
@@ -276,7 +276,7 @@ mod tests {
 
     #[test]
     fn presets_reproduce_n_d() {
-        // physics.md §5 lists n(589.3) to 5 decimals: match to the last digit (±5e-6).
+        // docs/physics.md §5 lists n(589.3) to 5 decimals: match to the last digit (±5e-6).
         let cases: [(&str, IndexModel, f64); 11] = [
             ("calcite o", calcite_o(), 1.65834),
             ("calcite e", calcite_e(), 1.48613),

@@ -27,7 +27,7 @@
 //!   ```
 //!
 //!   This is also the form of the `r_∥` formula in Hecht, *Optics*, 5th ed., §4.6.2 and of
-//!   physics.md §1 (the Hecht equation number was not checked against the book). With this sign
+//!   docs/physics.md §1 (the Hecht equation number was not checked against the book). With this sign
 //!   **`r_p = −r_s` at normal incidence**, and that is correct rather than a quirk: the reflected
 //!   wave travels the other way, so with a common `s` its `p = k × s` is spatially antiparallel to
 //!   the incident `p`; both components are physically flipped the same way. In Stokes terms the
@@ -40,7 +40,7 @@
 //! * Retardance on reflection: `Δ = arg(r_p) − arg(r_s)` is the phase lag of the s wave behind the
 //!   p wave (`δs − δp` with `δ` a phase *lag*). Under total internal reflection
 //!   `tan(Δ/2) = cos θ·√(sin²θ − η²)/sin²θ` (Born & Wolf §1.5.4, the formula for `δ = δ⊥ − δ∥`;
-//!   Hecht §8.7 for the Fresnel rhomb; physics.md §1), and the reflection is a linear retarder with
+//!   Hecht §8.7 for the Fresnel rhomb; docs/physics.md §1), and the reflection is a linear retarder with
 //!   its fast axis along `p` (`mueller_reflection == linear_retarder(π/2, Δ)`).
 
 use crate::optics::polarization::{Mueller, frame_basis};
@@ -242,7 +242,7 @@ pub fn tir_retardance(cos_theta_i: f64, eta: f64) -> f64 {
     (a.r_p * a.r_s.conj()).arg()
 }
 
-/// Brewster's angle `atan(eta)` in radians (Born & Wolf §1.5.3; physics.md §1), where `R_p = 0`.
+/// Brewster's angle `atan(eta)` in radians (Born & Wolf §1.5.3; docs/physics.md §1), where `R_p = 0`.
 /// Domain: `eta > 0`; also valid for internal reflection (`eta < 1`).
 pub fn brewster_angle(eta: f64) -> f64 {
     eta.atan()
@@ -315,7 +315,7 @@ mod tests {
         deg.to_radians().cos()
     }
 
-    /// physics.md §1 table: (θi, Rs(1.5), Rp(1.5), Rs(2.417), Rp(2.417)).
+    /// docs/physics.md §1 table: (θi, Rs(1.5), Rp(1.5), Rs(2.417), Rp(2.417)).
     const TABLE: [(f64, f64, f64, f64, f64); 6] = [
         (0.0, 0.040000, 0.040000, 0.171969, 0.171969),
         (30.0, 0.057796, 0.025249, 0.215189, 0.131731),
@@ -472,7 +472,7 @@ mod tests {
         let dop_r = r.degree_of_polarization();
         let dop_t = t.degree_of_polarization();
         // Exact: Rs = 0.0920133630, Rp = 0.0084664600 give (Rs − Rp)/(Rs + Rp) = 0.831479.
-        // physics.md §1 lists 0.83149, which is what the table's *rounded* Rs, Rp (0.092013,
+        // docs/physics.md §1 lists 0.83149, which is what the table's *rounded* Rs, Rp (0.092013,
         // 0.008466) give (0.831487); the sheet's last digit is off by one. We test the exact
         // value tightly and the sheet value to 1.5e-5.
         assert!((dop_r - 0.831479).abs() < 1e-6, "{dop_r}");

@@ -2,12 +2,17 @@
 //!
 //! All quantities are `f64`; vectors are [`glam::DVec3`], complex numbers
 //! [`num_complex::Complex64`]. The reference numbers the tests reproduce come from
-//! `shared/physics.md` (copied into `docs/optics.md` with their derivations).
+//! docs/physics.md (copied into `docs/optics.md` with their derivations).
 //!
-//! Conventions, fixed once here and followed by every module:
+//! Conventions, fixed once here:
 //! - directions are unit vectors; `wi`/`wo` point away from the surface (pbrt's convention);
 //!   `eta` is n_transmitted / n_incident;
-//! - phasors use exp(+iωt) (Collett; Mitsuba 3);
+//! - phasors use exp(+iωt) (Collett; Mitsuba 3) in [`polarization`] and [`fresnel`]. The
+//!   one exception is [`uniaxial`], whose interface solver is written in exp(−iωt), the
+//!   convention of its sources (Yeh; Lekner 1991), so that its equations can be checked
+//!   against them line by line. Its Jones matrices enter the rest of the renderer only
+//!   through one conversion, `materials::jones_from_solver` (complex conjugation), tested against the
+//!   isotropic Fresnel matrices;
 //! - a Stokes vector's frame is derived from its direction ([`polarization::frame_basis`]),
 //!   right-handed (x, y, k), and S3 > 0 is right-circular: clockwise for an observer looking
 //!   back towards the source ([`polarization`] documents it in full);

@@ -1,11 +1,12 @@
 //! From scene to pixels: the film and its waves, the progressive session, and image output.
 
-pub mod bound;
 pub mod film;
+pub mod offline;
 pub mod output;
+pub mod progressive;
 pub mod session;
 pub mod views;
 
 pub use film::Film;
-pub mod offline;
+pub use progressive::{Budget, Ended, render_film};
 pub use session::{RenderSession, SessionOptions, Snapshot};

@@ -9,8 +9,9 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::thread::JoinHandle;
 
-use super::film::{self, Film};
+use super::film::Film;
 use super::output::{self, PngDepth};
+use super::progressive::{self, Budget, Ended};
 use crate::scene::instruments::{Motion, sequence_frame};
 use crate::scene::{Scene, SceneDesc};
 
@@ -185,12 +186,21 @@ fn run(
             Some(l) => l.recycle(scene.width, scene.height),
             None => Film::new(scene.width, scene.height),
         };
-        while f.spp < target {
-            let n = film::wave_size(f.spp, target, 4);
-            if !pool.install(|| f.add_wave(&scene, n, &cancelled)) {
-                return (saved, Some("cancelled".into()));
-            }
-            done.fetch_add(n as u64, Ordering::Relaxed);
+        let mut counted = f.spp;
+        let ended = progressive::render(
+            &scene,
+            &mut f,
+            Budget::Samples(target),
+            progressive::WAVE_CAP,
+            pool,
+            &cancelled,
+            |f| {
+                done.fetch_add(u64::from(f.spp - counted), Ordering::Relaxed);
+                counted = f.spp;
+            },
+        );
+        if ended == Ended::Cancelled {
+            return (saved, Some("cancelled".into()));
         }
         let stokes = pool.install(|| f.mean());
         let written = output::save_image(

@@ -1,20 +1,16 @@
 //! Turning radiance into files and display pixels: exposure and the sRGB transfer curve,
-//! PNG (8-bit sRGB, render parameters in a text chunk) and EXR (linear 32-bit float), always
-//! written atomically (a temporary file in the target folder, then a rename), so an export
-//! that fails half-way never leaves half a file.
+//! PNG (8- or 16-bit sRGB, render parameters in a text chunk) and EXR (linear 32-bit float
+//! with the Stokes channels), always written through [`crate::io::write_atomic`], so an
+//! export that fails half-way never leaves half a file.
 
-use std::io::Write;
 use std::path::Path;
 
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
     #[error("unsupported output format `{0}` (use .png or .exr)")]
     Format(String),
-    #[error("cannot write {path}: {source}")]
-    Io {
-        path: String,
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Write(#[from] crate::io::WriteError),
     #[error("PNG encoding failed: {0}")]
     Png(#[from] png::EncodingError),
     #[error("EXR encoding failed: {0}")]
@@ -23,13 +19,10 @@ pub enum OutputError {
     Size(u32, u32, usize),
 }
 
-/// sRGB transfer function (IEC 61966-2-1), linear [0, 1] → encoded [0, 1].
-pub fn srgb_encode(linear: f32) -> f32 {
-    if linear <= 0.003_130_8 {
-        12.92 * linear.max(0.0)
-    } else {
-        1.055 * linear.min(1.0).powf(1.0 / 2.4) - 0.055
-    }
+/// sRGB transfer function clipped to the display: linear [0, 1] → encoded [0, 1]
+/// ([`crate::spectrum::srgb_encode`], IEC 61966-2-1, on the clipped value).
+pub fn srgb_encode_clipped(linear: f32) -> f32 {
+    crate::spectrum::srgb_encode(f64::from(linear.clamp(0.0, 1.0))) as f32
 }
 
 /// Linear colour seen through an optional ideal linear polarizer at `polarizer_deg` (from the
@@ -54,7 +47,7 @@ pub fn colour(stokes: &[[f32; 12]], polarizer_deg: Option<f64>) -> Vec<[f32; 3]>
 pub fn to_srgb8(pixels: &[[f32; 3]], exposure_ev: f64) -> Vec<u8> {
     let scale = 2f32.powf(exposure_ev as f32);
     let lut: Vec<u8> = (0..4096)
-        .map(|i| (srgb_encode(i as f32 / 4095.0) * 255.0 + 0.5) as u8)
+        .map(|i| (srgb_encode_clipped(i as f32 / 4095.0) * 255.0 + 0.5) as u8)
         .collect();
     pixels
         .iter()
@@ -83,7 +76,7 @@ pub fn to_srgb16(pixels: &[[f32; 3]], exposure_ev: f64) -> Vec<u8> {
             let q = if v.is_nan() || v <= 0.0 {
                 0
             } else {
-                (srgb_encode(v.min(1.0)) * 65535.0 + 0.5) as u16
+                (srgb_encode_clipped(v.min(1.0)) * 65535.0 + 0.5) as u16
             };
             q.to_be_bytes()
         })
@@ -191,27 +184,6 @@ pub fn encode_exr(
     Ok(cursor.into_inner())
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same folder and a rename.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
-    let io = |source| OutputError::Io {
-        path: path.display().to_string(),
-        source,
-    };
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".gemscope-")
-        .suffix(".part")
-        .tempfile_in(dir)
-        .map_err(io)?;
-    tmp.write_all(bytes).map_err(io)?;
-    tmp.as_file().sync_all().map_err(io)?;
-    tmp.persist(path).map_err(|e| io(e.error))?;
-    Ok(())
-}
-
 /// The text chunks an exported PNG carries: enough to render the same image again.
 pub fn png_metadata(desc: &crate::scene::SceneDesc, spp: u32) -> Vec<(&'static str, String)> {
     vec![
@@ -256,7 +228,7 @@ pub fn save_image(
         "exr" => encode_exr(width, height, linear, stokes)?,
         other => return Err(OutputError::Format(other.to_string())),
     };
-    write_atomic(path, &bytes)
+    Ok(crate::io::write_atomic(path, &bytes)?)
 }
 
 #[cfg(test)]
@@ -295,11 +267,11 @@ mod tests {
 
     #[test]
     fn srgb_curve_matches_the_standard() {
-        assert_eq!(srgb_encode(0.0), 0.0);
-        assert!((srgb_encode(1.0) - 1.0).abs() < 1e-6);
+        assert_eq!(srgb_encode_clipped(0.0), 0.0);
+        assert!((srgb_encode_clipped(1.0) - 1.0).abs() < 1e-6);
         // 0.5 linear is 0.735357 encoded (IEC 61966-2-1).
-        assert!((srgb_encode(0.5) - 0.735357).abs() < 1e-5);
-        assert!((srgb_encode(0.002) - 0.02584).abs() < 1e-6);
+        assert!((srgb_encode_clipped(0.5) - 0.735357).abs() < 1e-5);
+        assert!((srgb_encode_clipped(0.002) - 0.02584).abs() < 1e-6);
         let px = to_srgb8(&[[0.5, f32::NAN, 4.0]], 0.0);
         assert_eq!(px, vec![188, 0, 255]);
         assert_eq!(to_srgb8(&[[0.25, 0.0, 0.0]], 1.0)[0], 188);

@@ -13,6 +13,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use super::film::{self, Film};
+use super::progressive::{self, Budget};
 use crate::integrator::PathStats;
 use crate::scene::Scene;
 
@@ -259,35 +260,41 @@ fn coordinate(shared: &Shared, pool: &rayon::ThreadPool, options: &SessionOption
             Some(f) => f.recycle(scene.width, scene.height),
             None => Film::new(scene.width, scene.height),
         };
-        let target = scene.desc.render.spp;
-        while film.spp < target && !cancelled() {
-            {
-                let req = lock(&shared.request);
-                let still = |r: &mut Request| r.paused && !r.stop && r.generation == generation;
-                drop(
-                    shared
-                        .wake
-                        .wait_while(req, still)
-                        .unwrap_or_else(|e| e.into_inner()),
-                );
-            }
-            if cancelled() {
-                break;
-            }
-            let n = film::wave_size(film.spp, target, options.wave_cap);
-            if !pool.install(|| film.add_wave(&scene, n, &cancelled)) {
-                break;
-            }
-            let mut stats = film.stats.paths;
-            stats += preview_stats;
-            publish(
-                film.spp,
-                1,
-                pool.install(|| (film.mean(), film.mean_paths())),
-                stats,
-                film.stats.bad_samples,
+        let wait_while_paused = || {
+            let req = lock(&shared.request);
+            let still = |r: &mut Request| r.paused && !r.stop && r.generation == generation;
+            drop(
+                shared
+                    .wake
+                    .wait_while(req, still)
+                    .unwrap_or_else(|e| e.into_inner()),
             );
-        }
+        };
+        let target = scene.desc.render.spp;
+        wait_while_paused();
+        progressive::render(
+            &scene,
+            &mut film,
+            Budget::Samples(target),
+            options.wave_cap,
+            pool,
+            &cancelled,
+            |film| {
+                let mut stats = film.stats.paths;
+                stats += preview_stats;
+                publish(
+                    film.spp,
+                    1,
+                    pool.install(|| (film.mean(), film.mean_paths())),
+                    stats,
+                    film.stats.bad_samples,
+                );
+                // A paused session (a minimised window) waits between waves.
+                if film.spp < target {
+                    wait_while_paused();
+                }
+            },
+        );
         if !cancelled() {
             finished = generation;
             // Done and waiting for the next change: its first pass needs one film's worth.

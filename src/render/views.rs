@@ -76,13 +76,10 @@ pub fn stokes_luminance(p: &PixelStokes) -> [f64; 4] {
 /// Degree of polarization and angle of polarization (radians, in (−π/2, π/2], from the image's
 /// right towards its top) of a pixel; (0, 0) where nothing arrives.
 pub fn dop_aop(p: &PixelStokes) -> (f64, f64) {
-    let [y0, y1, y2, y3] = stokes_luminance(p);
-    if !(y0 > 0.0) {
-        return (0.0, 0.0);
-    }
+    let s = crate::optics::polarization::Stokes(stokes_luminance(p));
     (
-        ((y1 * y1 + y2 * y2 + y3 * y3).sqrt() / y0).min(1.0),
-        0.5 * y2.atan2(y1),
+        s.degree_of_polarization().min(1.0),
+        s.angle_of_polarization(),
     )
 }
 

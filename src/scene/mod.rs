@@ -2,8 +2,11 @@
 //! ([`load`]), and the immutable, world-space [`Scene`] the renderer reads.
 
 pub mod description;
+pub mod formats;
 pub mod instruments;
+pub mod library;
 pub mod load;
+pub mod presets;
 
 use glam::{DQuat, DVec3, EulerRot};
 
@@ -11,6 +14,7 @@ use crate::geometry::{Ray, Shape};
 use crate::materials::{AbsorptionModel, CrystalModel, Models, Stone};
 pub use description::SceneDesc;
 use description::{AbsorptionSwitch, ColourSwitch, CrystalSwitch, Switch};
+pub use formats::load_desc;
 pub use load::{SceneError, load_file, parse};
 
 /// The built-in default scene, also shipped as `scenes/tourmaline.toml`.
@@ -545,7 +549,7 @@ pub fn resolve_models(
 pub const MAX_COHERENT_RETARDATION_MM: f64 = 3.0e-3;
 
 /// Whether a birefringent stone is a thin plate whose o and e waves recombine coherently: the
-/// auto rule asks that the largest o/e exit separation, thickness × tan ρ_max (physics.md §3),
+/// auto rule asks that the largest o/e exit separation, thickness × tan ρ_max (docs/physics.md §3),
 /// be below the pixel footprint at the stone and the retardation below
 /// [`MAX_COHERENT_RETARDATION_MM`].
 fn coherence(

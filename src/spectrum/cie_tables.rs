@@ -2,11 +2,11 @@
 //! illuminant D65, embedded as `f64` tables.
 //!
 //! **Generated file — do not edit.** Produced by `tools/gen_cie_tables.py` from
-//! `shared/data/cie1931_2deg_1nm.csv` and `shared/data/cie_d65_5nm.csv`;
+//! `assets/data/cie1931_2deg_1nm.csv` and `assets/data/cie_d65_5nm.csv`;
 //! every number is the CSV's text copied verbatim.
 //!
 //! Standards: CIE 15:2004 *Colorimetry*, 3rd ed.; ISO 11664-1 (CIE 1931
-//! observer) and ISO 11664-2 (D65). See also gemscope `physics.md` §7.
+//! observer) and ISO 11664-2 (D65). See also docs/physics.md §7.
 //!
 //! Provenance, copied from the header of `cie1931_2deg_1nm.csv`:
 //!

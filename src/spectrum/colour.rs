@@ -12,7 +12,7 @@
 //!   function (thresholds 0.0031308 / 0.04045, exponent 2.4). The two printed matrices are
 //!   inverses of each other only to about 2·10⁻⁴; we use them as printed rather than
 //!   re-deriving them from the primaries and white point.
-//! - gemscope `physics.md` §7 (Σ ȳ = 106.857 at 1 nm over 360–830 nm, D65 xy = (0.3127, 0.3290)).
+//! - docs/physics.md §7 (Σ ȳ = 106.857 at 1 nm over 360–830 nm, D65 xy = (0.3127, 0.3290)).
 //!
 //! Units: wavelengths in nm. [`d65`] is in the table's relative units (100 at 560 nm);
 //! the renderer's normalised light is [`crate::spectrum::sampling::illuminant_d65_normalized`].

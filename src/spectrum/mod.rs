@@ -1,7 +1,7 @@
 //! Colour and spectral sampling: CIE tables, sRGB, hero wavelengths, RGB → spectrum.
 //!
 //! - [`cie_tables`]: CIE 1931 2° colour-matching functions (1 nm) and illuminant D65 (5 nm),
-//!   generated from the CSV files in `shared/data` (CIE 15:2004 / ISO 11664).
+//!   generated from the CSV files in `assets/data` (CIE 15:2004 / ISO 11664).
 //! - [`colour`]: interpolated CMFs and D65, IEC 61966-2-1 sRGB matrices and transfer function,
 //!   chromaticity, and a 1 nm reference quadrature.
 //! - [`sampling`]: hero-wavelength sampling (Wilkie et al. 2014, as in pbrt-v4) and the
@@ -12,7 +12,7 @@
 //! - [`rgb_basis`](mod@rgb_basis): RGB absorption coefficients / reflectances → smooth spectra.
 //!
 //! References are in each module's documentation; the physics reference sheet is
-//! gemscope `physics.md` (§4 interference colours, §7 colour).
+//! docs/physics.md (§4 interference colours, §7 colour).
 
 pub mod cie_tables;
 pub mod colour;

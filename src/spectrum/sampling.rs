@@ -8,7 +8,7 @@
 //!   `SampledWavelengths::SampleUniform`, `TerminateSecondary`, `SecondaryTerminated`, and
 //!   `src/pbrt/util/spectrum.cpp`: `SampledSpectrum::ToXYZ`. This module follows them
 //!   line by line (with `f64`, and `NSpectrumSamples` = [`N_LAMBDA`] = 4, 360–830 nm).
-//! - gemscope `physics.md` §7 (u = 0.3, C = 4 → 501.0, 618.5, 736.0, 383.5 nm).
+//! - docs/physics.md §7 (u = 0.3, C = 4 → 501.0, 618.5, 736.0, 383.5 nm).
 //!
 //! # Normalisation convention
 //!

@@ -1,7 +1,7 @@
 //! Shared by the tests that render a scene and measure the film.
 #![allow(dead_code)]
 
-use gemscope::cli::render_film;
+use gemscope::render::render_film;
 use gemscope::scene::{Scene, parse};
 
 /// Parses and builds a scene (panicking with the located error), renders `spp` samples per
@@ -13,7 +13,7 @@ pub fn render(toml: &str, spp: u32) -> (Scene, Vec<[f32; 12]>) {
         .num_threads(2)
         .build()
         .expect("pool");
-    let film = render_film(&scene, spp, &pool, |_| {});
+    let film = render_film(&scene, spp, &pool);
     assert_eq!(film.stats.bad_samples, 0, "NaN samples");
     (scene, film.mean())
 }

@@ -176,20 +176,6 @@ impl Uniaxial {
     }
 }
 
-/// Pleochroic (weak) absorption coefficient seen by a mode: α_o for the o-wave,
-/// α(θ) = α_o cos²θ + α_e sin²θ for an e-wave whose wave normal makes angle θ with c
-/// (physics.md §2, absorption tensor diag(α_o, α_o, α_e) in the crystal frame). Units are the
-/// caller's (1/mm in gemscope); apply along the ray (energy) path length.
-pub fn alpha_for_mode(alpha_o: f64, alpha_e: f64, mode: CrystalMode, cos_theta_k: f64) -> f64 {
-    match mode {
-        CrystalMode::O => alpha_o,
-        CrystalMode::E => {
-            let c2 = (cos_theta_k * cos_theta_k).min(1.0);
-            alpha_o * c2 + alpha_e * (1.0 - c2)
-        }
-    }
-}
-
 /// An optical medium on one side of an interface.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Medium {

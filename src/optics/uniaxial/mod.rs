@@ -23,7 +23,7 @@
 //! * **\[WW08\]** A. Weidlich, A. Wilkie, "Realistic rendering of birefringency in uniaxial
 //!   crystals", ACM Trans. Graph. 27(1) (2008): the renderer's use of o/e branches,
 //!   ray directions and per-mode Fresnel factors.
-//! * gemscope `physics.md` §3 (worked numbers reproduced by the tests of this module).
+//! * docs/physics.md §3 (worked numbers reproduced by the tests of this module).
 //!
 //! Provenance of the citations: the Lekner 1991 content and its §5.4 were checked against the
 //! paper's abstract and Lekner 1992's introduction; the Born & Wolf, Yariv & Yeh, Simon and
@@ -147,7 +147,7 @@
 //! let unpolarised = ev.flux_fractions_stokes([1.0, 0.0, 0.0, 0.0]); // [R_s, R_p, T_o, T_e]
 //! let jones = [Complex64::new(1.0, 0.0), Complex64::new(0.0, 1.0)]; // in the (ev.s, p) frame
 //! let t_e = e.flux_fraction(jones); // = |e.flux_row · J|² / |J|²
-//! let alpha_e = alpha_for_mode(0.1, 0.3, CrystalMode::E, e.k.dot(c));
+//! let alpha_e = gemscope::optics::absorption::alpha_extraordinary(0.1, 0.3, e.k.dot(c));
 //! assert!((unpolarised.iter().sum::<f64>() - 1.0).abs() < 1e-12);
 //! assert!(o.ray.z < 0.0 && e.ray.z < 0.0 && t_e > 0.0 && alpha_e > 0.1);
 //! ```
@@ -158,7 +158,7 @@ mod interface;
 mod solve;
 mod waves;
 
-pub use crystal::{CrystalMode, Medium, Uniaxial, alpha_for_mode};
+pub use crystal::{CrystalMode, Medium, Uniaxial};
 pub use interface::{InterfaceResult, interface};
 pub use waves::{IncidentWave, ModeKind, OutgoingMode, PlaneWave, outgoing_wave, reflect, refract};
 

@@ -1,4 +1,4 @@
-//! Formula tests for `uniaxial`. Numbers are from gemscope physics.md §3 unless noted.
+//! Formula tests for `uniaxial`. Numbers are from gemscope docs/physics.md §3 unless noted.
 
 use super::*;
 use proptest::prelude::*;
@@ -24,7 +24,7 @@ fn calcite(axis: DVec3) -> Uniaxial {
     Uniaxial::new(CAL_O, CAL_E, axis)
 }
 
-/// Signed angle of `v` from +z towards +x, degrees (the physics.md §3 table convention).
+/// Signed angle of `v` from +z towards +x, degrees (the docs/physics.md §3 table convention).
 fn angle_xz(v: DVec3) -> f64 {
     v.x.atan2(v.z).to_degrees()
 }
@@ -169,7 +169,7 @@ fn maximum_walk_off() {
     assert!(Uniaxial::new(1.54421, 1.55331, DVec3::Z).walk_off_angle(0.5) < 0.0);
 }
 
-// ------------------------------------------------------------------------ physics.md §3 table
+// ------------------------------------------------------------------------ docs/physics.md §3 table
 
 /// Convention: interface normal z (pointing into the crystal), plane of incidence x–z, the
 /// incident wave travels towards +x, the optic axis is tilted +44.62° from the inward normal
@@ -254,7 +254,7 @@ fn axis_normal_no_coupling_and_closed_forms() {
 #[test]
 fn axis_normal_rs_rp_table() {
     let x = calcite(DVec3::Z);
-    // physics.md prints 5 decimals. Rp(45°) computes to 0.0203949 (rounds to 0.02039, printed
+    // docs/physics.md prints 5 decimals. Rp(45°) computes to 0.0203949 (rounds to 0.02039, printed
     // 0.02040 after double rounding), hence half a unit of the last digit plus 1e-6.
     let tol = 6e-6;
     for (th, rs, rp) in [
@@ -931,7 +931,7 @@ fn internal_reflection_converts_modes() {
 
 #[test]
 fn isotropic_interface_tir_retardance() {
-    // physics.md §1: n = 1.5 at 45°, Δ = 36.870°; Fresnel rhomb n = 1.51 at 54.62°: 45°.
+    // docs/physics.md §1: n = 1.5 at 45°, Δ = 36.870°; Fresnel rhomb n = 1.51 at 54.62°: 45°.
     for (n, th, want) in [(1.5, 45.0, 36.870), (1.51, 54.62, 45.0)] {
         let t = rad(th);
         let k = DVec3::new(t.sin(), 0.0, t.cos());
@@ -945,7 +945,7 @@ fn isotropic_interface_tir_retardance() {
         let (rs, rp) = (r.modes[0].amplitude[0], r.modes[1].amplitude[1]);
         assert_close(rs.norm(), 1.0, 1e-12, "|rs|");
         assert_close(rp.norm(), 1.0, 1e-12, "|rp|");
-        // With p = k × s for every wave (r_s = r_p = 1 at the critical angle), the physics.md
+        // With p = k × s for every wave (r_s = r_p = 1 at the critical angle), the docs/physics.md
         // "s − p retardance" is Δ = arg(r_s) − arg(r_p) = arg(r_s/r_p), positive here.
         let delta = (rs / rp).arg().to_degrees();
         assert_close(delta, want, 0.01, "retardance");
@@ -954,7 +954,7 @@ fn isotropic_interface_tir_retardance() {
 
 #[test]
 fn isotropic_table_section1() {
-    // physics.md §1 table, n = 1.5 and diamond 2.417, air → glass through the general solver.
+    // docs/physics.md §1 table, n = 1.5 and diamond 2.417, air → glass through the general solver.
     let rows = [
         (0.0, 0.040000, 0.040000, 0.171969, 0.171969),
         (30.0, 0.057796, 0.025249, 0.215189, 0.131731),
@@ -977,39 +977,5 @@ fn isotropic_table_section1() {
             assert_close(r.modes[0].flux_fraction(S_IN), rs, 6e-7, "Rs");
             assert_close(r.modes[1].flux_fraction(P_IN), rp, 6e-7, "Rp");
         }
-    }
-}
-
-#[test]
-fn pleochroic_alpha() {
-    let (ao, ae) = (0.8, 0.2);
-    assert_eq!(alpha_for_mode(ao, ae, CrystalMode::O, 0.3), ao);
-    assert_close(
-        alpha_for_mode(ao, ae, CrystalMode::E, 1.0),
-        ao,
-        1e-15,
-        "θ=0",
-    );
-    assert_close(
-        alpha_for_mode(ao, ae, CrystalMode::E, 0.0),
-        ae,
-        1e-15,
-        "θ=90",
-    );
-    assert_close(
-        alpha_for_mode(ao, ae, CrystalMode::E, FRAC_1_SQRT_2),
-        0.5,
-        1e-15,
-        "θ=45",
-    );
-    assert_close(
-        alpha_for_mode(ao, ae, CrystalMode::E, -0.5),
-        0.8 * 0.25 + 0.2 * 0.75,
-        1e-15,
-        "cos<0",
-    );
-    // α_o = α_e: every mode sees the same absorption (isotropic limit).
-    for c in [0.0, 0.3, 1.0] {
-        assert_eq!(alpha_for_mode(0.4, 0.4, CrystalMode::E, c), 0.4);
     }
 }

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::scene::description::MaterialDesc;
+use super::description::MaterialDesc;
 
 const FILE: &str = "materials.toml";
 
@@ -86,7 +86,7 @@ impl Library {
         if let Some(dir) = self.path.parent() {
             std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         }
-        crate::render::output::write_atomic(&self.path, text.as_bytes())
+        crate::io::write_atomic(&self.path, text.as_bytes())
             .map_err(|e| format!("{}: {e}", self.path.display()))
     }
 }

@@ -1,13 +1,13 @@
 //! Material presets: indices from the dispersion models of [`crate::optics::dispersion`]
 //! evaluated at the sodium D line (589.3 nm), and RGB absorption coefficients.
 //!
-//! The absorption triples are illustrative, not measurements (shared/physics.md §6): they are
+//! The absorption triples are illustrative, not measurements (docs/physics.md §6): they are
 //! chosen to reproduce the documented colour pairs (GIA Gem Reference Guide) — green
 //! tourmaline o → e: dark green → yellow-green; pink: dark red → light pink — with the o-ray
 //! (E ⊥ c) absorbed far more than the e-ray.
 
+use super::description::{Dispersion, MaterialDesc};
 use crate::optics::dispersion::{self, IndexModel, LAMBDA_D_NM};
-use crate::scene::description::{Dispersion, MaterialDesc};
 
 pub struct Preset {
     pub name: &'static str,
