@@ -186,7 +186,7 @@ fn pick_style(ui: &mut egui::Ui, cut: &Cut) -> Option<Cut> {
     if style == Style::Imported {
         options.push((Style::Imported, "imported design"));
     }
-    if super::combo(ui, "Cut style", &mut style, &options) {
+    if super::controls::combo(ui, "Cut style", &mut style, &options) {
         default_cut(style)
     } else {
         None

@@ -1,0 +1,359 @@
+//! The side panel's controls.
+
+use eframe::egui;
+
+use crate::render::output;
+use crate::render::views::ViewMode;
+use crate::scene::description::{
+    AbsorptionSwitch, Coherence, ColourSwitch, CrystalSwitch, DomeModel, Instrument, Switch,
+};
+
+use super::viewport::reset_view;
+use super::{ViewerState, cut_panel};
+
+/// Sliders; true if a parameter that affects the render changed.
+pub(super) fn show(ui: &mut egui::Ui, state: &mut ViewerState, reasons: &[String]) -> bool {
+    let mut changed = false;
+    ui.heading("gemscope");
+    ui.horizontal(|ui| {
+        if ui.button("Export…").on_hover_text("Ctrl+S").clicked() {
+            state.export_open = true;
+        }
+        if ui.button("Reset view").clicked() {
+            reset_view(state);
+            changed = true;
+        }
+        if ui
+            .button("Open…")
+            .on_hover_text("Ctrl+O, or drop a file")
+            .clicked()
+        {
+            state.open_open = true;
+        }
+        if ui
+            .button("Defaults")
+            .on_hover_text("Reset to the built-in scene and settings")
+            .clicked()
+        {
+            state.reset_requested = true;
+        }
+    });
+    ui.small("Drag: rotate the stone · wheel: zoom · double-click or R: reset · P: polarizer · space: pause · click: pin the probe");
+    if !state.scene_files.is_empty() {
+        let current = state
+            .source
+            .as_ref()
+            .and_then(|p| p.file_stem())
+            .map_or("built-in tourmaline".to_string(), |s| {
+                s.to_string_lossy().into_owned()
+            });
+        egui::ComboBox::from_label("Scene")
+            .selected_text(current)
+            .show_ui(ui, |ui| {
+                for p in &state.scene_files {
+                    let name = p.file_stem().map_or_else(
+                        || p.display().to_string(),
+                        |s| s.to_string_lossy().into_owned(),
+                    );
+                    if ui.selectable_label(false, name).clicked() {
+                        state.open_request = Some(p.clone());
+                    }
+                }
+            });
+    }
+    ui.separator();
+    let d = &mut state.desc;
+    if let Some(gem) = d.gems.first_mut() {
+        let m = &mut gem.material;
+        ui.label("Stone");
+        egui::ComboBox::from_label("Material preset")
+            .selected_text("choose…")
+            .height(600.0)
+            .show_ui(ui, |ui| {
+                for p in crate::materials::presets::ALL {
+                    if ui
+                        .selectable_label(false, p.name)
+                        .on_hover_text(p.source)
+                        .clicked()
+                    {
+                        p.apply(m);
+                        changed = true;
+                    }
+                }
+                if let Some(lib) = &state.library
+                    && !lib.entries.is_empty()
+                {
+                    ui.separator();
+                    for e in &lib.entries {
+                        if ui
+                            .selectable_label(false, format!("{} (saved)", e.name))
+                            .on_hover_text(lib.path.display().to_string())
+                            .clicked()
+                        {
+                            e.apply(m);
+                            changed = true;
+                        }
+                    }
+                }
+            });
+        if state.library.is_some() {
+            ui.horizontal(|ui| {
+                let l = ui.label("Save as");
+                ui.add(egui::TextEdit::singleline(&mut state.material_name).desired_width(120.0))
+                    .labelled_by(l.id);
+                if ui.button("Save material").clicked()
+                    && let Some(lib) = &mut state.library
+                {
+                    state.message = Some(match lib.save(&state.material_name, m) {
+                        Ok(()) => format!("saved material to {}", lib.path.display()),
+                        Err(e) => format!("material not saved: {e}"),
+                    });
+                }
+            });
+        } else if let Some(e) = &state.library_error {
+            ui.colored_label(ui.visuals().warn_fg_color, format!("saved materials: {e}"));
+        }
+        changed |= ui
+            .add(
+                egui::Slider::new(&mut m.n_o, 1.0..=3.0)
+                    .text("n_o")
+                    .max_decimals(4),
+            )
+            .changed();
+        changed |= ui
+            .add(
+                egui::Slider::new(&mut m.n_e, 1.0..=3.0)
+                    .text("n_e")
+                    .max_decimals(4),
+            )
+            .changed();
+        for (label, alpha) in [
+            ("α_o", &mut m.alpha_o_per_mm),
+            ("α_e", &mut m.alpha_e_per_mm),
+        ] {
+            for (i, ch) in ["R", "G", "B"].iter().enumerate() {
+                changed |= ui
+                    .add(
+                        egui::Slider::new(&mut alpha[i], 0.0..=20.0)
+                            .logarithmic(true)
+                            .smallest_positive(1e-3)
+                            .text(format!("{label} {ch} (1/mm)")),
+                    )
+                    .changed();
+            }
+            swatch(ui, &format!("{label}: 5 mm path"), alpha);
+        }
+        changed |= ui
+            .add(egui::Slider::new(&mut m.axis_polar_deg, 0.0..=180.0).text("Axis polar (°)"))
+            .changed();
+        changed |= ui
+            .add(
+                egui::Slider::new(&mut m.axis_azimuth_deg, -180.0..=180.0).text("Axis azimuth (°)"),
+            )
+            .changed();
+        changed |= ui
+            .add(
+                egui::Slider::new(&mut gem.size_mm, 1.0..=40.0)
+                    .logarithmic(true)
+                    .text("Size (mm)"),
+            )
+            .changed();
+        changed |= cut_panel::show(ui, gem, &mut state.cut_edit);
+    }
+    ui.separator();
+    ui.label("Polarizer (display only: turning it never restarts)");
+    let mut on = d.camera.polarizer_deg.is_some();
+    if ui
+        .checkbox(&mut on, "Polarizer in front of the lens")
+        .changed()
+    {
+        d.camera.polarizer_deg = on.then_some(state.polarizer_angle);
+        // Switching the filter on may switch the auto model to polarized transport.
+        changed = true;
+    }
+    let angle = ui.add(
+        egui::Slider::new(&mut state.polarizer_angle, 0.0..=180.0).text("Polarizer angle (°)"),
+    );
+    if angle.changed() && d.camera.polarizer_deg.is_some() {
+        d.camera.polarizer_deg = Some(state.polarizer_angle);
+    }
+    let views: Vec<(ViewMode, &str)> = ViewMode::ALL.iter().map(|v| (*v, v.label())).collect();
+    // Display only: never restarts.
+    combo(ui, "View", &mut state.view, &views);
+    ui.separator();
+    ui.label("Instruments");
+    let mut kind = match d.instrument {
+        Instrument::None => 0,
+        Instrument::Polariscope { .. } => 1,
+        Instrument::Dichroscope => 2,
+    };
+    if combo(
+        ui,
+        "Instrument",
+        &mut kind,
+        &[
+            (0, "none"),
+            (1, "polariscope (crossed polarizers)"),
+            (2, "dichroscope (0° | 90°)"),
+        ],
+    ) {
+        d.instrument = match kind {
+            1 => {
+                // The analyzer crossed with the light table's polarizer, and shown as such.
+                if d.camera.polarizer_deg.is_none() {
+                    let crossed = crate::scene::instruments::CROSSED_ANALYZER_DEG;
+                    state.polarizer_angle = crossed;
+                    d.camera.polarizer_deg = Some(crossed);
+                }
+                Instrument::Polariscope { turn_deg: 0.0 }
+            }
+            2 => Instrument::Dichroscope,
+            _ => Instrument::None,
+        };
+        changed = true;
+    }
+    if let Instrument::Polariscope { turn_deg } = &mut d.instrument {
+        changed |= ui
+            .add(egui::Slider::new(turn_deg, -180.0..=180.0).text("Turn on the polariscope (°)"))
+            .on_hover_text(
+                "Or drag the image sideways; a doubly refracting stone goes dark every 90°",
+            )
+            .changed();
+    }
+    ui.checkbox(&mut state.loupe, "Loupe (follows the cursor)")
+        .on_hover_text("A magnified inset; the main image pauses while it refines");
+    if state.loupe {
+        ui.add(
+            egui::Slider::new(&mut state.loupe_zoom, 2.0..=16.0)
+                .logarithmic(true)
+                .text("Loupe zoom (×)"),
+        );
+    }
+    ui.separator();
+    ui.label("Model");
+    changed |= combo(
+        ui,
+        "Polarization",
+        &mut d.render.polarization,
+        &[
+            (Switch::Auto, "auto"),
+            (Switch::On, "on (Mueller)"),
+            (Switch::Off, "off (scalar)"),
+        ],
+    );
+    changed |= combo(
+        ui,
+        "Colour",
+        &mut d.render.colour,
+        &[
+            (ColourSwitch::Auto, "auto"),
+            (ColourSwitch::Rgb, "RGB"),
+            (ColourSwitch::Spectral, "spectral"),
+        ],
+    );
+    changed |= combo(
+        ui,
+        "Crystal",
+        &mut d.render.crystal,
+        &[
+            (CrystalSwitch::Auto, "auto"),
+            (CrystalSwitch::IsotropicMean, "isotropic, mean n"),
+            (CrystalSwitch::OrdinaryOnly, "ordinary only (seed)"),
+            (CrystalSwitch::Full, "full o/e"),
+        ],
+    );
+    changed |= combo(
+        ui,
+        "Absorption",
+        &mut d.render.absorption,
+        &[
+            (AbsorptionSwitch::Auto, "auto"),
+            (AbsorptionSwitch::Isotropic, "isotropic"),
+            (AbsorptionSwitch::Pleochroic, "pleochroic"),
+        ],
+    );
+    if let Some(g) = d.gems.first_mut() {
+        changed |= combo(
+            ui,
+            "Plate optics",
+            &mut g.coherence,
+            &[
+                (Coherence::Auto, "auto"),
+                (Coherence::Thick, "thick: o and e rays"),
+                (Coherence::Thin, "thin: coherent retarder"),
+            ],
+        );
+    }
+    ui.label("Running:");
+    for r in reasons {
+        ui.small(r);
+    }
+    ui.separator();
+    ui.label("Light and render");
+    changed |= ui
+        .add(
+            egui::Slider::new(&mut d.lighting.rotation_deg, -180.0..=180.0)
+                .text("Light rotation (°)"),
+        )
+        .changed();
+    changed |= ui
+        .add(egui::Slider::new(&mut d.render.max_depth, 1..=64).text("Max bounces"))
+        .changed();
+    changed |= combo(
+        ui,
+        "Dome",
+        &mut d.lighting.dome.model,
+        &[
+            (DomeModel::Gradient, "studio gradient"),
+            (DomeModel::Iso, "ISO (uniform)"),
+            (DomeModel::Cos, "COS (cosine from the zenith)"),
+        ],
+    );
+    changed |= ui
+        .add(
+            egui::Slider::new(&mut d.lighting.dome.head_shadow_deg, 0.0..=45.0)
+                .text("Head shadow (°)"),
+        )
+        .changed();
+    changed |= ui
+        .add(egui::Slider::new(&mut d.camera.rock_deg, -30.0..=30.0).text("Rock (°)"))
+        .changed();
+    // Exposure is display-only: it never restarts the render.
+    ui.add(egui::Slider::new(&mut d.render.exposure_ev, -8.0..=8.0).text("Exposure (EV)"));
+    changed
+}
+
+pub(super) fn combo<T: PartialEq + Copy>(
+    ui: &mut egui::Ui,
+    label: &str,
+    value: &mut T,
+    options: &[(T, &str)],
+) -> bool {
+    let mut changed = false;
+    let current = options
+        .iter()
+        .find(|(v, _)| v == value)
+        .map_or("?", |(_, n)| n);
+    egui::ComboBox::from_label(label)
+        .selected_text(current)
+        .show_ui(ui, |ui| {
+            for (v, name) in options {
+                if ui.selectable_label(v == value, *name).clicked() && v != value {
+                    *value = *v;
+                    changed = true;
+                }
+            }
+        });
+    changed
+}
+
+/// The colour a path of 5 mm through the stone would have, for one absorption triple.
+fn swatch(ui: &mut egui::Ui, label: &str, alpha_per_mm: &[f64; 3]) {
+    let px = output::to_srgb8(&[alpha_per_mm.map(|a| (-5.0 * a).exp() as f32)], 0.0);
+    ui.horizontal(|ui| {
+        let (rect, _) = ui.allocate_exact_size(egui::vec2(28.0, 14.0), egui::Sense::hover());
+        ui.painter()
+            .rect_filled(rect, 2.0, egui::Color32::from_rgb(px[0], px[1], px[2]));
+        ui.small(label);
+    });
+}

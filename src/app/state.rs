@@ -1,0 +1,177 @@
+//! What the panels edit and what survives a restart of the viewer.
+
+use std::path::PathBuf;
+
+use crate::materials::library::Library;
+use crate::render::views::ViewMode;
+use crate::scene::instruments::Motion;
+use crate::scene::{Scene, SceneDesc};
+
+use super::{CutEdit, GemscopeApp};
+
+/// Everything the panels edit or show, apart from the renderer.
+pub struct ViewerState {
+    /// The scene as currently edited; what a restart renders and an export records.
+    pub desc: SceneDesc,
+    /// The scene as loaded, for "reset view".
+    pub original: SceneDesc,
+    pub source: Option<PathBuf>,
+    pub export_open: bool,
+    pub export_path: String,
+    /// Export PNGs at 16 bits per channel.
+    pub export_16bit: bool,
+    pub open_open: bool,
+    pub open_path: String,
+    /// The polarizer's angle, kept while the filter is off.
+    pub polarizer_angle: f64,
+    /// Display-only view of the Stokes film.
+    pub view: ViewMode,
+    /// The pixel under the cursor, or the one pinned by a click.
+    pub probe: Option<(u32, u32)>,
+    pub probe_pinned: bool,
+    /// Rendering paused by the user (space).
+    pub paused: bool,
+    /// "Defaults" was clicked (handled by the app after the panels).
+    pub reset_requested: bool,
+    pub message: Option<String>,
+    /// The "Cut" section's edit of the first stone's cut (kept while it does not build).
+    pub cut_edit: CutEdit,
+    /// The loupe follows the cursor over the image, magnified `loupe_zoom` times.
+    pub loupe: bool,
+    pub loupe_zoom: f64,
+    /// "Export at resolution…" and sequence settings.
+    pub offline: OfflineSettings,
+    /// The user's saved materials (None: no configuration directory, or not loaded).
+    pub library: Option<Library>,
+    /// Why the library could not be read (then nothing is saved over it).
+    pub library_error: Option<String>,
+    /// The name the "Save material" button saves under.
+    pub material_name: String,
+    /// The shipped scenes, for the scene picker.
+    pub scene_files: Vec<PathBuf>,
+    /// A file picked in the scene picker (opened by the app after the panels).
+    pub open_request: Option<PathBuf>,
+}
+
+impl ViewerState {
+    /// The state of a viewer that has just opened `desc` (loaded from `source`, if from a file).
+    pub(super) fn new(desc: SceneDesc, source: Option<PathBuf>) -> Self {
+        let polarizer_angle = desc.camera.polarizer_deg.unwrap_or(0.0);
+        Self {
+            original: desc.clone(),
+            desc,
+            source,
+            export_open: false,
+            export_path: "gemscope.png".into(),
+            export_16bit: false,
+            open_open: false,
+            open_path: String::new(),
+            polarizer_angle,
+            view: ViewMode::Colour,
+            probe: None,
+            probe_pinned: false,
+            paused: false,
+            reset_requested: false,
+            message: None,
+            cut_edit: CutEdit::default(),
+            loupe: false,
+            loupe_zoom: 4.0,
+            offline: OfflineSettings::default(),
+            library: None,
+            library_error: None,
+            material_name: String::new(),
+            scene_files: crate::scene::load::scenes_dir()
+                .map(|d| crate::scene::load::scene_files(&d))
+                .unwrap_or_default(),
+            open_request: None,
+        }
+    }
+}
+
+/// What the Export window's offline renders are asked for.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OfflineSettings {
+    pub width: u32,
+    pub height: u32,
+    pub spp: u32,
+    pub motion: Motion,
+    pub frames: u32,
+    pub dir: String,
+}
+
+impl Default for OfflineSettings {
+    fn default() -> Self {
+        Self {
+            width: 1600,
+            height: 1600,
+            spp: 256,
+            motion: Motion::Turntable,
+            frames: 36,
+            dir: "gemscope-frames".into(),
+        }
+    }
+}
+
+/// What survives a restart of the viewer (eframe storage): the scene as edited, where it came
+/// from, and the display settings. The window's size and place are eframe's own.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Persisted {
+    /// The edited scene as TOML (validated again when restored).
+    pub scene_toml: String,
+    pub source: Option<PathBuf>,
+    pub view: ViewMode,
+    pub polarizer_angle: f64,
+    #[serde(default)]
+    pub loupe: bool,
+    #[serde(default = "default_loupe_zoom")]
+    pub loupe_zoom: f64,
+}
+
+fn default_loupe_zoom() -> f64 {
+    4.0
+}
+
+pub(super) const STORAGE_KEY: &str = "gemscope";
+
+impl GemscopeApp {
+    pub fn persisted(&self) -> Persisted {
+        Persisted {
+            scene_toml: toml::to_string(&self.state.desc).unwrap_or_default(),
+            source: self.state.source.clone(),
+            view: self.state.view,
+            polarizer_angle: self.state.polarizer_angle,
+            loupe: self.state.loupe,
+            loupe_zoom: self.state.loupe_zoom,
+        }
+    }
+
+    /// Restores display settings; the scene itself is restored by [`restore_scene`].
+    pub fn restore_display(&mut self, p: &Persisted) {
+        self.state.view = p.view;
+        self.state.polarizer_angle = p.polarizer_angle;
+        self.state.loupe = p.loupe;
+        if (2.0..=16.0).contains(&p.loupe_zoom) {
+            self.state.loupe_zoom = p.loupe_zoom;
+        }
+    }
+
+    /// Back to the built-in default scene and display settings.
+    pub fn reset_to_defaults(&mut self) {
+        let desc = crate::scene::default_desc();
+        self.state.original = desc.clone();
+        self.state.desc = desc;
+        self.state.source = None;
+        self.state.cut_edit = CutEdit::default();
+        self.state.view = ViewMode::Colour;
+        self.state.polarizer_angle = 0.0;
+        self.state.loupe = false;
+        self.state.loupe_zoom = default_loupe_zoom();
+        self.restart();
+    }
+}
+
+/// The scene saved by the last session, if it still parses and builds.
+pub fn restore_scene(p: &Persisted) -> Option<SceneDesc> {
+    let desc = crate::scene::parse(&p.scene_toml, "saved viewer state", &[]).ok()?;
+    Scene::build(&desc).ok().map(|_| desc)
+}
