@@ -128,7 +128,7 @@ fn ctrl_s_opens_export_and_reset_restores_the_view() {
     h.run();
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::S);
     h.run();
-    assert!(h.state().state.export_open);
+    assert!(h.state().state.export_dialog_shown);
     gemscope::app::orbit(&mut h.state_mut().state.desc, 40.0, 10.0);
     assert_ne!(h.state().state.desc.gems[0].rotation_deg, [0.0; 3]);
     h.get_by_label("Reset view").click();
@@ -229,7 +229,7 @@ fn dropping_files_loads_them_and_a_bad_one_keeps_the_scene() {
     // Ctrl+O opens the dialog.
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::O);
     h.run();
-    assert!(h.state().state.open_open);
+    assert!(h.state().state.open_dialog_shown);
 }
 
 #[test]

@@ -17,7 +17,7 @@ pub(super) fn show(ui: &mut egui::Ui, state: &mut ViewerState, reasons: &[String
     ui.heading("gemscope");
     ui.horizontal(|ui| {
         if ui.button("Export…").on_hover_text("Ctrl+S").clicked() {
-            state.export_open = true;
+            state.export_dialog_shown = true;
         }
         if ui.button("Reset view").clicked() {
             reset_view(state);
@@ -28,7 +28,7 @@ pub(super) fn show(ui: &mut egui::Ui, state: &mut ViewerState, reasons: &[String
             .on_hover_text("Ctrl+O, or drop a file")
             .clicked()
         {
-            state.open_open = true;
+            state.open_dialog_shown = true;
         }
         if ui
             .button("Defaults")

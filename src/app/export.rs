@@ -73,9 +73,9 @@ impl GemscopeApp {
         if go {
             let path = PathBuf::from(self.state.open_path.trim());
             self.open(&path);
-            self.state.open_open = false;
+            self.state.open_dialog_shown = false;
         } else if !open {
-            self.state.open_open = false;
+            self.state.open_dialog_shown = false;
         }
     }
 
@@ -240,9 +240,9 @@ impl GemscopeApp {
                 Ok(p) => format!("saved {}", p.display()),
                 Err(e) => format!("export failed: {e}"),
             });
-            self.state.export_open = false;
+            self.state.export_dialog_shown = false;
         } else if !open {
-            self.state.export_open = false;
+            self.state.export_dialog_shown = false;
         }
     }
 }

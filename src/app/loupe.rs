@@ -7,7 +7,7 @@ use eframe::egui;
 use crate::render::{RenderSession, SessionOptions, Snapshot};
 use crate::scene::Scene;
 
-use super::viewport::{Shown, display_image, shown_key, upload};
+use super::viewport::{TextureKey, display_image, texture_key, upload};
 use super::{GemscopeApp, Renderer, inline_snapshot};
 
 /// Side of the loupe's image in pixels.
@@ -23,7 +23,7 @@ pub(super) struct Loupe {
     pub(super) restarts: u64,
     pub(super) zoom: f64,
     pub(super) texture: Option<egui::TextureHandle>,
-    pub(super) shown: Option<Shown>,
+    pub(super) texture_key: Option<TextureKey>,
 }
 
 impl GemscopeApp {
@@ -89,7 +89,7 @@ impl GemscopeApp {
                 restarts: self.restarts,
                 zoom: self.state.loupe_zoom,
                 texture: None,
-                shown: None,
+                texture_key: None,
             });
         }
         let Some(l) = &mut self.loupe else { return };
@@ -103,13 +103,13 @@ impl GemscopeApp {
         let Some(snap) = snap.filter(|s| Arc::ptr_eq(&s.scene, &l.scene)) else {
             return;
         };
-        let key = Shown {
+        let key = TextureKey {
             dichroscope: false,
-            ..shown_key(&self.state, &snap)
+            ..texture_key(&self.state, &snap)
         };
-        if l.shown != Some(key) || l.texture.is_none() {
+        if l.texture_key != Some(key) || l.texture.is_none() {
             upload(ui.ctx(), &mut l.texture, "loupe", display_image(&snap, key));
-            l.shown = Some(key);
+            l.texture_key = Some(key);
         }
         let Some(texture) = &l.texture else { return };
         let side = LOUPE_SIZE as f32;

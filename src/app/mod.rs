@@ -34,7 +34,7 @@ pub use viewport::{orbit, reset_view, zoom};
 use loupe::Loupe;
 use smoke::{FrameProbe, Smoke};
 use state::STORAGE_KEY;
-use viewport::Shown;
+use viewport::TextureKey;
 
 /// How the viewer gets its pixels.
 pub enum Renderer {
@@ -51,8 +51,8 @@ pub struct GemscopeApp {
     /// Number of restarts sent to the renderer (tests watch it).
     pub restarts: u64,
     texture: Option<egui::TextureHandle>,
-    /// (generation, spp, block, exposure) of the texture's contents.
-    shown: Option<Shown>,
+    /// What the texture's contents were made from (snapshot and display settings).
+    texture_key: Option<TextureKey>,
     smoke: Option<Smoke>,
     frame_probe: Option<FrameProbe>,
     scene: Arc<Scene>,
@@ -65,7 +65,7 @@ pub struct GemscopeApp {
     pub job: Option<Export>,
     /// A display conversion is running on its own thread; its result lands in `converted`.
     converting: bool,
-    converted: Arc<std::sync::Mutex<Option<(Shown, egui::ColorImage)>>>,
+    converted: Arc<std::sync::Mutex<Option<(TextureKey, egui::ColorImage)>>>,
     /// Recent frames: time spent in [`GemscopeApp::frame`] and between frame starts.
     pub frame_times: FrameTimes,
 }
@@ -132,7 +132,7 @@ impl GemscopeApp {
             renderer,
             restarts: 0,
             texture: None,
-            shown: None,
+            texture_key: None,
             smoke: None,
             frame_probe: None,
             scene,
@@ -187,10 +187,10 @@ impl GemscopeApp {
     pub fn frame(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
         if ctx.input_mut(|i| i.consume_key(egui::Modifiers::COMMAND, egui::Key::S)) {
-            self.state.export_open = true;
+            self.state.export_dialog_shown = true;
         }
         if ctx.input_mut(|i| i.consume_key(egui::Modifiers::COMMAND, egui::Key::O)) {
-            self.state.open_open = true;
+            self.state.open_dialog_shown = true;
         }
         let dropped: Vec<PathBuf> = ctx.input(|i| {
             i.raw
@@ -235,11 +235,11 @@ impl GemscopeApp {
             });
         egui::Panel::bottom("status").show(ui, |ui| self.status_line(ui));
         egui::CentralPanel::default().show(ui, |ui| changed |= self.viewport(ui));
-        if self.state.export_open {
+        if self.state.export_dialog_shown {
             self.export_window(&ctx);
         }
         self.poll_job(&ctx);
-        if self.state.open_open {
+        if self.state.open_dialog_shown {
             self.open_window(&ctx);
         }
         if std::mem::take(&mut self.state.reset_requested) {

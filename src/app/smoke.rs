@@ -115,7 +115,10 @@ impl GemscopeApp {
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
             return;
         }
-        if !smoke.requested && spp >= smoke.spp && self.shown.is_some_and(|s| s.spp >= smoke.spp) {
+        if !smoke.requested
+            && spp >= smoke.spp
+            && self.texture_key.is_some_and(|s| s.spp >= smoke.spp)
+        {
             smoke.requested = true;
             let path = smoke.path.clone();
             let status = Arc::clone(&smoke.status);

@@ -16,11 +16,13 @@ pub struct ViewerState {
     /// The scene as loaded, for "reset view".
     pub original: SceneDesc,
     pub source: Option<PathBuf>,
-    pub export_open: bool,
+    /// The Export window is on screen.
+    pub export_dialog_shown: bool,
     pub export_path: String,
     /// Export PNGs at 16 bits per channel.
     pub export_16bit: bool,
-    pub open_open: bool,
+    /// The Open window is on screen.
+    pub open_dialog_shown: bool,
     pub open_path: String,
     /// The polarizer's angle, kept while the filter is off.
     pub polarizer_angle: f64,
@@ -61,10 +63,10 @@ impl ViewerState {
             original: desc.clone(),
             desc,
             source,
-            export_open: false,
+            export_dialog_shown: false,
             export_path: "gemscope.png".into(),
             export_16bit: false,
-            open_open: false,
+            open_dialog_shown: false,
             open_path: String::new(),
             polarizer_angle,
             view: ViewMode::Colour,

@@ -16,7 +16,7 @@ use super::{GemscopeApp, Renderer, ViewerState, lock_ignoring_poison};
 
 /// What the texture currently shows; any change re-derives it from the snapshot.
 #[derive(Clone, Copy, PartialEq)]
-pub(super) struct Shown {
+pub(super) struct TextureKey {
     pub(super) generation: u64,
     pub(super) spp: u32,
     pub(super) block: u32,
@@ -34,7 +34,7 @@ impl GemscopeApp {
             ui.centered_and_justified(|ui| ui.spinner());
             return false;
         };
-        let key = shown_key(&self.state, &snap);
+        let key = texture_key(&self.state, &snap);
         self.refresh_texture(ui.ctx(), &snap, key);
         let Some(texture) = &self.texture else {
             return false;
@@ -121,19 +121,19 @@ impl GemscopeApp {
     /// pixels (tens of milliseconds at 800×800) runs on its own thread and the texture shows
     /// the previous image until it is done, so no UI frame waits for it; inline, it is done
     /// at once (deterministic tests).
-    fn refresh_texture(&mut self, ctx: &egui::Context, snap: &Arc<Snapshot>, key: Shown) {
+    fn refresh_texture(&mut self, ctx: &egui::Context, snap: &Arc<Snapshot>, key: TextureKey) {
         let ready = lock_ignoring_poison(&self.converted).take();
         if let Some((k, image)) = ready {
             upload(ctx, &mut self.texture, "render", image);
-            self.shown = Some(k);
+            self.texture_key = Some(k);
             self.converting = false;
         }
-        if self.shown == Some(key) && self.texture.is_some() {
+        if self.texture_key == Some(key) && self.texture.is_some() {
             return;
         }
         if self.repaint.is_none() {
             upload(ctx, &mut self.texture, "render", display_image(snap, key));
-            self.shown = Some(key);
+            self.texture_key = Some(key);
             return;
         }
         if self.converting {
@@ -152,7 +152,7 @@ impl GemscopeApp {
             // No thread to spare: convert here rather than show nothing.
             Err(_) => {
                 upload(ctx, &mut self.texture, "render", display_image(snap, key));
-                self.shown = Some(key);
+                self.texture_key = Some(key);
             }
         }
     }
@@ -189,8 +189,8 @@ impl GemscopeApp {
 }
 
 /// What the display of `snap` depends on under the current settings.
-pub(super) fn shown_key(state: &ViewerState, snap: &Snapshot) -> Shown {
-    Shown {
+pub(super) fn texture_key(state: &ViewerState, snap: &Snapshot) -> TextureKey {
+    TextureKey {
         generation: snap.generation,
         spp: snap.spp,
         block: snap.block,
@@ -202,7 +202,7 @@ pub(super) fn shown_key(state: &ViewerState, snap: &Snapshot) -> Shown {
 }
 
 /// The display pixels of a snapshot for a view (the dichroscope's two windows, or one view).
-pub(super) fn display_image(snap: &Snapshot, key: Shown) -> egui::ColorImage {
+pub(super) fn display_image(snap: &Snapshot, key: TextureKey) -> egui::ColorImage {
     let (w, h) = (snap.width as usize, snap.height as usize);
     if key.dichroscope {
         let rgb = dichroscope_pixels(&snap.stokes, snap.width, snap.height, key.exposure_ev);
