@@ -8,34 +8,37 @@ use crate::scene::description::{
     AbsorptionSwitch, Coherence, ColourSwitch, CrystalSwitch, DomeModel, Instrument, Switch,
 };
 
-use super::viewport::reset_view;
-use super::{ViewerState, cut_panel};
+use super::{Command, ViewerState, cut_panel};
 
-/// Sliders; true if a parameter that affects the render changed.
-pub(super) fn show(ui: &mut egui::Ui, state: &mut ViewerState, reasons: &[String]) -> bool {
+/// Sliders; true if a parameter that affects the render changed. The buttons push commands.
+pub(super) fn show(
+    ui: &mut egui::Ui,
+    state: &mut ViewerState,
+    reasons: &[String],
+    commands: &mut Vec<Command>,
+) -> bool {
     let mut changed = false;
     ui.heading("gemscope");
     ui.horizontal(|ui| {
         if ui.button("Export…").on_hover_text("Ctrl+S").clicked() {
-            state.export_dialog_shown = true;
+            commands.push(Command::ShowExportDialog);
         }
         if ui.button("Reset view").clicked() {
-            reset_view(state);
-            changed = true;
+            commands.push(Command::ResetView);
         }
         if ui
             .button("Open…")
             .on_hover_text("Ctrl+O, or drop a file")
             .clicked()
         {
-            state.open_dialog_shown = true;
+            commands.push(Command::ShowOpenDialog);
         }
         if ui
             .button("Defaults")
             .on_hover_text("Reset to the built-in scene and settings")
             .clicked()
         {
-            state.reset_requested = true;
+            commands.push(Command::ResetToDefaults);
         }
     });
     ui.small("Drag: rotate the stone · wheel: zoom · double-click or R: reset · P: polarizer · space: pause · click: pin the probe");
@@ -56,7 +59,7 @@ pub(super) fn show(ui: &mut egui::Ui, state: &mut ViewerState, reasons: &[String
                         |s| s.to_string_lossy().into_owned(),
                     );
                     if ui.selectable_label(false, name).clicked() {
-                        state.open_request = Some(p.clone());
+                        commands.push(Command::Open(p.clone()));
                     }
                 }
             });
@@ -101,12 +104,9 @@ pub(super) fn show(ui: &mut egui::Ui, state: &mut ViewerState, reasons: &[String
                 let l = ui.label("Save as");
                 ui.add(egui::TextEdit::singleline(&mut state.material_name).desired_width(120.0))
                     .labelled_by(l.id);
-                if ui.button("Save material").clicked()
-                    && let Some(lib) = &mut state.library
-                {
-                    state.message = Some(match lib.save(&state.material_name, m) {
-                        Ok(()) => format!("saved material to {}", lib.path.display()),
-                        Err(e) => format!("material not saved: {e}"),
+                if ui.button("Save material").clicked() {
+                    commands.push(Command::SaveMaterial {
+                        name: state.material_name.clone(),
                     });
                 }
             });

@@ -11,7 +11,7 @@ use crate::scene::Scene;
 use crate::scene::instruments::Motion;
 
 use super::controls::combo;
-use super::{CutEdit, GemscopeApp};
+use super::{Command, CutEdit, GemscopeApp};
 
 impl GemscopeApp {
     /// Saves the image on screen (PNG with the display exposure, or linear EXR).
@@ -72,7 +72,7 @@ impl GemscopeApp {
             });
         if go {
             let path = PathBuf::from(self.state.open_path.trim());
-            self.open(&path);
+            self.commands.push(Command::Open(path));
             self.state.open_dialog_shown = false;
         } else if !open {
             self.state.open_dialog_shown = false;
@@ -154,6 +154,7 @@ impl GemscopeApp {
         let mut open = true;
         let mut save = false;
         let mut start: Option<bool> = None;
+        let mut cancel = false;
         egui::Window::new("Export")
             .open(&mut open)
             .collapsible(false)
@@ -228,18 +229,18 @@ impl GemscopeApp {
                 if let Some(job) = &self.job {
                     ui.add(egui::ProgressBar::new(job.progress()).show_percentage());
                     if ui.button("Cancel export").clicked() {
-                        job.cancel();
+                        cancel = true;
                     }
                 }
             });
+        if cancel {
+            self.commands.push(Command::CancelJob);
+        }
         if let Some(sequence) = start {
-            self.start_job(sequence);
+            self.commands.push(Command::StartJob { sequence });
         }
         if save {
-            self.state.message = Some(match self.export() {
-                Ok(p) => format!("saved {}", p.display()),
-                Err(e) => format!("export failed: {e}"),
-            });
+            self.commands.push(Command::SaveImage);
             self.state.export_dialog_shown = false;
         } else if !open {
             self.state.export_dialog_shown = false;

@@ -16,6 +16,7 @@ use crate::render::views::ViewMode;
 use crate::render::{RenderSession, SessionOptions, Snapshot};
 use crate::scene::{Scene, SceneDesc};
 
+mod command;
 mod controls;
 mod cut_panel;
 mod export;
@@ -25,6 +26,7 @@ mod state;
 mod status;
 mod viewport;
 
+pub use command::Command;
 pub use cut_panel::CutEdit;
 pub use loupe::LOUPE_SIZE;
 pub use smoke::{FrameTimes, percentile};
@@ -68,6 +70,8 @@ pub struct GemscopeApp {
     converted: Arc<std::sync::Mutex<Option<(TextureKey, egui::ColorImage)>>>,
     /// Recent frames: time spent in [`GemscopeApp::frame`] and between frame starts.
     pub frame_times: FrameTimes,
+    /// Commands queued by the parts of the frame drawn so far (see [`GemscopeApp::frame`]).
+    commands: Vec<Command>,
 }
 
 impl GemscopeApp {
@@ -143,6 +147,7 @@ impl GemscopeApp {
             converting: false,
             converted: Arc::default(),
             frame_times: FrameTimes::default(),
+            commands: Vec::new(),
         }
     }
 
@@ -184,43 +189,16 @@ impl GemscopeApp {
     }
 
     /// One frame of the whole window.
+    ///
+    /// Each part of the frame queues [`Command`]s, and they are applied before the next part
+    /// draws, so that part already shows their effect: the shortcuts' before the panels, the
+    /// side panel's before the status line and the image, the image's and the Export window's
+    /// before the export is polled, the Open window's before the render restarts.
     pub fn frame(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
-        if ctx.input_mut(|i| i.consume_key(egui::Modifiers::COMMAND, egui::Key::S)) {
-            self.state.export_dialog_shown = true;
-        }
-        if ctx.input_mut(|i| i.consume_key(egui::Modifiers::COMMAND, egui::Key::O)) {
-            self.state.open_dialog_shown = true;
-        }
-        let dropped: Vec<PathBuf> = ctx.input(|i| {
-            i.raw
-                .dropped_files
-                .iter()
-                .map(|f| f.path().to_path_buf())
-                .collect()
-        });
-        if let Some(path) = dropped.into_iter().next() {
-            self.open(&path);
-        }
         let mut changed = false;
-        // Single-key shortcuts only while no text field has the keyboard.
-        if !ctx.egui_wants_keyboard_input() {
-            if ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::R)) {
-                reset_view(&mut self.state);
-                changed = true;
-            }
-            if ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::P)) {
-                let cam = &mut self.state.desc.camera;
-                cam.polarizer_deg = match cam.polarizer_deg {
-                    Some(_) => None,
-                    None => Some(self.state.polarizer_angle),
-                };
-                changed = true;
-            }
-            if ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::Space)) {
-                self.state.paused = !self.state.paused;
-            }
-        }
+        self.shortcuts(&ctx);
+        self.run_commands(&mut changed);
         if let Renderer::Live(s) = &self.renderer {
             let minimized = ctx.input(|i| i.viewport().minimized.unwrap_or(false));
             s.set_paused(minimized || self.state.paused || self.loupe_active || self.job.is_some());
@@ -230,23 +208,27 @@ impl GemscopeApp {
             .exact_size(330.0)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
-                    changed |= controls::show(ui, &mut self.state, &self.scene.model_reasons)
+                    changed |= controls::show(
+                        ui,
+                        &mut self.state,
+                        &self.scene.model_reasons,
+                        &mut self.commands,
+                    )
                 })
             });
+        self.run_commands(&mut changed);
         egui::Panel::bottom("status").show(ui, |ui| self.status_line(ui));
         egui::CentralPanel::default().show(ui, |ui| changed |= self.viewport(ui));
         if self.state.export_dialog_shown {
             self.export_window(&ctx);
         }
+        self.run_commands(&mut changed);
         self.poll_job(&ctx);
         if self.state.open_dialog_shown {
             self.open_window(&ctx);
         }
-        if std::mem::take(&mut self.state.reset_requested) {
-            self.reset_to_defaults();
-        } else if let Some(path) = self.state.open_request.take() {
-            self.open(&path);
-        } else if changed {
+        self.run_commands(&mut changed);
+        if changed {
             self.restart();
         }
         self.smoke_step(&ctx);

@@ -33,8 +33,6 @@ pub struct ViewerState {
     pub probe_pinned: bool,
     /// Rendering paused by the user (space).
     pub paused: bool,
-    /// "Defaults" was clicked (handled by the app after the panels).
-    pub reset_requested: bool,
     pub message: Option<String>,
     /// The "Cut" section's edit of the first stone's cut (kept while it does not build).
     pub cut_edit: CutEdit,
@@ -51,8 +49,6 @@ pub struct ViewerState {
     pub material_name: String,
     /// The shipped scenes, for the scene picker.
     pub scene_files: Vec<PathBuf>,
-    /// A file picked in the scene picker (opened by the app after the panels).
-    pub open_request: Option<PathBuf>,
 }
 
 impl ViewerState {
@@ -73,7 +69,6 @@ impl ViewerState {
             probe: None,
             probe_pinned: false,
             paused: false,
-            reset_requested: false,
             message: None,
             cut_edit: CutEdit::default(),
             loupe: false,
@@ -85,7 +80,6 @@ impl ViewerState {
             scene_files: crate::scene::load::scenes_dir()
                 .map(|d| crate::scene::load::scene_files(&d))
                 .unwrap_or_default(),
-            open_request: None,
         }
     }
 }

@@ -12,7 +12,7 @@ use crate::scene::SceneDesc;
 use crate::scene::description::Instrument;
 
 use super::loupe::Loupe;
-use super::{GemscopeApp, Renderer, ViewerState, lock_ignoring_poison};
+use super::{Command, GemscopeApp, Renderer, ViewerState, lock_ignoring_poison};
 
 /// What the texture currently shows; any change re-derives it from the snapshot.
 #[derive(Clone, Copy, PartialEq)]
@@ -27,8 +27,8 @@ pub(super) struct TextureKey {
 }
 
 impl GemscopeApp {
-    /// The image, with orbit (drag), zoom (wheel) and reset (double-click). True if the view
-    /// changed.
+    /// The image, with orbit (drag), zoom (wheel) and reset (double-click, queued as a
+    /// command). True if the view changed.
     pub(super) fn viewport(&mut self, ui: &mut egui::Ui) -> bool {
         let Some(snap) = self.latest() else {
             ui.centered_and_justified(|ui| ui.spinner());
@@ -97,8 +97,8 @@ impl GemscopeApp {
         }
         let mut changed = false;
         if response.double_clicked() {
-            reset_view(&mut self.state);
-            return true;
+            self.commands.push(Command::ResetView);
+            return false;
         }
         if response.dragged() {
             let d = response.drag_delta();

@@ -1,0 +1,140 @@
+//! What the panels, windows and keys ask of the viewer, and how the viewer carries it out.
+//!
+//! The parts of a frame push [`Command`]s instead of setting flags or acting themselves; the
+//! app applies them in [`GemscopeApp::apply`] between those parts (see [`GemscopeApp::frame`]).
+
+use std::path::PathBuf;
+
+use eframe::egui;
+
+use super::GemscopeApp;
+use super::viewport::reset_view;
+
+/// One thing the user asked for that is more than an edit of a field of the scene.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Command {
+    /// Show the Export window (Ctrl+S, "Export…").
+    ShowExportDialog,
+    /// Show the Open window (Ctrl+O, "Open…").
+    ShowOpenDialog,
+    /// Load a scene, a GemCad design or a mesh (a dropped file, the scene picker, the Open
+    /// window).
+    Open(PathBuf),
+    /// Back to the built-in scene and display settings ("Defaults").
+    ResetToDefaults,
+    /// The camera and the stones' orientation back as loaded (R, "Reset view", double-click).
+    ResetView,
+    /// The polarizer in front of the lens, or out of the way (P).
+    TogglePolarizer,
+    /// Pause or resume rendering (space).
+    TogglePause,
+    /// Save the image on screen under the export path (the Export window's "Save").
+    SaveImage,
+    /// Start an offline export of the scene as edited: a still or a sequence ("Render and
+    /// save", "Render sequence").
+    StartJob { sequence: bool },
+    /// Cancel the offline export in progress ("Cancel export").
+    CancelJob,
+    /// Save the first stone's material in the user's library ("Save material").
+    SaveMaterial { name: String },
+}
+
+impl GemscopeApp {
+    /// Queues a command; it is carried out early in the next frame, as a shortcut is.
+    pub fn push(&mut self, command: Command) {
+        self.commands.push(command);
+    }
+
+    /// The keyboard shortcuts and a dropped file, as commands.
+    pub(super) fn shortcuts(&mut self, ctx: &egui::Context) {
+        if ctx.input_mut(|i| i.consume_key(egui::Modifiers::COMMAND, egui::Key::S)) {
+            self.commands.push(Command::ShowExportDialog);
+        }
+        if ctx.input_mut(|i| i.consume_key(egui::Modifiers::COMMAND, egui::Key::O)) {
+            self.commands.push(Command::ShowOpenDialog);
+        }
+        let dropped: Vec<PathBuf> = ctx.input(|i| {
+            i.raw
+                .dropped_files
+                .iter()
+                .map(|f| f.path().to_path_buf())
+                .collect()
+        });
+        if let Some(path) = dropped.into_iter().next() {
+            self.commands.push(Command::Open(path));
+        }
+        // Single-key shortcuts only while no text field has the keyboard.
+        if !ctx.egui_wants_keyboard_input() {
+            if ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::R)) {
+                self.commands.push(Command::ResetView);
+            }
+            if ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::P)) {
+                self.commands.push(Command::TogglePolarizer);
+            }
+            if ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::Space)) {
+                self.commands.push(Command::TogglePause);
+            }
+        }
+    }
+
+    /// Applies the queued commands in order; `changed` is set when the scene as edited needs a
+    /// restart at the end of the frame.
+    pub(super) fn run_commands(&mut self, changed: &mut bool) {
+        for command in std::mem::take(&mut self.commands) {
+            self.apply(command, changed);
+        }
+    }
+
+    /// Carries out one command.
+    fn apply(&mut self, command: Command, changed: &mut bool) {
+        match command {
+            Command::ShowExportDialog => self.state.export_dialog_shown = true,
+            Command::ShowOpenDialog => self.state.open_dialog_shown = true,
+            Command::Open(path) => {
+                self.open(&path);
+                // The opened scene is rendered afresh (or the previous one stays as it was).
+                *changed = false;
+            }
+            Command::ResetToDefaults => {
+                self.reset_to_defaults();
+                *changed = false;
+            }
+            Command::ResetView => {
+                reset_view(&mut self.state);
+                *changed = true;
+            }
+            Command::TogglePolarizer => {
+                let cam = &mut self.state.desc.camera;
+                cam.polarizer_deg = match cam.polarizer_deg {
+                    Some(_) => None,
+                    None => Some(self.state.polarizer_angle),
+                };
+                // The auto model may switch to polarized transport.
+                *changed = true;
+            }
+            Command::TogglePause => self.state.paused = !self.state.paused,
+            Command::SaveImage => {
+                self.state.message = Some(match self.export() {
+                    Ok(p) => format!("saved {}", p.display()),
+                    Err(e) => format!("export failed: {e}"),
+                });
+            }
+            Command::StartJob { sequence } => self.start_job(sequence),
+            Command::CancelJob => {
+                if let Some(job) = &self.job {
+                    job.cancel();
+                }
+            }
+            Command::SaveMaterial { name } => {
+                if let (Some(lib), Some(gem)) =
+                    (&mut self.state.library, self.state.desc.gems.first())
+                {
+                    self.state.message = Some(match lib.save(&name, &gem.material) {
+                        Ok(()) => format!("saved material to {}", lib.path.display()),
+                        Err(e) => format!("material not saved: {e}"),
+                    });
+                }
+            }
+        }
+    }
+}
