@@ -2,10 +2,13 @@
 
 use eframe::egui;
 
+use crate::materials::library::Library;
 use crate::render::output;
 use crate::render::views::ViewMode;
+use crate::scene::SceneDesc;
 use crate::scene::description::{
-    AbsorptionSwitch, Coherence, ColourSwitch, CrystalSwitch, DomeModel, Instrument, Switch,
+    AbsorptionSwitch, Coherence, ColourSwitch, CrystalSwitch, DomeModel, Instrument, MaterialDesc,
+    Switch,
 };
 
 use super::{Command, ViewerState, cut_panel};
@@ -17,7 +20,22 @@ pub(super) fn show(
     reasons: &[String],
     commands: &mut Vec<Command>,
 ) -> bool {
-    let mut changed = false;
+    header(ui, state, commands);
+    ui.separator();
+    let mut changed = stone(ui, state, commands);
+    ui.separator();
+    changed |= polarizer_and_view(ui, state);
+    ui.separator();
+    changed |= instruments(ui, state);
+    ui.separator();
+    changed |= model(ui, &mut state.desc, reasons);
+    ui.separator();
+    changed |= light_and_render(ui, &mut state.desc);
+    changed
+}
+
+/// The title, the buttons that act on the whole viewer, and the scene picker.
+fn header(ui: &mut egui::Ui, state: &ViewerState, commands: &mut Vec<Command>) {
     ui.heading("gemscope");
     ui.horizontal(|ui| {
         if ui.button("Export…").on_hover_text("Ctrl+S").clicked() {
@@ -64,103 +82,145 @@ pub(super) fn show(
                 }
             });
     }
-    ui.separator();
-    let d = &mut state.desc;
-    if let Some(gem) = d.gems.first_mut() {
-        let m = &mut gem.material;
-        ui.label("Stone");
-        egui::ComboBox::from_label("Material preset")
-            .selected_text("choose…")
-            .height(600.0)
-            .show_ui(ui, |ui| {
-                for p in crate::materials::presets::ALL {
+}
+
+/// The first stone: its material, optic axis, size and cut.
+fn stone(ui: &mut egui::Ui, state: &mut ViewerState, commands: &mut Vec<Command>) -> bool {
+    let Some(gem) = state.desc.gems.first_mut() else {
+        return false;
+    };
+    ui.label("Stone");
+    let mut changed = material_presets(ui, &mut gem.material, state.library.as_ref());
+    saved_materials(
+        ui,
+        state.library.as_ref(),
+        state.library_error.as_deref(),
+        &mut state.material_name,
+        commands,
+    );
+    changed |= indices_and_absorption(ui, &mut gem.material);
+    changed |= optic_axis(ui, &mut gem.material);
+    changed |= ui
+        .add(
+            egui::Slider::new(&mut gem.size_mm, 1.0..=40.0)
+                .logarithmic(true)
+                .text("Size (mm)"),
+        )
+        .changed();
+    changed |= cut_panel::show(ui, gem, &mut state.cut_edit);
+    changed
+}
+
+/// The preset materials and the user's saved ones; true if one was picked.
+fn material_presets(ui: &mut egui::Ui, m: &mut MaterialDesc, library: Option<&Library>) -> bool {
+    let mut changed = false;
+    egui::ComboBox::from_label("Material preset")
+        .selected_text("choose…")
+        .height(600.0)
+        .show_ui(ui, |ui| {
+            for p in crate::materials::presets::ALL {
+                if ui
+                    .selectable_label(false, p.name)
+                    .on_hover_text(p.source)
+                    .clicked()
+                {
+                    p.apply(m);
+                    changed = true;
+                }
+            }
+            if let Some(lib) = library
+                && !lib.entries.is_empty()
+            {
+                ui.separator();
+                for e in &lib.entries {
                     if ui
-                        .selectable_label(false, p.name)
-                        .on_hover_text(p.source)
+                        .selectable_label(false, format!("{} (saved)", e.name))
+                        .on_hover_text(lib.path.display().to_string())
                         .clicked()
                     {
-                        p.apply(m);
+                        e.apply(m);
                         changed = true;
                     }
                 }
-                if let Some(lib) = &state.library
-                    && !lib.entries.is_empty()
-                {
-                    ui.separator();
-                    for e in &lib.entries {
-                        if ui
-                            .selectable_label(false, format!("{} (saved)", e.name))
-                            .on_hover_text(lib.path.display().to_string())
-                            .clicked()
-                        {
-                            e.apply(m);
-                            changed = true;
-                        }
-                    }
-                }
-            });
-        if state.library.is_some() {
-            ui.horizontal(|ui| {
-                let l = ui.label("Save as");
-                ui.add(egui::TextEdit::singleline(&mut state.material_name).desired_width(120.0))
-                    .labelled_by(l.id);
-                if ui.button("Save material").clicked() {
-                    commands.push(Command::SaveMaterial {
-                        name: state.material_name.clone(),
-                    });
-                }
-            });
-        } else if let Some(e) = &state.library_error {
-            ui.colored_label(ui.visuals().warn_fg_color, format!("saved materials: {e}"));
-        }
-        changed |= ui
-            .add(
-                egui::Slider::new(&mut m.n_o, 1.0..=3.0)
-                    .text("n_o")
-                    .max_decimals(4),
-            )
-            .changed();
-        changed |= ui
-            .add(
-                egui::Slider::new(&mut m.n_e, 1.0..=3.0)
-                    .text("n_e")
-                    .max_decimals(4),
-            )
-            .changed();
-        for (label, alpha) in [
-            ("α_o", &mut m.alpha_o_per_mm),
-            ("α_e", &mut m.alpha_e_per_mm),
-        ] {
-            for (i, ch) in ["R", "G", "B"].iter().enumerate() {
-                changed |= ui
-                    .add(
-                        egui::Slider::new(&mut alpha[i], 0.0..=20.0)
-                            .logarithmic(true)
-                            .smallest_positive(1e-3)
-                            .text(format!("{label} {ch} (1/mm)")),
-                    )
-                    .changed();
             }
-            swatch(ui, &format!("{label}: 5 mm path"), alpha);
-        }
-        changed |= ui
-            .add(egui::Slider::new(&mut m.axis_polar_deg, 0.0..=180.0).text("Axis polar (°)"))
-            .changed();
-        changed |= ui
-            .add(
-                egui::Slider::new(&mut m.axis_azimuth_deg, -180.0..=180.0).text("Axis azimuth (°)"),
-            )
-            .changed();
-        changed |= ui
-            .add(
-                egui::Slider::new(&mut gem.size_mm, 1.0..=40.0)
-                    .logarithmic(true)
-                    .text("Size (mm)"),
-            )
-            .changed();
-        changed |= cut_panel::show(ui, gem, &mut state.cut_edit);
+        });
+    changed
+}
+
+/// "Save as" and "Save material", or why the saved materials cannot be used.
+fn saved_materials(
+    ui: &mut egui::Ui,
+    library: Option<&Library>,
+    error: Option<&str>,
+    name: &mut String,
+    commands: &mut Vec<Command>,
+) {
+    if library.is_some() {
+        ui.horizontal(|ui| {
+            let l = ui.label("Save as");
+            ui.add(egui::TextEdit::singleline(name).desired_width(120.0))
+                .labelled_by(l.id);
+            if ui.button("Save material").clicked() {
+                commands.push(Command::SaveMaterial { name: name.clone() });
+            }
+        });
+    } else if let Some(e) = error {
+        ui.colored_label(ui.visuals().warn_fg_color, format!("saved materials: {e}"));
     }
-    ui.separator();
+}
+
+/// The refractive indices and the absorption of the o and e rays, with their colours.
+fn indices_and_absorption(ui: &mut egui::Ui, m: &mut MaterialDesc) -> bool {
+    let mut changed = false;
+    changed |= ui
+        .add(
+            egui::Slider::new(&mut m.n_o, 1.0..=3.0)
+                .text("n_o")
+                .max_decimals(4),
+        )
+        .changed();
+    changed |= ui
+        .add(
+            egui::Slider::new(&mut m.n_e, 1.0..=3.0)
+                .text("n_e")
+                .max_decimals(4),
+        )
+        .changed();
+    for (label, alpha) in [
+        ("α_o", &mut m.alpha_o_per_mm),
+        ("α_e", &mut m.alpha_e_per_mm),
+    ] {
+        for (i, ch) in ["R", "G", "B"].iter().enumerate() {
+            changed |= ui
+                .add(
+                    egui::Slider::new(&mut alpha[i], 0.0..=20.0)
+                        .logarithmic(true)
+                        .smallest_positive(1e-3)
+                        .text(format!("{label} {ch} (1/mm)")),
+                )
+                .changed();
+        }
+        swatch(ui, &format!("{label}: 5 mm path"), alpha);
+    }
+    changed
+}
+
+/// The direction of the optic axis in the stone.
+fn optic_axis(ui: &mut egui::Ui, m: &mut MaterialDesc) -> bool {
+    let mut changed = false;
+    changed |= ui
+        .add(egui::Slider::new(&mut m.axis_polar_deg, 0.0..=180.0).text("Axis polar (°)"))
+        .changed();
+    changed |= ui
+        .add(egui::Slider::new(&mut m.axis_azimuth_deg, -180.0..=180.0).text("Axis azimuth (°)"))
+        .changed();
+    changed
+}
+
+/// The polarizer in front of the lens, and the view of the Stokes film.
+fn polarizer_and_view(ui: &mut egui::Ui, state: &mut ViewerState) -> bool {
+    let mut changed = false;
+    let d = &mut state.desc;
     ui.label("Polarizer (display only: turning it never restarts)");
     let mut on = d.camera.polarizer_deg.is_some();
     if ui
@@ -180,7 +240,13 @@ pub(super) fn show(
     let views: Vec<(ViewMode, &str)> = ViewMode::ALL.iter().map(|v| (*v, v.label())).collect();
     // Display only: never restarts.
     combo(ui, "View", &mut state.view, &views);
-    ui.separator();
+    changed
+}
+
+/// The polariscope or dichroscope, and the loupe.
+fn instruments(ui: &mut egui::Ui, state: &mut ViewerState) -> bool {
+    let mut changed = false;
+    let d = &mut state.desc;
     ui.label("Instruments");
     let mut kind = match d.instrument {
         Instrument::None => 0,
@@ -229,7 +295,12 @@ pub(super) fn show(
                 .text("Loupe zoom (×)"),
         );
     }
-    ui.separator();
+    changed
+}
+
+/// The switches of the transport model, and the models that run.
+fn model(ui: &mut egui::Ui, d: &mut SceneDesc, reasons: &[String]) -> bool {
+    let mut changed = false;
     ui.label("Model");
     changed |= combo(
         ui,
@@ -288,7 +359,12 @@ pub(super) fn show(
     for r in reasons {
         ui.small(r);
     }
-    ui.separator();
+    changed
+}
+
+/// The lighting, the bounce limit, the rock and the exposure.
+fn light_and_render(ui: &mut egui::Ui, d: &mut SceneDesc) -> bool {
+    let mut changed = false;
     ui.label("Light and render");
     changed |= ui
         .add(
