@@ -4,7 +4,9 @@
 use std::fmt;
 use std::path::Path;
 
-use super::description::SceneDesc;
+use super::description::{
+    CameraDesc, FloorDesc, GemDesc, Instrument, LightingDesc, MaterialDesc, RenderDesc, SceneDesc,
+};
 
 /// Anything wrong with a scene file, located as precisely as we can.
 #[derive(Clone, Debug, PartialEq)]
@@ -178,63 +180,106 @@ pub fn apply_override(root: &mut toml::Value, assignment: &str) -> Result<(), St
     Ok(())
 }
 
-/// Checks ranges that the types cannot express. Returns (key path, message) pairs.
+/// Checks ranges that the types cannot express. Returns (key path, message) pairs, in the
+/// order the checks are made: render, camera, each gem, floor, background, the camera's filter
+/// and crop, instrument, dome and softboxes.
 pub fn validate(desc: &SceneDesc) -> Vec<(String, String)> {
-    let mut out = Vec::new();
-    let mut need = |ok: bool, key: String, msg: &str| {
+    let mut p = Problems::default();
+    render(&mut p, &desc.render);
+    camera_view(&mut p, &desc.camera);
+    for (i, g) in desc.gems.iter().enumerate() {
+        gem(&mut p, i, g);
+    }
+    if let Some(f) = &desc.floor {
+        floor(&mut p, f);
+    }
+    p.need(
+        desc.lighting
+            .background
+            .is_none_or(|b| b.iter().all(|v| v.is_finite() && *v >= 0.0)),
+        "lighting.background".into(),
+        "each channel must be finite and non-negative",
+    );
+    camera_filter_and_crop(&mut p, &desc.camera);
+    if let Instrument::Polariscope { turn_deg } = desc.instrument {
+        p.need(
+            turn_deg.is_finite(),
+            "instrument.turn_deg".into(),
+            "must be finite",
+        );
+    }
+    lighting(&mut p, &desc.lighting);
+    p.0
+}
+
+/// The problems found so far, in the order they were found.
+#[derive(Default)]
+struct Problems(Vec<(String, String)>);
+
+impl Problems {
+    /// Records `msg` for `key` unless `ok`.
+    fn need(&mut self, ok: bool, key: String, msg: &str) {
         if !ok {
-            out.push((key, msg.to_string()));
+            self.0.push((key, msg.to_string()));
         }
-    };
-    let finite3 = |v: &[f64; 3]| v.iter().all(|x| x.is_finite());
-    let r = &desc.render;
-    need(
+    }
+}
+
+fn finite3(v: &[f64; 3]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+fn render(p: &mut Problems, r: &RenderDesc) {
+    p.need(
         (1..=16384).contains(&r.width),
         "render.width".into(),
         "must be 1 to 16384 pixels",
     );
-    need(
+    p.need(
         (1..=16384).contains(&r.height),
         "render.height".into(),
         "must be 1 to 16384 pixels",
     );
-    need(r.spp >= 1, "render.spp".into(), "must be at least 1");
-    need(
+    p.need(r.spp >= 1, "render.spp".into(), "must be at least 1");
+    p.need(
         r.rgb_wavelengths_nm
             .iter()
             .all(|l| (360.0..=830.0).contains(l)),
         "render.rgb_wavelengths_nm".into(),
         "each must be within 360–830 nm",
     );
-    need(
+    p.need(
         (1..=100_000).contains(&r.max_depth),
         "render.max_depth".into(),
         "must be 1 to 100000",
     );
-    need(
+    p.need(
         r.exposure_ev.is_finite() && r.exposure_ev.abs() <= 30.0,
         "render.exposure_ev".into(),
         "must be within ±30 stops",
     );
-    let c = &desc.camera;
-    need(
+}
+
+/// Where the camera is and what it sees.
+fn camera_view(p: &mut Problems, c: &CameraDesc) {
+    p.need(
         finite3(&c.position_mm),
         "camera.position_mm".into(),
         "must be finite",
     );
-    need(
+    p.need(
         finite3(&c.look_at_mm),
         "camera.look_at_mm".into(),
         "must be finite",
     );
     let fwd = glam::DVec3::from(c.look_at_mm) - glam::DVec3::from(c.position_mm);
-    need(
+    p.need(
         fwd.length() > 1e-9,
         "camera.look_at_mm".into(),
         "must differ from camera.position_mm",
     );
     let up = glam::DVec3::from(c.up);
-    need(
+    p.need(
         finite3(&c.up)
             && up.length() > 1e-9
             && fwd
@@ -245,223 +290,224 @@ pub fn validate(desc: &SceneDesc) -> Vec<(String, String)> {
         "camera.up".into(),
         "must be a non-zero vector not parallel to the view direction",
     );
-    need(
+    p.need(
         c.fov_deg > 0.5 && c.fov_deg < 170.0,
         "camera.fov_deg".into(),
         "must be between 0.5° and 170°",
     );
-    need(
+    p.need(
         c.view_width_mm > 0.0 && c.view_width_mm.is_finite(),
         "camera.view_width_mm".into(),
         "must be positive",
     );
-    for (i, g) in desc.gems.iter().enumerate() {
-        let k = |s: &str| format!("gem.{i}.{s}");
-        need(
-            g.size_mm > 0.0 && g.size_mm.is_finite() && g.size_mm <= 1e5,
-            k("size_mm"),
-            "must be positive and at most 100 m",
-        );
-        need(finite3(&g.position_mm), k("position_mm"), "must be finite");
-        need(
-            finite3(&g.rotation_deg),
-            k("rotation_deg"),
-            "must be finite",
-        );
-        let m = &g.material;
-        need(
-            m.n.is_none_or(|n| (1.0..=5.0).contains(&n)),
-            k("material.n"),
-            "must be between 1 and 5",
-        );
-        need(
-            m.alpha_per_mm
-                .is_none_or(|a| a.iter().all(|x| x.is_finite() && *x >= 0.0 && *x <= 1e6)),
-            k("material.alpha_per_mm"),
-            "each coefficient must be between 0 and 1e6 per mm",
-        );
-        need(
-            (1.0..=5.0).contains(&m.n_o),
-            k("material.n_o"),
-            "must be between 1 and 5",
-        );
-        need(
-            (1.0..=5.0).contains(&m.n_e),
-            k("material.n_e"),
-            "must be between 1 and 5",
-        );
-        let alpha_ok = |a: &[f64; 3]| a.iter().all(|x| x.is_finite() && *x >= 0.0 && *x <= 1e6);
-        need(
-            alpha_ok(&m.alpha_o_per_mm),
-            k("material.alpha_o_per_mm"),
-            "each coefficient must be between 0 and 1e6 per mm",
-        );
-        need(
-            alpha_ok(&m.alpha_e_per_mm),
-            k("material.alpha_e_per_mm"),
-            "each coefficient must be between 0 and 1e6 per mm",
-        );
-        need(
-            m.dispersion_bg.is_finite() && m.dispersion_bg >= 0.0 && m.dispersion_bg <= 0.5,
-            k("material.dispersion_bg"),
-            "must be between 0 and 0.5",
-        );
-        need(
-            m.axis_polar_deg.is_finite(),
-            k("material.axis_polar_deg"),
-            "must be finite",
-        );
-        need(
-            m.axis_azimuth_deg.is_finite(),
-            k("material.axis_azimuth_deg"),
-            "must be finite",
-        );
-        if let Err(e) = g.cut.shape(m.lowest_index()) {
-            need(false, k("cut"), &e.to_string());
-        }
-    }
-    if let Some(f) = &desc.floor {
-        need(f.z_mm.is_finite(), "floor.z_mm".into(), "must be finite");
-        let unit = |v: &[f64; 3]| v.iter().all(|x| (0.0..=1.0).contains(x));
-        need(
-            unit(&f.albedo),
-            "floor.albedo".into(),
-            "each channel must be in [0, 1]",
-        );
-        need(
-            unit(&f.line_albedo),
-            "floor.line_albedo".into(),
-            "each channel must be in [0, 1]",
-        );
-        need(
-            f.grid_mm >= 0.0 && f.grid_mm.is_finite(),
-            "floor.grid_mm".into(),
-            "must be 0 (no grid) or positive",
-        );
-        need(
-            f.line_width_mm >= 0.0 && f.line_width_mm.is_finite(),
-            "floor.line_width_mm".into(),
-            "must be non-negative",
-        );
-        need(
-            f.text_height_mm > 0.0 && f.text_height_mm.is_finite(),
-            "floor.text_height_mm".into(),
-            "must be positive",
-        );
-        need(
-            f.text_center_mm.iter().all(|v| v.is_finite()),
-            "floor.text_center_mm".into(),
-            "must be finite",
-        );
-        if let Some(c) = f
-            .text
-            .chars()
-            .find(|c| !(c.is_ascii_graphic() || *c == ' ' || *c == '\n'))
-        {
-            need(
-                false,
-                "floor.text".into(),
-                &format!("can print ASCII letters, digits and punctuation only, not {c:?}"),
-            );
-        }
-    }
-    let l = &desc.lighting;
-    need(
-        l.background
-            .is_none_or(|b| b.iter().all(|v| v.is_finite() && *v >= 0.0)),
-        "lighting.background".into(),
-        "each channel must be finite and non-negative",
+}
+
+/// One gem's size, placement, material and cut.
+fn gem(p: &mut Problems, i: usize, g: &GemDesc) {
+    let k = |s: &str| format!("gem.{i}.{s}");
+    p.need(
+        g.size_mm > 0.0 && g.size_mm.is_finite() && g.size_mm <= 1e5,
+        k("size_mm"),
+        "must be positive and at most 100 m",
     );
-    need(
+    p.need(finite3(&g.position_mm), k("position_mm"), "must be finite");
+    p.need(
+        finite3(&g.rotation_deg),
+        k("rotation_deg"),
+        "must be finite",
+    );
+    let m = &g.material;
+    material(p, i, m);
+    if let Err(e) = g.cut.shape(m.lowest_index()) {
+        p.need(false, k("cut"), &e.to_string());
+    }
+}
+
+fn material(p: &mut Problems, i: usize, m: &MaterialDesc) {
+    let k = |s: &str| format!("gem.{i}.{s}");
+    p.need(
+        m.n.is_none_or(|n| (1.0..=5.0).contains(&n)),
+        k("material.n"),
+        "must be between 1 and 5",
+    );
+    p.need(
+        m.alpha_per_mm
+            .is_none_or(|a| a.iter().all(|x| x.is_finite() && *x >= 0.0 && *x <= 1e6)),
+        k("material.alpha_per_mm"),
+        "each coefficient must be between 0 and 1e6 per mm",
+    );
+    p.need(
+        (1.0..=5.0).contains(&m.n_o),
+        k("material.n_o"),
+        "must be between 1 and 5",
+    );
+    p.need(
+        (1.0..=5.0).contains(&m.n_e),
+        k("material.n_e"),
+        "must be between 1 and 5",
+    );
+    let alpha_ok = |a: &[f64; 3]| a.iter().all(|x| x.is_finite() && *x >= 0.0 && *x <= 1e6);
+    p.need(
+        alpha_ok(&m.alpha_o_per_mm),
+        k("material.alpha_o_per_mm"),
+        "each coefficient must be between 0 and 1e6 per mm",
+    );
+    p.need(
+        alpha_ok(&m.alpha_e_per_mm),
+        k("material.alpha_e_per_mm"),
+        "each coefficient must be between 0 and 1e6 per mm",
+    );
+    p.need(
+        m.dispersion_bg.is_finite() && m.dispersion_bg >= 0.0 && m.dispersion_bg <= 0.5,
+        k("material.dispersion_bg"),
+        "must be between 0 and 0.5",
+    );
+    p.need(
+        m.axis_polar_deg.is_finite(),
+        k("material.axis_polar_deg"),
+        "must be finite",
+    );
+    p.need(
+        m.axis_azimuth_deg.is_finite(),
+        k("material.axis_azimuth_deg"),
+        "must be finite",
+    );
+}
+
+fn floor(p: &mut Problems, f: &FloorDesc) {
+    p.need(f.z_mm.is_finite(), "floor.z_mm".into(), "must be finite");
+    let unit = |v: &[f64; 3]| v.iter().all(|x| (0.0..=1.0).contains(x));
+    p.need(
+        unit(&f.albedo),
+        "floor.albedo".into(),
+        "each channel must be in [0, 1]",
+    );
+    p.need(
+        unit(&f.line_albedo),
+        "floor.line_albedo".into(),
+        "each channel must be in [0, 1]",
+    );
+    p.need(
+        f.grid_mm >= 0.0 && f.grid_mm.is_finite(),
+        "floor.grid_mm".into(),
+        "must be 0 (no grid) or positive",
+    );
+    p.need(
+        f.line_width_mm >= 0.0 && f.line_width_mm.is_finite(),
+        "floor.line_width_mm".into(),
+        "must be non-negative",
+    );
+    p.need(
+        f.text_height_mm > 0.0 && f.text_height_mm.is_finite(),
+        "floor.text_height_mm".into(),
+        "must be positive",
+    );
+    p.need(
+        f.text_center_mm.iter().all(|v| v.is_finite()),
+        "floor.text_center_mm".into(),
+        "must be finite",
+    );
+    if let Some(c) = f
+        .text
+        .chars()
+        .find(|c| !(c.is_ascii_graphic() || *c == ' ' || *c == '\n'))
+    {
+        p.need(
+            false,
+            "floor.text".into(),
+            &format!("can print ASCII letters, digits and punctuation only, not {c:?}"),
+        );
+    }
+}
+
+/// The camera's polarizer, rock and crop window (checked after the scene's contents).
+fn camera_filter_and_crop(p: &mut Problems, c: &CameraDesc) {
+    p.need(
         c.polarizer_deg.is_none_or(f64::is_finite),
         "camera.polarizer_deg".into(),
         "must be finite",
     );
-    need(
+    p.need(
         c.rock_deg.is_finite() && c.rock_deg.abs() <= 90.0,
         "camera.rock_deg".into(),
         "must be within ±90°",
     );
     if let Some(k) = &c.crop {
-        need(
+        p.need(
             (1..=16384).contains(&k.full_width) && (1..=16384).contains(&k.full_height),
             "camera.crop.full_width".into(),
             "full_width and full_height must be 1 to 16384 pixels",
         );
-        need(
+        p.need(
             k.zoom.is_finite() && (1e-3..=1e4).contains(&k.zoom),
             "camera.crop.zoom".into(),
             "must be between 0.001 and 10000",
         );
-        need(
+        p.need(
             k.x0.is_finite() && k.y0.is_finite(),
             "camera.crop.x0".into(),
             "x0 and y0 must be finite",
         );
     }
-    if let crate::scene::description::Instrument::Polariscope { turn_deg } = desc.instrument {
-        need(
-            turn_deg.is_finite(),
-            "instrument.turn_deg".into(),
-            "must be finite",
-        );
-    }
-    need(
+}
+
+/// The dome and the softboxes (the background is checked before the camera's filter).
+fn lighting(p: &mut Problems, l: &LightingDesc) {
+    p.need(
         l.dome.head_shadow_deg.is_finite() && (0.0..=90.0).contains(&l.dome.head_shadow_deg),
         "lighting.dome.head_shadow_deg".into(),
         "must be between 0° and 90°",
     );
-    need(
+    p.need(
         l.rotation_deg.is_finite(),
         "lighting.rotation_deg".into(),
         "must be finite",
     );
     let radiance = |v: &[f64; 3]| v.iter().all(|x| x.is_finite() && *x >= 0.0);
-    need(
+    p.need(
         radiance(&l.dome.zenith),
         "lighting.dome.zenith".into(),
         "must be non-negative",
     );
-    need(
+    p.need(
         radiance(&l.dome.horizon),
         "lighting.dome.horizon".into(),
         "must be non-negative",
     );
-    need(
+    p.need(
         radiance(&l.dome.ground),
         "lighting.dome.ground".into(),
         "must be non-negative",
     );
     for (i, s) in l.softbox.iter().enumerate() {
         let k = |s: &str| format!("lighting.softbox.{i}.{s}");
-        need(
+        p.need(
             s.distance_mm > 0.0 && s.distance_mm.is_finite(),
             k("distance_mm"),
             "must be positive",
         );
-        need(
+        p.need(
             s.width_mm > 0.0 && s.width_mm.is_finite(),
             k("width_mm"),
             "must be positive",
         );
-        need(
+        p.need(
             s.height_mm > 0.0 && s.height_mm.is_finite(),
             k("height_mm"),
             "must be positive",
         );
-        need(
+        p.need(
             s.elevation_deg.is_finite() && s.azimuth_deg.is_finite(),
             k("elevation_deg"),
             "must be finite",
         );
-        need(radiance(&s.radiance), k("radiance"), "must be non-negative");
-        need(
+        p.need(radiance(&s.radiance), k("radiance"), "must be non-negative");
+        p.need(
             s.polarizer_deg.is_none_or(f64::is_finite),
             k("polarizer_deg"),
             "must be finite",
         );
     }
-    out
 }
 
 /// Line (1-based) and dotted key of the assignment that contains byte `offset`.
