@@ -400,33 +400,42 @@ fn scene_case(
 /// Runs every case.
 pub fn run(effort: Effort, pool: &rayon::ThreadPool) -> Vec<Case> {
     let mut cases = Vec::new();
-    let f = |s: FurnaceScene| s.render(effort, pool);
-    // Clear high-index stones trap light for hundreds of bounces; Russian roulette keeps them
-    // unbiased but heavy-tailed, so their sweep gets four times the samples.
-    let heavy = Effort {
-        spp: 4 * effort.spp,
-        ..effort
-    };
+    interface_cases(&mut cases);
+    degenerate_optics_cases(&mut cases, effort, pool);
+    index_cases(&mut cases, effort, pool);
+    extreme_parameter_cases(&mut cases, effort, pool);
+    geometry_cases(&mut cases, effort, pool);
+    cases
+}
+
+/// Grazing incidence, the critical angle and the optic axis along or across the wave normal,
+/// at an interface (the optics called directly).
+fn interface_cases(cases: &mut Vec<Case>) {
     scene_case(
-        &mut cases,
+        cases,
         "Grazing incidence (air → calcite, up to 90° − 1e-7°)",
         "cos θ → 0: division by zero in the Fresnel/flux factors, NaN amplitudes, R + T ≠ 1",
         || Ok(grazing_case()),
     );
     scene_case(
-        &mut cases,
+        cases,
         "Exactly at the critical angle (calcite → air, o and e; n = 1.5 isotropic)",
         "a mode dropped or doubled at the switch to TIR, a jump in R, NaN from sqrt(negative)",
         || Ok(critical_angle_case()),
     );
     scene_case(
-        &mut cases,
+        cases,
         "Optic axis exactly parallel and perpendicular to the wave normal",
         "degenerate o/e eigenvectors (E_o = k × c = 0 along the axis): NaN polarizations",
         || Ok(axis_case()),
     );
+}
+
+/// An optic axis along the camera rays, n_o = n_e, and n → 1, through the whole renderer.
+fn degenerate_optics_cases(cases: &mut Vec<Case>, effort: Effort, pool: &rayon::ThreadPool) {
+    let f = |s: FurnaceScene| s.render(effort, pool);
     scene_case(
-        &mut cases,
+        cases,
         "Axis along the camera rays through the table (scene)",
         "the same degeneracy hit by real paths, every pixel",
         || {
@@ -439,7 +448,7 @@ pub fn run(effort: Effort, pool: &rayon::ThreadPool) -> Vec<Case> {
         },
     );
     scene_case(
-        &mut cases,
+        cases,
         "n_o = n_e with the full o/e model",
         "a birefringent code path with zero birefringence: 0/0 walk-off, energy split wrongly",
         || {
@@ -460,7 +469,7 @@ pub fn run(effort: Effort, pool: &rayon::ThreadPool) -> Vec<Case> {
         },
     );
     scene_case(
-        &mut cases,
+        cases,
         "n → 1: an invisible stone must vanish",
         "eta = 1 in Fresnel (0/0), a visible outline where there is no interface",
         || {
@@ -490,6 +499,17 @@ pub fn run(effort: Effort, pool: &rayon::ThreadPool) -> Vec<Case> {
             ))
         },
     );
+}
+
+/// Extreme indices and birefringences, and the white furnace at every index.
+fn index_cases(cases: &mut Vec<Case>, effort: Effort, pool: &rayon::ThreadPool) {
+    let f = |s: FurnaceScene| s.render(effort, pool);
+    // Clear high-index stones trap light for hundreds of bounces; Russian roulette keeps them
+    // unbiased but heavy-tailed, so their sweep gets four times the samples.
+    let heavy = Effort {
+        spp: 4 * effort.spp,
+        ..effort
+    };
     for (name, material, fail) in [
         (
             "n = 4 (above diamond)",
@@ -507,7 +527,7 @@ pub fn run(effort: Effort, pool: &rayon::ThreadPool) -> Vec<Case> {
             "e index near 1: grazing e-waves, branch weights near 0/0",
         ),
     ] {
-        scene_case(&mut cases, name, fail, || {
+        scene_case(cases, name, fail, || {
             let mut texts = Vec::new();
             let mut ok = true;
             for pol in ["off", "on"] {
@@ -523,7 +543,7 @@ pub fn run(effort: Effort, pool: &rayon::ThreadPool) -> Vec<Case> {
         });
     }
     scene_case(
-        &mut cases,
+        cases,
         "White furnace at every index, polarization on and off",
         "energy gained or lost at an interface for some index",
         || {
@@ -549,8 +569,13 @@ pub fn run(effort: Effort, pool: &rayon::ThreadPool) -> Vec<Case> {
             Ok((ok, format!("16 renders; furthest from 1: {}", worst.1)))
         },
     );
+}
+
+/// Absorption 0 and 10⁴ /mm, bounce limits 1 and 1000, stones 0.01 mm and 1 m across.
+fn extreme_parameter_cases(cases: &mut Vec<Case>, effort: Effort, pool: &rayon::ThreadPool) {
+    let f = |s: FurnaceScene| s.render(effort, pool);
     scene_case(
-        &mut cases,
+        cases,
         "α = 0 and α = 10⁴ /mm",
         "exp underflow, 0 × ∞ in the Beer–Lambert weight, energy above 1",
         || {
@@ -584,7 +609,7 @@ pub fn run(effort: Effort, pool: &rayon::ThreadPool) -> Vec<Case> {
         },
     );
     scene_case(
-        &mut cases,
+        cases,
         "Bounce limit 1 and 1000",
         "energy above 1 when paths are cut (a missing termination weight), runaway paths",
         || {
@@ -603,7 +628,7 @@ pub fn run(effort: Effort, pool: &rayon::ThreadPool) -> Vec<Case> {
         },
     );
     scene_case(
-        &mut cases,
+        cases,
         "Stones 0.01 mm and 1 m across",
         "absolute epsilons: self-intersection on a tiny stone, missed facets on a large one",
         || {
@@ -625,8 +650,13 @@ pub fn run(effort: Effort, pool: &rayon::ThreadPool) -> Vec<Case> {
             ))
         },
     );
+}
+
+/// A camera inside the stone, and degenerate facets.
+fn geometry_cases(cases: &mut Vec<Case>, effort: Effort, pool: &rayon::ThreadPool) {
+    let f = |s: FurnaceScene| s.render(effort, pool);
     scene_case(
-        &mut cases,
+        cases,
         "Camera inside the stone",
         "rays that start inside: no entering hit, a path that never finds its medium",
         || {
@@ -646,7 +676,7 @@ pub fn run(effort: Effort, pool: &rayon::ThreadPool) -> Vec<Case> {
         },
     );
     scene_case(
-        &mut cases,
+        cases,
         "Degenerate facets (a duplicated plane, a 1e-7 sliver, a near-zero facet)",
         "zero-area facets with undefined normals; rays slipping between nearly coincident planes",
         || {
@@ -658,7 +688,6 @@ pub fn run(effort: Effort, pool: &rayon::ThreadPool) -> Vec<Case> {
             Ok((r.conserves(), r.text()))
         },
     );
-    cases
 }
 
 /// A stone (or none) lying on the printed grid, lit by a uniform dome: the luminance image.
