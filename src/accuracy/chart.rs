@@ -603,6 +603,31 @@ pub fn write(run: &ChartRun, out_dir: &Path) -> anyhow::Result<()> {
     let charts = out_dir.join("charts");
     std::fs::create_dir_all(&charts)?;
     let mut md = String::new();
+    write_method(&mut md, run)?;
+    let mut all_ok = true;
+    for s in &run.scenes {
+        all_ok &= write_scene(&mut md, &charts, &run.config, s)?;
+    }
+    write_delta_n(&mut md, &charts, run)?;
+    writeln!(
+        md,
+        "Auto mode check: {}.",
+        if all_ok {
+            "on every chart scene the auto choice's bias beyond the full model's is below ΔE 1"
+        } else {
+            "FAILED on at least one scene (see above)"
+        }
+    )?;
+    crate::render::output::write_atomic(&out_dir.join("speed-vs-accuracy.md"), md.as_bytes())?;
+    crate::render::output::write_atomic(
+        &charts.join("chart-data.json"),
+        serde_json::to_string_pretty(run)?.as_bytes(),
+    )?;
+    Ok(())
+}
+
+/// The report's title, where its numbers come from, and how they were measured.
+fn write_method(md: &mut String, run: &ChartRun) -> anyhow::Result<()> {
     let cfg = &run.config;
     writeln!(md, "# Speed against accuracy\n")?;
     writeln!(
@@ -642,101 +667,121 @@ pub fn write(run: &ChartRun, out_dir: &Path) -> anyhow::Result<()> {
          (iso-mean / o-only / o/e), absorption (iso-abs / pleo), bounce limit (dN).\n",
         cfg.width, cfg.height, cfg.reference_spp, cfg.max_spp, cfg.max_spp
     )?;
-    let mut all_ok = true;
-    for s in &run.scenes {
-        let svg = charts.join(format!("{}.svg", s.name));
-        let series: Vec<Series> = s
-            .curves
-            .iter()
-            .map(|c| Series {
-                label: c.label.clone(),
-                points: c
-                    .points
-                    .iter()
-                    .map(|p| (p.seconds, p.rms_delta_e))
-                    .collect(),
-                highlight: c.auto,
-            })
-            .collect();
-        plot::error_vs_time_svg(
-            &svg,
-            &format!("{}: RMS ΔE2000 against render time", s.name),
-            "wall time (s)",
-            "RMS ΔE2000 vs reference",
-            &series,
-            Some((1.0, "ΔE = 1")),
-        )?;
-        writeln!(md, "## {}\n", s.name)?;
-        writeln!(md, "![{} chart](charts/{}.svg)\n", s.name, s.name)?;
-        writeln!(
-            md,
-            "Reference: {} spp in {:.1} s, its own noise RMS ΔE {:.3}, rel. RMSE {:.4}. Auto mode: {}.\n",
-            s.reference_spp,
-            s.reference_seconds,
-            s.reference_noise_delta_e,
-            s.reference_noise_rel_rmse,
-            s.auto_reasons.join("; ")
-        )?;
-        let polarized = s
-            .curves
-            .iter()
-            .any(|c| c.points.iter().any(|p| p.stokes.is_some()));
+    Ok(())
+}
+
+/// One scene's chart, its table and the verdict on its auto choice; true unless the auto
+/// choice is visibly biased.
+fn write_scene(
+    md: &mut String,
+    charts: &Path,
+    cfg: &ChartConfig,
+    s: &SceneChart,
+) -> anyhow::Result<bool> {
+    let svg = charts.join(format!("{}.svg", s.name));
+    let series: Vec<Series> = s
+        .curves
+        .iter()
+        .map(|c| Series {
+            label: c.label.clone(),
+            points: c
+                .points
+                .iter()
+                .map(|p| (p.seconds, p.rms_delta_e))
+                .collect(),
+            highlight: c.auto,
+        })
+        .collect();
+    plot::error_vs_time_svg(
+        &svg,
+        &format!("{}: RMS ΔE2000 against render time", s.name),
+        "wall time (s)",
+        "RMS ΔE2000 vs reference",
+        &series,
+        Some((1.0, "ΔE = 1")),
+    )?;
+    writeln!(md, "## {}\n", s.name)?;
+    writeln!(md, "![{} chart](charts/{}.svg)\n", s.name, s.name)?;
+    writeln!(
+        md,
+        "Reference: {} spp in {:.1} s, its own noise RMS ΔE {:.3}, rel. RMSE {:.4}. Auto mode: {}.\n",
+        s.reference_spp,
+        s.reference_seconds,
+        s.reference_noise_delta_e,
+        s.reference_noise_rel_rmse,
+        s.auto_reasons.join("; ")
+    )?;
+    write_scene_table(md, cfg, s)?;
+    let Some(a) = s.auto() else {
+        return Ok(true);
+    };
+    let ok = a.excess_delta_e < 1.0;
+    writeln!(
+        md,
+        "\nAuto chose **{}**: bias floor ΔE {:.3}, {:.3} beyond the full model's — {}.\n",
+        a.label,
+        a.floor_delta_e,
+        a.excess_delta_e,
+        if ok {
+            "below 1, invisible"
+        } else {
+            "VISIBLE (≥ 1): auto picks too simple a model here"
+        }
+    )?;
+    Ok(ok)
+}
+
+/// The table of every model choice of one scene, fastest first.
+fn write_scene_table(md: &mut String, cfg: &ChartConfig, s: &SceneChart) -> anyhow::Result<()> {
+    let polarized = s
+        .curves
+        .iter()
+        .any(|c| c.points.iter().any(|p| p.stokes.is_some()));
+    write!(
+        md,
+        "| model | ms/spp | mean / RMS ΔE at {} spp | time to ΔE < 1 | ΔE floor | excess over full | rel. RMSE floor |",
+        cfg.max_spp
+    )?;
+    if polarized {
+        write!(md, " S1/S2/S3 error at {} spp |", cfg.max_spp)?;
+    }
+    writeln!(md)?;
+    writeln!(
+        md,
+        "|---|---|---|---|---|---|---|{}",
+        if polarized { "---|" } else { "" }
+    )?;
+    let mut sorted: Vec<&Curve> = s.curves.iter().collect();
+    sorted.sort_by(|a, b| a.seconds_per_spp.total_cmp(&b.seconds_per_spp));
+    for c in sorted {
+        let last = c.points.last();
         write!(
             md,
-            "| model | ms/spp | mean / RMS ΔE at {} spp | time to ΔE < 1 | ΔE floor | excess over full | rel. RMSE floor |",
-            cfg.max_spp
+            "| {}{} | {:.2} | {:.3} / {:.3} | {} | {:.3} | {:.3} | {:.4} |",
+            c.label,
+            if c.auto { " **(auto)**" } else { "" },
+            c.seconds_per_spp * 1e3,
+            last.map_or(f64::NAN, |p| p.delta_e),
+            last.map_or(f64::NAN, |p| p.rms_delta_e),
+            fmt_time(c.time_to_delta_e_1),
+            c.floor_delta_e,
+            c.excess_delta_e,
+            c.floor_rel_rmse
         )?;
         if polarized {
-            write!(md, " S1/S2/S3 error at {} spp |", cfg.max_spp)?;
+            match last.and_then(|p| p.stokes) {
+                Some([a, b, c]) => write!(md, " {a:.4} / {b:.4} / {c:.4} |")?,
+                None => write!(md, " (unpolarized) |")?,
+            }
         }
         writeln!(md)?;
-        writeln!(
-            md,
-            "|---|---|---|---|---|---|---|{}",
-            if polarized { "---|" } else { "" }
-        )?;
-        let mut sorted: Vec<&Curve> = s.curves.iter().collect();
-        sorted.sort_by(|a, b| a.seconds_per_spp.total_cmp(&b.seconds_per_spp));
-        for c in sorted {
-            let last = c.points.last();
-            write!(
-                md,
-                "| {}{} | {:.2} | {:.3} / {:.3} | {} | {:.3} | {:.3} | {:.4} |",
-                c.label,
-                if c.auto { " **(auto)**" } else { "" },
-                c.seconds_per_spp * 1e3,
-                last.map_or(f64::NAN, |p| p.delta_e),
-                last.map_or(f64::NAN, |p| p.rms_delta_e),
-                fmt_time(c.time_to_delta_e_1),
-                c.floor_delta_e,
-                c.excess_delta_e,
-                c.floor_rel_rmse
-            )?;
-            if polarized {
-                match last.and_then(|p| p.stokes) {
-                    Some([a, b, c]) => write!(md, " {a:.4} / {b:.4} / {c:.4} |")?,
-                    None => write!(md, " (unpolarized) |")?,
-                }
-            }
-            writeln!(md)?;
-        }
-        if let Some(a) = s.auto() {
-            let ok = a.excess_delta_e < 1.0;
-            all_ok &= ok;
-            writeln!(
-                md,
-                "\nAuto chose **{}**: bias floor ΔE {:.3}, {:.3} beyond the full model's — {}.\n",
-                a.label,
-                a.floor_delta_e,
-                a.excess_delta_e,
-                if ok {
-                    "below 1, invisible"
-                } else {
-                    "VISIBLE (≥ 1): auto picks too simple a model here"
-                }
-            )?;
-        }
     }
+    Ok(())
+}
+
+/// The chart and table of ordinary-only (and the isotropic mean) against Δn.
+fn write_delta_n(md: &mut String, charts: &Path, run: &ChartRun) -> anyhow::Result<()> {
+    let cfg = &run.config;
     // Ordinary-only against Δn.
     let svg = charts.join("ordinary-only-vs-delta-n.svg");
     let mk = |label: &str, k: usize| Series {
@@ -796,20 +841,6 @@ pub fn write(run: &ChartRun, out_dir: &Path) -> anyhow::Result<()> {
                 "Ordinary-only stays below ΔE 1 over the whole sweep on this scene.".into(),
             None => "Ordinary-only is above ΔE 1 from the first non-zero Δn of the sweep.".into(),
         }
-    )?;
-    writeln!(
-        md,
-        "Auto mode check: {}.",
-        if all_ok {
-            "on every chart scene the auto choice's bias beyond the full model's is below ΔE 1"
-        } else {
-            "FAILED on at least one scene (see above)"
-        }
-    )?;
-    crate::render::output::write_atomic(&out_dir.join("speed-vs-accuracy.md"), md.as_bytes())?;
-    crate::render::output::write_atomic(
-        &charts.join("chart-data.json"),
-        serde_json::to_string_pretty(run)?.as_bytes(),
     )?;
     Ok(())
 }
