@@ -44,6 +44,35 @@ impl GemscopeApp {
         pos: egui::Pos2,
         pixel: (u32, u32),
     ) {
+        if !self.aim_loupe(pixel) {
+            return;
+        }
+        let Some(l) = &mut self.loupe else { return };
+        if let Renderer::Live(s) = &l.renderer {
+            s.set_paused(self.state.paused);
+        }
+        let snap = match &l.renderer {
+            Renderer::Live(s) => s.latest(),
+            Renderer::Inline { latest } => latest.clone(),
+        };
+        let Some(snap) = snap.filter(|s| Arc::ptr_eq(&s.scene, &l.scene)) else {
+            return;
+        };
+        let key = TextureKey {
+            dichroscope: false,
+            ..texture_key(&self.state, &snap)
+        };
+        if l.texture_key != Some(key) || l.texture.is_none() {
+            upload(ui.ctx(), &mut l.texture, "loupe", display_image(&snap, key));
+            l.texture_key = Some(key);
+        }
+        let Some(texture) = &l.texture else { return };
+        draw_loupe(ui, texture, rect, pos, self.state.loupe_zoom, snap.spp);
+    }
+
+    /// Points the loupe at `pixel`, restarting its render if the pixel, the main render or the
+    /// zoom changed; false if its crop of the scene does not build.
+    fn aim_loupe(&mut self, pixel: (u32, u32)) -> bool {
         let stale = self.loupe.as_ref().is_none_or(|l| {
             l.centre != pixel || l.restarts != self.restarts || l.zoom != self.state.loupe_zoom
         });
@@ -56,7 +85,7 @@ impl GemscopeApp {
                 LOUPE_SIZE,
             );
             let Ok(scene) = Scene::build(&desc).map(Arc::new) else {
-                return;
+                return false;
             };
             let reuse = self.loupe.take();
             let renderer = match (reuse, &self.repaint) {
@@ -92,55 +121,47 @@ impl GemscopeApp {
                 texture_key: None,
             });
         }
-        let Some(l) = &mut self.loupe else { return };
-        if let Renderer::Live(s) = &l.renderer {
-            s.set_paused(self.state.paused);
-        }
-        let snap = match &l.renderer {
-            Renderer::Live(s) => s.latest(),
-            Renderer::Inline { latest } => latest.clone(),
-        };
-        let Some(snap) = snap.filter(|s| Arc::ptr_eq(&s.scene, &l.scene)) else {
-            return;
-        };
-        let key = TextureKey {
-            dichroscope: false,
-            ..texture_key(&self.state, &snap)
-        };
-        if l.texture_key != Some(key) || l.texture.is_none() {
-            upload(ui.ctx(), &mut l.texture, "loupe", display_image(&snap, key));
-            l.texture_key = Some(key);
-        }
-        let Some(texture) = &l.texture else { return };
-        let side = LOUPE_SIZE as f32;
-        // Beside the cursor, flipped to stay inside the image.
-        let mut min = pos + egui::vec2(24.0, 24.0);
-        if min.x + side > rect.max.x {
-            min.x = pos.x - 24.0 - side;
-        }
-        if min.y + side > rect.max.y {
-            min.y = pos.y - 24.0 - side;
-        }
-        let frame = egui::Rect::from_min_size(min, egui::vec2(side, side));
-        let painter = ui.painter_at(ui.clip_rect());
-        painter.image(
-            texture.id(),
-            frame,
-            egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
-            egui::Color32::WHITE,
-        );
-        painter.rect_stroke(
-            frame,
-            2.0,
-            egui::Stroke::new(1.5, egui::Color32::from_rgb(255, 210, 80)),
-            egui::StrokeKind::Outside,
-        );
-        painter.text(
-            frame.left_bottom() + egui::vec2(4.0, -4.0),
-            egui::Align2::LEFT_BOTTOM,
-            format!("×{:.0} · {} spp", self.state.loupe_zoom, snap.spp),
-            egui::FontId::proportional(10.0),
-            egui::Color32::WHITE,
-        );
+        true
     }
+}
+
+/// The loupe's image beside the cursor at `pos`, inside `rect`, framed and captioned.
+fn draw_loupe(
+    ui: &egui::Ui,
+    texture: &egui::TextureHandle,
+    rect: egui::Rect,
+    pos: egui::Pos2,
+    zoom: f64,
+    spp: u32,
+) {
+    let side = LOUPE_SIZE as f32;
+    // Beside the cursor, flipped to stay inside the image.
+    let mut min = pos + egui::vec2(24.0, 24.0);
+    if min.x + side > rect.max.x {
+        min.x = pos.x - 24.0 - side;
+    }
+    if min.y + side > rect.max.y {
+        min.y = pos.y - 24.0 - side;
+    }
+    let frame = egui::Rect::from_min_size(min, egui::vec2(side, side));
+    let painter = ui.painter_at(ui.clip_rect());
+    painter.image(
+        texture.id(),
+        frame,
+        egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
+        egui::Color32::WHITE,
+    );
+    painter.rect_stroke(
+        frame,
+        2.0,
+        egui::Stroke::new(1.5, egui::Color32::from_rgb(255, 210, 80)),
+        egui::StrokeKind::Outside,
+    );
+    painter.text(
+        frame.left_bottom() + egui::vec2(4.0, -4.0),
+        egui::Align2::LEFT_BOTTOM,
+        format!("×{zoom:.0} · {spp} spp"),
+        egui::FontId::proportional(10.0),
+        egui::Color32::WHITE,
+    );
 }
