@@ -16,8 +16,7 @@ use glam::{DVec3, DVec4};
 pub mod transport;
 
 use crate::geometry::Ray;
-use crate::materials::{CrystalModel, Inside, Interaction, Models, SpectralStone, Stone};
-use crate::optics::polarization::Mueller;
+use crate::materials::{ChannelMatrices, Inside, SpectralStone};
 use crate::optics::uniaxial::CrystalMode;
 use crate::sampling::Rng;
 use crate::scene::{RectLight, Scene};
@@ -62,23 +61,28 @@ impl std::ops::Sub for PathStats {
     }
 }
 
+/// Where a segment of a path ends.
 enum Hit {
-    /// Gem index, distance, outward normal.
-    Gem(usize, f64, DVec3),
+    /// A stone's facet: stone index, distance, outward normal.
+    Stone(usize, f64, DVec3),
     Floor(f64),
     Light(usize),
+    /// Nothing: the dome.
+    Escaped,
 }
 
-fn nearest(scene: &Scene, ray: &Ray, skip_gem: Option<usize>) -> Option<Hit> {
-    let mut best: Option<Hit> = None;
+/// The nearest surface along a ray outside every stone (`skip_stone`: the convex stone just
+/// left, which the ray cannot meet again).
+fn nearest(scene: &Scene, ray: &Ray, skip_stone: Option<usize>) -> Hit {
+    let mut best = Hit::Escaped;
     let mut t_best = f64::INFINITY;
     for (i, gem) in scene.gems.iter().enumerate() {
-        if Some(i) == skip_gem {
+        if Some(i) == skip_stone {
             continue;
         }
         if let Some(h) = gem.solid.enter(ray, t_best) {
             t_best = h.t;
-            best = Some(Hit::Gem(i, h.t, h.normal));
+            best = Hit::Stone(i, h.t, h.normal);
         }
     }
     if let Some(f) = &scene.floor
@@ -88,13 +92,13 @@ fn nearest(scene: &Scene, ray: &Ray, skip_gem: Option<usize>) -> Option<Hit> {
         let t = (f.z - ray.origin.z) / ray.dir.z;
         if t < t_best {
             t_best = t;
-            best = Some(Hit::Floor(t));
+            best = Hit::Floor(t);
         }
     }
     for (i, l) in scene.lights.iter().enumerate() {
         if let Some(t) = l.hit(ray, t_best) {
             t_best = t;
-            best = Some(Hit::Light(i));
+            best = Hit::Light(i);
         }
     }
     best
@@ -245,6 +249,9 @@ impl Channels {
     }
 }
 
+/// The path loop (pbrt-v4's `PathIntegrator::Li`, for camera paths through stones over a
+/// Lambertian floor). Each pass of the loop follows one segment to its end and handles what
+/// is there.
 fn trace<T: Transport>(
     scene: &Scene,
     mut ray: Ray,
@@ -260,173 +267,241 @@ fn trace<T: Transport>(
             .spectral
             .then(|| PathSpectrum::sample(samples.u_lambda)),
     );
-    let mut events = 0;
-    // The stone last met, at the path's wavelengths: a path meets a stone many times and the
-    // wavelengths never change along it.
-    let mut spectral_stone: Option<(usize, SpectralStone)> = None;
-    let mut secondaries = models.spectral;
-    let mut count_emission = true;
-    let mut inside: Option<(usize, Inside)> = None;
-    let mut skip_gem: Option<usize> = None;
+    let mut path = PathState {
+        events: 0,
+        spectral_stone: None,
+        secondaries: models.spectral,
+        count_emission: true,
+        inside: None,
+        skip_stone: None,
+    };
     stats.paths += 1;
     for depth in 0..scene.max_depth {
+        // Find where the segment ends: inside a stone at its own exit, outside at the
+        // nearest surface.
         stats.segments += 1;
-        if let Some((g, state)) = inside {
-            if matches!(
-                state,
-                Inside::Mode {
-                    mode: CrystalMode::E,
-                    ..
+        let hit = match path.inside {
+            Some((g, state)) => {
+                stats.stone_inner += 1;
+                if matches!(
+                    state,
+                    Inside::Mode {
+                        mode: CrystalMode::E,
+                        ..
+                    }
+                ) {
+                    stats.e_segments += 1;
                 }
-            ) {
-                stats.e_segments += 1;
-            }
-            let gem = &scene.gems[g];
-            stats.stone_inner += 1;
-            let Some(hit) = gem.solid.exit(&ray) else {
-                break;
-            };
-            let spectral = stone_at_wavelengths(&mut spectral_stone, &channels, scene, g);
-            let stone = spectral.map_or(&gem.stone, |s| &s.hero);
-            beta.absorb(
-                &stone.absorb(models, state, ray.dir, hit.t, &channels.wavelengths(scene)),
-                -ray.dir,
-            );
-            let n_out = hit.normal;
-            let u = event_sample(samples, &mut events, rng);
-            let Some(it) = stone.from_inside(models, state, ray.dir, n_out, u) else {
-                break;
-            };
-            let mirror = matches!((state, it.inside), (Inside::Iso, Some(Inside::Iso)));
-            let event = Event {
-                it: &it,
-                spectral,
-                mirror,
-                inside: true,
-                d: ray.dir,
-                n: n_out,
-            };
-            apply(&mut beta, &event, &mut secondaries, models);
-            ray = Ray::new(ray.at(hit.t), it.dir);
-            match it.inside {
-                Some(s) => inside = Some((g, s)),
-                None => {
-                    inside = None;
-                    // A convex stone cannot be met again; a concave mesh can (its own
-                    // queries step past the point just left).
-                    skip_gem = gem.solid.is_convex().then_some(g);
+                match scene.gems[g].solid.exit(&ray) {
+                    Some(h) => Hit::Stone(g, h.t, h.normal),
+                    None => break,
                 }
             }
-            count_emission = true;
-        } else {
-            let Some(hit) = nearest(scene, &ray, skip_gem) else {
+            None => nearest(scene, &ray, path.skip_stone),
+        };
+        match hit {
+            // Escaped: the dome, or the background where the camera looks straight at it.
+            Hit::Escaped => {
                 let sky = match scene.background {
                     Some(b) if depth == 0 => b,
                     _ => scene.dome.radiance(ray.dir),
                 };
                 beta.add_unpolarized(&mut l, channels.radiance(sky));
                 break;
-            };
-            match hit {
-                Hit::Light(i) => {
-                    if count_emission {
-                        let light = &scene.lights[i];
-                        let radiance = channels.light(light);
-                        match light.polarizer {
-                            Some(axis) => {
-                                let k = -ray.dir;
-                                let a = (axis - k * axis.dot(k)).normalize_or_zero();
-                                if a != DVec3::ZERO {
-                                    beta.add_linear(&mut l, radiance, a, k);
-                                }
-                            }
-                            None => beta.add_unpolarized(&mut l, radiance),
-                        }
-                    }
-                    break;
-                }
-                Hit::Gem(g, t, n) => {
-                    let gem = &scene.gems[g];
-                    stats.stone_entries += 1;
-                    let spectral = stone_at_wavelengths(&mut spectral_stone, &channels, scene, g);
-                    let stone = spectral.map_or(&gem.stone, |s| &s.hero);
-                    let u = event_sample(samples, &mut events, rng);
-                    let Some(it) =
-                        stone.from_outside(models, ray.dir, n, u, beta.importance().as_ref())
-                    else {
-                        break;
-                    };
-                    let mirror = it.inside.is_none();
-                    let event = Event {
-                        it: &it,
-                        spectral,
-                        mirror,
-                        inside: false,
-                        d: ray.dir,
-                        n,
-                    };
-                    apply(&mut beta, &event, &mut secondaries, models);
-                    ray = Ray::new(ray.at(t), it.dir);
-                    match it.inside {
-                        Some(s) => inside = Some((g, s)),
-                        None => skip_gem = gem.solid.is_convex().then_some(g),
-                    }
-                    count_emission = true;
-                }
-                Hit::Floor(t) => {
-                    let Some(floor) = &scene.floor else { break };
-                    let p = ray.at(t);
-                    let albedo = channels.reflectance(floor.albedo_at(p));
-                    for (i, light) in scene.lights.iter().enumerate() {
-                        let q = light.sample(rng.next_f64(), rng.next_f64());
-                        let d = q - p;
-                        let dist2 = d.length_squared();
-                        let wi = d / dist2.sqrt();
-                        let cos_p = wi.z;
-                        let cos_l = -wi.dot(light.normal);
-                        if cos_p > 0.0 && cos_l > 0.0 && !occluded(scene, p, q, i) {
-                            stats.segments += 1;
-                            // A polarizing sheet passes half of the unpolarized radiance; the
-                            // paper depolarizes what it reflects.
-                            let sheet = if light.polarizer.is_some() { 0.5 } else { 1.0 };
-                            let g = std::f64::consts::FRAC_1_PI * cos_p * cos_l * light.area
-                                / dist2
-                                * sheet;
-                            beta.add_unpolarized(&mut l, albedo * channels.light(light) * g);
-                        }
-                    }
-                    let next = cosine_hemisphere(rng);
-                    beta.diffuse(albedo);
-                    ray = Ray::new(p, next);
-                    skip_gem = None;
-                    count_emission = false;
-                }
             }
-        }
-        // Russian roulette on the throughput alone (Arvo & Kirk, SIGGRAPH 1990; pbrt-v4
-        // §13.1.4 uses the same rule with a threshold of 1): a path carrying at least
-        // RR_THRESHOLD of its light is never killed, a fainter one survives with probability
-        // throughput / RR_THRESHOLD and then carries RR_THRESHOLD. With a threshold of 1 every
-        // absorbing stone's paths were culled from their fourth event on, and that roulette
-        // was most of a spectral render's noise: on the Mitsuba comparison's stone at 16 spp
-        // the spectral rel. error fell from 0.044 to 0.019 with 0.1 (0.25 gave the same), on
-        // the default scene from 0.117 to 0.106, for 3–8 % more segments per path
-        // (docs/performance.md, session 4). A fixed survival cap (say 0.95) would instead
-        // multiply the weight of every survivor by 1/0.95 per bounce, and in a clear
-        // high-index stone, which traps light by total internal reflection for hundreds of
-        // bounces, that makes the variance infinite (the stability sweep's white furnace at
-        // n = 3 showed it); here a survivor's weight never exceeds RR_THRESHOLD.
-        if depth >= 3 {
-            let q = (beta.throughput().max_element() / RR_THRESHOLD).min(1.0);
-            if !(q > 0.0) || (q < 1.0 && rng.next_f64() >= q) {
+            // A softbox: its emission, unless a shadow ray from the floor counted it.
+            Hit::Light(i) => {
+                if path.count_emission {
+                    add_light(&beta, &mut l, &scene.lights[i], &channels, ray.dir);
+                }
                 break;
             }
-            if q < 1.0 {
-                beta.scale(1.0 / q);
+            // A facet: the stone chooses a branch (reflected or refracted; o or e).
+            Hit::Stone(g, t, n) => {
+                if path.inside.is_none() {
+                    stats.stone_entries += 1;
+                }
+                let Some(dir) = stone_event(
+                    scene, &channels, &mut path, &mut beta, &ray, g, t, n, samples, rng,
+                ) else {
+                    break;
+                };
+                ray = Ray::new(ray.at(t), dir);
             }
+            // The floor: next-event estimation towards every softbox, then a diffuse bounce.
+            Hit::Floor(t) => {
+                let Some(floor) = &scene.floor else { break };
+                let p = ray.at(t);
+                let albedo = channels.reflectance(floor.albedo_at(p));
+                light_the_floor(scene, &beta, &mut l, p, albedo, &channels, rng, stats);
+                let next = cosine_hemisphere(rng);
+                beta.diffuse(albedo);
+                ray = Ray::new(p, next);
+                path.skip_stone = None;
+                path.count_emission = false;
+            }
+        }
+        // Russian roulette, from the fourth event on.
+        if depth >= 3 && !survives_roulette(&mut beta, rng) {
+            break;
         }
     }
     channels.into_rgb(l)
+}
+
+/// What a path remembers between its segments.
+struct PathState {
+    /// Stone events so far (the first [`STRATIFIED_EVENTS`] take stratified samples).
+    events: usize,
+    /// The stone last met, at the path's wavelengths: a path meets a stone many times and the
+    /// wavelengths never change along it.
+    spectral_stone: Option<(usize, SpectralStone)>,
+    /// The secondary wavelengths are still carried (until a refraction disperses them).
+    secondaries: bool,
+    /// Emission met next counts (false straight after the floor, whose shadow rays count it).
+    count_emission: bool,
+    /// The stone the path is inside, and as which wave.
+    inside: Option<(usize, Inside)>,
+    /// The convex stone just left, which the next segment cannot meet.
+    skip_stone: Option<usize>,
+}
+
+/// A facet of stone `g` at distance `t` along `ray`, outward normal `n`: absorption along the
+/// segment (from inside), the stone's choice of branch and its matrices, the spectral
+/// channels' share of it. Returns the direction the path goes on in, or `None` where it ends.
+fn stone_event<T: Transport>(
+    scene: &Scene,
+    channels: &Channels,
+    path: &mut PathState,
+    beta: &mut T,
+    ray: &Ray,
+    g: usize,
+    t: f64,
+    n: DVec3,
+    samples: &PathSamples,
+    rng: &mut Rng,
+) -> Option<DVec3> {
+    let models = &scene.models;
+    let gem = &scene.gems[g];
+    let spectral = stone_at_wavelengths(&mut path.spectral_stone, channels, scene, g);
+    let stone = spectral.map_or(&gem.stone, |s| &s.hero);
+    if let Some((_, state)) = path.inside {
+        let wavelengths = channels.wavelengths(scene);
+        beta.absorb(
+            &stone.absorb(models, state, ray.dir, t, &wavelengths),
+            -ray.dir,
+        );
+    }
+    let u = event_sample(samples, &mut path.events, rng);
+    let it = match path.inside {
+        Some((_, state)) => stone.from_inside(models, state, ray.dir, n, u),
+        None => stone.from_outside(models, ray.dir, n, u, beta.importance().as_ref()),
+    }?;
+    // A mirror reflection has the same direction at every wavelength.
+    let mirror = match path.inside {
+        Some((_, state)) => matches!((state, it.inside), (Inside::Iso, Some(Inside::Iso))),
+        None => it.inside.is_none(),
+    };
+    let matrices = match spectral {
+        Some(s) if path.secondaries => {
+            s.channel_matrices(models, &it, mirror, path.inside.is_some(), ray.dir, n)
+        }
+        _ => ChannelMatrices::Shared,
+    };
+    match &matrices {
+        ChannelMatrices::PerChannel(m) => beta.interact(&it, m, -ray.dir),
+        ChannelMatrices::Shared => beta.interact(&it, std::slice::from_ref(&it.mueller), -ray.dir),
+        ChannelMatrices::EndSecondaries => {
+            path.secondaries = false;
+            beta.terminate_secondary();
+            beta.interact(&it, std::slice::from_ref(&it.mueller), -ray.dir);
+        }
+    }
+    if it.inside.is_none() {
+        // A convex stone cannot be met again; a concave mesh can (its own queries step past
+        // the point just left).
+        path.skip_stone = gem.solid.is_convex().then_some(g);
+    }
+    path.inside = it.inside.map(|state| (g, state));
+    path.count_emission = true;
+    Some(it.dir)
+}
+
+/// A softbox's emission reaching the path along `dir`: unpolarized, or linearly polarized
+/// along the light's polarizing sheet.
+fn add_light<T: Transport>(
+    beta: &T,
+    l: &mut StokesCh,
+    light: &RectLight,
+    channels: &Channels,
+    dir: DVec3,
+) {
+    let radiance = channels.light(light);
+    match light.polarizer {
+        Some(axis) => {
+            let k = -dir;
+            let a = (axis - k * axis.dot(k)).normalize_or_zero();
+            if a != DVec3::ZERO {
+                beta.add_linear(l, radiance, a, k);
+            }
+        }
+        None => beta.add_unpolarized(l, radiance),
+    }
+}
+
+/// Next-event estimation at floor point `p`: one shadow ray to a point of each softbox, the
+/// stones treated as opaque.
+fn light_the_floor<T: Transport>(
+    scene: &Scene,
+    beta: &T,
+    l: &mut StokesCh,
+    p: DVec3,
+    albedo: DVec4,
+    channels: &Channels,
+    rng: &mut Rng,
+    stats: &mut PathStats,
+) {
+    for (i, light) in scene.lights.iter().enumerate() {
+        let q = light.sample(rng.next_f64(), rng.next_f64());
+        let d = q - p;
+        let dist2 = d.length_squared();
+        let wi = d / dist2.sqrt();
+        let cos_p = wi.z;
+        let cos_l = -wi.dot(light.normal);
+        if cos_p > 0.0 && cos_l > 0.0 && !occluded(scene, p, q, i) {
+            stats.segments += 1;
+            // A polarizing sheet passes half of the unpolarized radiance; the paper
+            // depolarizes what it reflects.
+            let sheet = if light.polarizer.is_some() { 0.5 } else { 1.0 };
+            let g = std::f64::consts::FRAC_1_PI * cos_p * cos_l * light.area / dist2 * sheet;
+            beta.add_unpolarized(l, albedo * channels.light(light) * g);
+        }
+    }
+}
+
+/// Russian roulette on the throughput alone (Arvo & Kirk, SIGGRAPH 1990; pbrt-v4 §13.1.4
+/// uses the same rule with a threshold of 1): a path carrying at least [`RR_THRESHOLD`] of
+/// its light always survives, a fainter one survives with probability
+/// throughput / [`RR_THRESHOLD`] and then carries [`RR_THRESHOLD`]. Returns false where the
+/// path ends.
+///
+/// Why 0.1 and not pbrt's 1: with 1, every absorbing stone's paths were culled from their
+/// fourth event on, and that culling was most of a spectral render's noise (on the Mitsuba
+/// comparison's stone at 16 spp the spectral relative error is 0.019 with 0.1, 0.044 with 1;
+/// 0.25 gives the same as 0.1), for 3–8 % more segments per path (docs/performance.md). A
+/// fixed survival cap (say 0.95) would instead multiply every survivor's weight by 1/0.95
+/// per bounce; in a clear high-index stone, which traps light by total internal reflection
+/// for hundreds of bounces, that makes the variance infinite (the stability sweep's white
+/// furnace at n = 3 shows it). Here a survivor's weight never exceeds [`RR_THRESHOLD`].
+fn survives_roulette<T: Transport>(beta: &mut T, rng: &mut Rng) -> bool {
+    let q = (beta.throughput().max_element() / RR_THRESHOLD).min(1.0);
+    if !(q > 0.0) || (q < 1.0 && rng.next_f64() >= q) {
+        return false;
+    }
+    if q < 1.0 {
+        beta.scale(1.0 / q);
+    }
+    true
 }
 
 /// Stone `g` at the path's wavelengths (spectral model only), from `cache` when that holds it.
@@ -441,59 +516,6 @@ fn stone_at_wavelengths<'a>(
         *cache = Some((g, scene.gems[g].stone.at_wavelengths(w)));
     }
     cache.as_ref().map(|(_, s)| s)
-}
-
-/// One chosen interface event with what per-channel matrices need.
-struct Event<'a> {
-    it: &'a Interaction,
-    spectral: Option<&'a SpectralStone>,
-    /// A mirror reflection (same direction at every wavelength).
-    mirror: bool,
-    /// The camera ray was inside the stone.
-    inside: bool,
-    d: DVec3,
-    n: DVec3,
-}
-
-/// Applies a chosen event to what the path carries.
-fn apply<T: Transport>(beta: &mut T, e: &Event, secondaries: &mut bool, models: &Models) {
-    let m = per_channel(e, secondaries, models, beta);
-    let ms = m
-        .as_ref()
-        .map_or(std::slice::from_ref(&e.it.mueller), |m| m.as_slice());
-    beta.interact(e.it, ms, -e.d);
-}
-
-/// The Mueller matrix of each channel for the chosen event, or `None` when all share the
-/// hero's (no dispersion). With dispersion a mirror reflection (same direction at every
-/// wavelength) gets each channel's own Fresnel matrix; any refraction separates the
-/// wavelengths, so the secondaries are terminated.
-fn per_channel<T: Transport>(
-    e: &Event,
-    secondaries: &mut bool,
-    models: &Models,
-    beta: &mut T,
-) -> Option<[Mueller; CHANNELS]> {
-    let (it, spectral, mirror, inside, d, n) = (e.it, e.spectral, e.mirror, e.inside, e.d, e.n);
-    let hero = it.mueller;
-    let s = spectral?;
-    if !*secondaries || !s.hero.dispersive() {
-        return None;
-    }
-    if mirror && !(models.crystal == CrystalModel::Full && s.hero.birefringent()) {
-        let at = |c: usize| {
-            Stone {
-                n_o: s.n_o[c],
-                n_e: s.n_e[c],
-                ..s.hero.clone()
-            }
-            .mirror_mueller(models, inside, d, n)
-        };
-        return Some([hero, at(1), at(2), at(3)]);
-    }
-    *secondaries = false;
-    beta.terminate_secondary();
-    None
 }
 
 #[cfg(test)]

@@ -25,19 +25,19 @@
 //! [`crate::optics::polarization`] exp(+iωt): Jones matrices from the first are conjugated
 //! before they become Mueller matrices (tested against the isotropic Fresnel matrices).
 
+mod crystal;
+mod spectral;
+
+pub use spectral::{ChannelMatrices, SpectralStone};
+
 use glam::{DVec3, DVec4};
 use num_complex::Complex64;
 
 use crate::optics::absorption;
-use crate::optics::dispersion::{IndexModel, LAMBDA_D_NM};
+use crate::optics::dispersion::IndexModel;
 use crate::optics::fresnel::{self, s_axis};
-use crate::optics::polarization::{
-    Jones, Mueller, diattenuator, jones_to_mueller, linear_retarder,
-};
-use crate::optics::uniaxial::{
-    CrystalMode, IncidentWave, InterfaceResult, Medium, Uniaxial, interface,
-};
-use crate::spectrum::PathSpectrum;
+use crate::optics::polarization::{Jones, Mueller, diattenuator, linear_retarder};
+use crate::optics::uniaxial::{CrystalMode, Uniaxial};
 
 /// How refraction in a crystal is modelled.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -96,15 +96,6 @@ pub struct Stone {
     pub dispersion: Option<(IndexModel, IndexModel)>,
     /// A thin plate: o and e are not split but recombine coherently (a retarder).
     pub coherent: bool,
-}
-
-/// The stone seen at four wavelengths: the hero's indices, per-channel absorption, and
-/// every channel's indices (to tell whether a refraction separates them).
-#[derive(Clone, Debug)]
-pub struct SpectralStone {
-    pub hero: Stone,
-    pub n_o: [f64; 4],
-    pub n_e: [f64; 4],
 }
 
 /// How much each polarization state arriving on the current segment would contribute at the
@@ -177,7 +168,7 @@ fn jones_from_solver(j: [[Complex64; 2]; 2]) -> Jones {
 
 /// The Mueller matrix for polarized transport; for scalar transport only its M₀₀ is ever
 /// read, and that is the unpolarized coefficient `m00` already at hand (Fresnel R or 1 − R).
-fn unless_scalar(models: &Models, m00: f64, mueller: impl FnOnce() -> Mueller) -> Mueller {
+fn mueller_for_transport(models: &Models, m00: f64, mueller: impl FnOnce() -> Mueller) -> Mueller {
     if models.polarized {
         mueller()
     } else {
@@ -226,47 +217,6 @@ impl Stone {
             dispersion: None,
             coherent: false,
         }
-    }
-
-    pub fn dispersive(&self) -> bool {
-        self.dispersion.is_some()
-    }
-
-    /// The stone at a path's wavelengths (hero first). Absorption comes from the RGB triples
-    /// through the smooth basis of [`crate::spectrum::rgb_basis`].
-    pub fn at_wavelengths(&self, spectrum: &PathSpectrum) -> SpectralStone {
-        let lambda_nm = &spectrum.wavelengths.lambda;
-        let shift = |m: &IndexModel, l: f64| m.n(l) - m.n(LAMBDA_D_NM);
-        let (n_o, n_e) = match &self.dispersion {
-            Some((mo, me)) => (
-                lambda_nm.map(|l| self.n_o + shift(mo, l)),
-                lambda_nm.map(|l| self.n_e + shift(me, l)),
-            ),
-            None => ([self.n_o; 4], [self.n_e; 4]),
-        };
-        let spec = |a: DVec4| DVec4::from(spectrum.absorption(a.truncate().to_array()));
-        SpectralStone {
-            hero: Stone {
-                n_o: n_o[0],
-                n_e: n_e[0],
-                alpha_o: spec(self.alpha_o),
-                alpha_e: spec(self.alpha_e),
-                ..self.clone()
-            },
-            n_o,
-            n_e,
-        }
-    }
-
-    /// Mueller matrix of the mirror reflection chosen for another wavelength's ray, at this
-    /// stone's own index: used for the secondary wavelengths, which share the mirror direction.
-    /// `inside`: the camera ray is inside (isotropic model only).
-    pub fn mirror_mueller(&self, models: &Models, inside: bool, d: DVec3, n_out: DVec3) -> Mueller {
-        let eta = self.isotropic_index(models.crystal);
-        let cos_o = (-d)
-            .dot(if inside { -n_out } else { n_out })
-            .clamp(0.0, 1.0);
-        fresnel::mueller_reflection(cos_o, if inside { 1.0 / eta } else { eta })
     }
 
     pub fn birefringent(&self) -> bool {
@@ -319,7 +269,7 @@ impl Stone {
                 Some(Interaction {
                     dir: t,
                     inside: Some(Inside::Iso),
-                    mueller: unless_scalar(models, 1.0 - r, || {
+                    mueller: mueller_for_transport(models, 1.0 - r, || {
                         fresnel::mueller_transmission(cos_in, 1.0 / eta)
                     }),
                     in_frame: frame(models, -t, n),
@@ -332,7 +282,9 @@ impl Stone {
                 Some(Interaction {
                     dir,
                     inside: None,
-                    mueller: unless_scalar(models, r, || fresnel::mueller_reflection(cos_o, eta)),
+                    mueller: mueller_for_transport(models, r, || {
+                        fresnel::mueller_reflection(cos_o, eta)
+                    }),
                     in_frame: frame(models, -dir, n),
                     out_frame,
                     weight: 1.0 / r.max(f64::MIN_POSITIVE),
@@ -365,7 +317,7 @@ impl Stone {
                 Some(Interaction {
                     dir: t,
                     inside: None,
-                    mueller: unless_scalar(models, 1.0 - r, || {
+                    mueller: mueller_for_transport(models, 1.0 - r, || {
                         fresnel::mueller_transmission(cos_air, 1.0 / eta)
                     }),
                     in_frame: frame(models, -t, n_in),
@@ -378,179 +330,15 @@ impl Stone {
                 Some(Interaction {
                     dir,
                     inside: Some(Inside::Iso),
-                    mueller: unless_scalar(models, r, || fresnel::mueller_reflection(cos_o, eta)),
+                    mueller: mueller_for_transport(models, r, || {
+                        fresnel::mueller_reflection(cos_o, eta)
+                    }),
                     in_frame: frame(models, -dir, n_in),
                     out_frame,
                     weight: 1.0 / r.max(f64::MIN_POSITIVE),
                 })
             }
         }
-    }
-
-    /// The time-reversed problem for a camera ray arriving from outside and the choice
-    /// probabilities of its branches: reflected, o, e.
-    ///
-    /// With an importance, the probabilities are a defensive half-and-half mixture of the
-    /// unpolarized fractions and those for the importance's (time-reversed, linear part of the)
-    /// polarization state, so no branch that can carry light ever gets probability zero.
-    fn reversed_outside(
-        &self,
-        d: DVec3,
-        n: DVec3,
-        importance: Option<&Importance>,
-    ) -> Option<(InterfaceResult, [f64; 3])> {
-        let rev = interface(
-            d,
-            n,
-            IncidentWave::Isotropic(1.0),
-            &Medium::Uniaxial(self.uniaxial()),
-        )?;
-        let f = rev.flux_fractions_stokes([1.0, 0.0, 0.0, 0.0]);
-        let mut p = [f[0] + f[1], f[2], f[3]];
-        if let Some(w) = importance.and_then(|w| w.reversed(-d, rev.s)) {
-            let g = rev.flux_fractions_stokes(w);
-            p = [
-                0.5 * (p[0] + g[0] + g[1]),
-                0.5 * (p[1] + g[2]),
-                0.5 * (p[2] + g[3]),
-            ];
-        }
-        Some((rev, p))
-    }
-
-    fn crystal_from_outside(
-        &self,
-        d: DVec3,
-        n: DVec3,
-        u: f64,
-        importance: Option<&Importance>,
-    ) -> Option<Interaction> {
-        let (rev, probs) = self.reversed_outside(d, n, importance)?;
-        let (b, p) = pick(&probs, u)?;
-        self.outside_branch(&rev, b, p)
-    }
-
-    /// The chosen branch of an event from outside, read off the time-reversed solution.
-    ///
-    /// The physical incident wave of each branch is the time reverse of one outgoing wave of
-    /// `rev`, and for a reciprocal medium (symmetric real ε: lossless uniaxial crystals and
-    /// air) the flux-normalised scattering matrix is symmetric, S_ij = S_ji, with each wave's
-    /// basis taken for the reversed wave (Lorentz reciprocity: R. J. Potton, "Reciprocity in
-    /// optics", Rep. Prog. Phys. 67 (2004) 717; the Stokes relations for an isotropic
-    /// interface are its simplest case; cited from memory, no section checked on this
-    /// machine, which is why the test below carries the proof). So the physical Jones matrix
-    /// is the transpose of the reversed one, with the sign flips of the (s, p) bases under
-    /// k → −k: s = normalize(k × ν), p = k̂ × s (module doc of [`crate::optics::uniaxial`];
-    /// the flips were derived from these definitions and confirmed by the test, which fails
-    /// for each other choice). A crystal eigenwave's own
-    /// sign only multiplies a one-column or one-row Jones matrix by ±1, which no Mueller matrix
-    /// sees. That saves the second 4×4 solve per event; the test
-    /// `reciprocal_branches_match_explicit_solves` checks the result against that solve.
-    fn outside_branch(&self, rev: &InterfaceResult, b: usize, p: f64) -> Option<Interaction> {
-        let z = Complex64::ZERO;
-        if b == 0 {
-            // The physical incident wave comes along −(mirror direction): its tangential
-            // vector and so its s are reversed, the p of each air wave is unchanged.
-            let dir = rev.modes[0].ray;
-            let (rs, rp) = (rev.modes[0].flux_row, rev.modes[1].flux_row);
-            let j = jones_from_solver([[rs[0], -rp[0]], [-rs[1], rp[1]]]);
-            let s = -rev.s;
-            return Some(Interaction {
-                dir,
-                inside: None,
-                mueller: jones_to_mueller(j),
-                in_frame: Frame::Basis(s),
-                out_frame: Frame::Basis(s),
-                weight: 1.0 / p,
-            });
-        }
-        let m = &rev.modes[b + 1];
-        let mode = if b == 1 {
-            CrystalMode::O
-        } else {
-            CrystalMode::E
-        };
-        // Crystal → air: s is shared with the reversed event, the outgoing air wave's p is
-        // the reversed incident p with k̂ reversed, hence −p.
-        let j = jones_from_solver([[m.flux_row[0], z], [-m.flux_row[1], z]]);
-        Some(Interaction {
-            dir: m.ray,
-            inside: Some(Inside::Mode { mode, k: m.k }),
-            mueller: jones_to_mueller(j),
-            in_frame: Frame::Mode,
-            out_frame: Frame::Basis(rev.s),
-            weight: 1.0 / p,
-        })
-    }
-
-    /// The time-reversed problem for a camera ray inside, in eigenwave `mode` with wave normal
-    /// `k`, and the choice probabilities of its branches: reflected o, reflected e, from air.
-    fn reversed_inside(
-        &self,
-        mode: CrystalMode,
-        k: DVec3,
-        n_out: DVec3,
-    ) -> Option<(InterfaceResult, [f64; 3])> {
-        let rev = interface(
-            k,
-            n_out,
-            IncidentWave::Crystal(self.uniaxial(), mode),
-            &Medium::Isotropic(1.0),
-        )?;
-        let f = rev.flux_fractions([Complex64::new(1.0, 0.0), Complex64::ZERO]);
-        Some((rev, [f[0], f[1], f[2] + f[3]]))
-    }
-
-    fn crystal_from_inside(
-        &self,
-        mode: CrystalMode,
-        k: DVec3,
-        n_out: DVec3,
-        u: f64,
-    ) -> Option<Interaction> {
-        let (rev, probs) = self.reversed_inside(mode, k, n_out)?;
-        let (b, p) = pick(&probs, u)?;
-        self.inside_branch(&rev, b, p)
-    }
-
-    /// The chosen branch of an event from inside, read off the time-reversed solution by
-    /// reciprocity, as in [`Self::outside_branch`].
-    fn inside_branch(&self, rev: &InterfaceResult, b: usize, p: f64) -> Option<Interaction> {
-        let z = Complex64::ZERO;
-        if b < 2 {
-            let rm = &rev.modes[b];
-            let from = if b == 0 {
-                CrystalMode::O
-            } else {
-                CrystalMode::E
-            };
-            // Eigenwave to eigenwave: a 1×1 Jones matrix, only |S|² = |S_rev|² matters.
-            let j = jones_from_solver([[rm.flux_row[0], z], [z, z]]);
-            return Some(Interaction {
-                dir: rm.ray,
-                inside: Some(Inside::Mode {
-                    mode: from,
-                    k: rm.k,
-                }),
-                mueller: jones_to_mueller(j),
-                in_frame: Frame::Mode,
-                out_frame: Frame::Mode,
-                weight: 1.0 / p,
-            });
-        }
-        // Air → crystal: s is shared with the reversed event, the incident air wave's p is the
-        // reversed transmitted p with k̂ reversed, hence −p.
-        let dir = rev.modes[2].ray;
-        let row = [rev.modes[2].flux_row[0], -rev.modes[3].flux_row[0]];
-        let j = jones_from_solver([row, [z, z]]);
-        Some(Interaction {
-            dir,
-            inside: None,
-            mueller: jones_to_mueller(j),
-            in_frame: Frame::Basis(rev.s),
-            out_frame: Frame::Mode,
-            weight: 1.0 / p,
-        })
     }
 
     /// Absorption along `dist` mm of a segment the camera ray travels along `d` inside the
@@ -619,130 +407,6 @@ impl Stone {
                 }
             }
         }
-    }
-}
-
-#[cfg(test)]
-impl Stone {
-    /// The branch with the physical problem solved explicitly (a second 4×4 solve): the
-    /// reference for the reciprocity shortcut of [`Self::outside_branch`].
-    pub(crate) fn outside_branch_solved(
-        &self,
-        rev: &InterfaceResult,
-        n: DVec3,
-        b: usize,
-        p: f64,
-    ) -> Option<Interaction> {
-        let x = self.uniaxial();
-        let crystal = Medium::Uniaxial(x);
-        if b == 0 {
-            let dir = rev.modes[0].ray;
-            let ph = interface(-dir, n, IncidentWave::Isotropic(1.0), &crystal)?;
-            let j = jones_from_solver([ph.modes[0].flux_row, ph.modes[1].flux_row]);
-            return Some(Interaction {
-                dir,
-                inside: None,
-                mueller: jones_to_mueller(j),
-                in_frame: Frame::Basis(ph.s),
-                out_frame: Frame::Basis(ph.s),
-                weight: 1.0 / p,
-            });
-        }
-        let m = &rev.modes[b + 1];
-        let mode = if b == 1 {
-            CrystalMode::O
-        } else {
-            CrystalMode::E
-        };
-        let ph = interface(
-            -m.k,
-            n,
-            IncidentWave::Crystal(x, mode),
-            &Medium::Isotropic(1.0),
-        )?;
-        let z = Complex64::ZERO;
-        let j = jones_from_solver([[ph.modes[2].flux_row[0], z], [ph.modes[3].flux_row[0], z]]);
-        Some(Interaction {
-            dir: m.ray,
-            inside: Some(Inside::Mode { mode, k: m.k }),
-            mueller: jones_to_mueller(j),
-            in_frame: Frame::Mode,
-            out_frame: Frame::Basis(ph.s),
-            weight: 1.0 / p,
-        })
-    }
-
-    /// Reference for [`Self::inside_branch`], with the second solve.
-    pub(crate) fn inside_branch_solved(
-        &self,
-        rev: &InterfaceResult,
-        mode: CrystalMode,
-        n_out: DVec3,
-        b: usize,
-        p: f64,
-    ) -> Option<Interaction> {
-        let x = self.uniaxial();
-        let crystal = Medium::Uniaxial(x);
-        let air = Medium::Isotropic(1.0);
-        let z = Complex64::ZERO;
-        // The wave towards the camera is `mode`: slot 0 (o) or 1 (e) of a crystal-side output.
-        let slot = |m: CrystalMode| if m == CrystalMode::O { 0 } else { 1 };
-        if b < 2 {
-            let rm = &rev.modes[b];
-            let from = if b == 0 {
-                CrystalMode::O
-            } else {
-                CrystalMode::E
-            };
-            let ph = interface(-rm.k, n_out, IncidentWave::Crystal(x, from), &air)?;
-            let j = jones_from_solver([[ph.modes[slot(mode)].flux_row[0], z], [z, z]]);
-            return Some(Interaction {
-                dir: rm.ray,
-                inside: Some(Inside::Mode {
-                    mode: from,
-                    k: rm.k,
-                }),
-                mueller: jones_to_mueller(j),
-                in_frame: Frame::Mode,
-                out_frame: Frame::Mode,
-                weight: 1.0 / p,
-            });
-        }
-        let dir = rev.modes[2].ray;
-        let ph: InterfaceResult = interface(-dir, n_out, IncidentWave::Isotropic(1.0), &crystal)?;
-        let row = ph.modes[2 + slot(mode)].flux_row;
-        let j = jones_from_solver([row, [z, z]]);
-        Some(Interaction {
-            dir,
-            inside: None,
-            mueller: jones_to_mueller(j),
-            in_frame: Frame::Basis(ph.s),
-            out_frame: Frame::Mode,
-            weight: 1.0 / p,
-        })
-    }
-
-    /// Every branch with a non-zero choice probability (tests only).
-    pub(crate) fn all_outside(&self, d: DVec3, n: DVec3) -> Vec<Interaction> {
-        let Some((rev, probs)) = self.reversed_outside(d, n, None) else {
-            return vec![];
-        };
-        let total: f64 = probs.iter().sum();
-        (0..3)
-            .filter(|&b| probs[b] > 0.0)
-            .filter_map(|b| self.outside_branch(&rev, b, probs[b] / total))
-            .collect()
-    }
-
-    pub(crate) fn all_inside(&self, mode: CrystalMode, k: DVec3, n_out: DVec3) -> Vec<Interaction> {
-        let Some((rev, probs)) = self.reversed_inside(mode, k, n_out) else {
-            return vec![];
-        };
-        let total: f64 = probs.iter().sum();
-        (0..3)
-            .filter(|&b| probs[b] > 0.0)
-            .filter_map(|b| self.inside_branch(&rev, b, probs[b] / total))
-            .collect()
     }
 }
 

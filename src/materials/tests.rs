@@ -1,4 +1,6 @@
+use super::crystal::{FROM_INSIDE, FROM_OUTSIDE};
 use super::*;
+use crate::optics::polarization::jones_to_mueller;
 use crate::optics::uniaxial::{IncidentWave, Medium, interface};
 use proptest::prelude::*;
 
@@ -332,15 +334,15 @@ proptest! {
         let d = DVec3::new(dx, dy, -1.0).normalize();
         let Some((rev, probs)) = stone.reversed_outside(d, DVec3::Z, None) else { return Ok(()) };
         for b in (0..3).filter(|&b| probs[b] > 0.0) {
-            let fast = stone.outside_branch(&rev, b, 0.5).expect("fast");
-            let Some(slow) = stone.outside_branch_solved(&rev, DVec3::Z, b, 0.5) else { continue };
+            let fast = stone.outside_branch(&rev, FROM_OUTSIDE[b], 0.5).expect("fast");
+            let Some(slow) = stone.outside_branch_solved(&rev, DVec3::Z, FROM_OUTSIDE[b], 0.5) else { continue };
             same_interaction(&fast, &slow).map_err(|e| TestCaseError::fail(format!("outside b={b}: {e}")))?;
             let Some(Inside::Mode { mode, k }) = fast.inside else { continue };
             let n_out = (fast.dir + DVec3::new(tx, ty, 0.0)).normalize();
             let Some((rin, pin)) = stone.reversed_inside(mode, k, n_out) else { continue };
             for bi in (0..3).filter(|&bi| pin[bi] > 0.0) {
-                let fast = stone.inside_branch(&rin, bi, 0.5).expect("fast");
-                let Some(slow) = stone.inside_branch_solved(&rin, mode, n_out, bi, 0.5) else { continue };
+                let fast = stone.inside_branch(&rin, FROM_INSIDE[bi], 0.5).expect("fast");
+                let Some(slow) = stone.inside_branch_solved(&rin, mode, n_out, FROM_INSIDE[bi], 0.5) else { continue };
                 same_interaction(&fast, &slow).map_err(|e| TestCaseError::fail(format!("inside b={bi}: {e}")))?;
             }
         }

@@ -36,9 +36,11 @@ impl InterfaceResult {
         &self.modes[2..]
     }
 
-    /// Mode of the given kind, if this event has it.
+    /// Mode of the given kind, if this event has it (a reflected S wave only when the light
+    /// comes from an isotropic medium, an O wave only in a crystal, …).
     pub fn mode(&self, kind: ModeKind) -> Option<&OutgoingMode> {
-        self.modes.iter().find(|m| m.kind == kind)
+        let m = &self.modes[kind.slot()];
+        (m.kind == kind).then_some(m)
     }
 
     /// Flux fractions of the four modes for incident Jones vector `jones` (sums to 1).

@@ -152,6 +152,34 @@ impl ModeKind {
         }
     }
 
+    /// Its place in [`super::InterfaceResult::modes`]: reflected S/O, reflected P/E,
+    /// transmitted S/O, transmitted P/E.
+    pub fn slot(self) -> usize {
+        use ModeKind::*;
+        match self {
+            ReflectedS | ReflectedO => 0,
+            ReflectedP | ReflectedE => 1,
+            TransmittedS | TransmittedO => 2,
+            TransmittedP | TransmittedE => 3,
+        }
+    }
+
+    /// The reflected crystal eigenwave `mode`.
+    pub fn reflected(mode: CrystalMode) -> Self {
+        match mode {
+            CrystalMode::O => ModeKind::ReflectedO,
+            CrystalMode::E => ModeKind::ReflectedE,
+        }
+    }
+
+    /// The transmitted crystal eigenwave `mode`.
+    pub fn transmitted(mode: CrystalMode) -> Self {
+        match mode {
+            CrystalMode::O => ModeKind::TransmittedO,
+            CrystalMode::E => ModeKind::TransmittedE,
+        }
+    }
+
     /// True for the two reflected kinds of either medium type.
     pub fn is_reflected(self) -> bool {
         use ModeKind::*;
