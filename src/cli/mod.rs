@@ -50,7 +50,8 @@ pub struct SceneArgs {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Render a scene to PNG (8-bit sRGB) or EXR (linear float).
+    /// Render a scene to PNG (8-bit sRGB, 16-bit with --png16) or EXR (linear float with the
+    /// Stokes channels).
     Render {
         #[command(flatten)]
         scene: SceneArgs,

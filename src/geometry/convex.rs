@@ -283,12 +283,12 @@ impl ConvexSolid {
 /// use SSE2 (the x86-64 baseline), which compares distances by cross-multiplying (one
 /// division per ray, not one per plane: a division's latency is that of four products), and
 /// branch-free lanes of [`LANES`] planes with selects, which vectorise well once AVX2 is
-/// allowed. Measured on this machine (docs/performance.md, 2026-12-13 session 3): lanes are
+/// allowed. Measured on this machine (docs/performance.md): lanes are
 /// 0.7–0.9× the scalar loop with the baseline target and 1.5–1.6× (enter) and 1.1× (exit) with
 /// `-C target-cpu=x86-64-v3`; so a build for AVX2 picks the lanes, every other build the
 /// scalar loop. Run-time dispatch is not worth a dependency: `multiversion` would need
 /// `unsafe` here, which this crate forbids, and `pulp` (safe) could at best give what a build
-/// for this machine's AVX-512 gives the whole renderer, ≤ 5 % (docs/performance.md, session 8).
+/// for this machine's AVX-512 gives the whole renderer, ≤ 5 % (docs/performance.md, "Tried and rejected").
 impl ConvexSolid {
     #[cfg(target_feature = "avx2")]
     fn enter_planes(&self, ray: &Ray, t_max: f64) -> Option<SurfaceHit> {

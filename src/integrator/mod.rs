@@ -125,7 +125,7 @@ fn occluded(scene: &Scene, p: DVec3, q: DVec3, target: usize) -> bool {
 /// the unit disk, by rejection from its square (exact; 4/π ≈ 1.27 tries on average), lifted to
 /// the hemisphere. The polar form r = √u₁, φ = 2πu₂ needs a sine and a cosine, and glibc's
 /// `sincos` (which saves and restores the rounding mode) was 1.4–2.3 % of a full-model render
-/// (docs/performance.md, session 7). After 64 rejections, (1 − π/4)⁶⁴ ≈ 10⁻⁴³, straight up.
+/// (docs/performance.md, "Tried and rejected"). After 64 rejections, (1 − π/4)⁶⁴ ≈ 10⁻⁴³, straight up.
 fn cosine_hemisphere(rng: &mut Rng) -> DVec3 {
     for _ in 0..64 {
         let x = 2.0 * rng.next_f64() - 1.0;
@@ -151,7 +151,7 @@ pub struct PathSamples {
 
 /// Stone events whose branch choice is stratified: the three coordinates of the pixel's
 /// four-dimensional sequence after the wavelengths'. The first event gives most of the gain
-/// (RGB error 0.0207 with it alone, 0.0180 with three; docs/performance.md, session 4).
+/// (RGB error 0.0207 with it alone, 0.0180 with three; docs/performance.md).
 pub const STRATIFIED_EVENTS: usize = 3;
 
 /// Russian roulette spares every path that still carries this fraction of its light.

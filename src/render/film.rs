@@ -8,9 +8,8 @@
 //! The film keeps its sums tile by tile, each tile's pixels in one buffer, so a finished wave
 //! replaces a tile's buffer by the new one instead of copying it into a row-major image, and
 //! an empty film holds no buffers at all: the first pass writes every sum once, on the thread
-//! that rendered its tile (before, the first 800×800 pass spent about 55 ms, a tenth of its
-//! time, faulting in and copying a 76 MB row-major film on one thread; docs/performance.md,
-//! session 4).
+//! that rendered its tile (a row-major film cost the first 800×800 pass about 55 ms, a tenth
+//! of its time, faulting in and copying 76 MB on one thread; docs/performance.md).
 
 use rayon::prelude::*;
 
@@ -105,7 +104,7 @@ pub struct Film {
     /// Tile buffers no longer read (a replaced wave's, or those of the film this one was
     /// recycled from), which the next wave writes into: their pages are already faulted in.
     /// A fresh 800×800 film is 77 MB, and faulting it in was about 35 ms of a first pass
-    /// (docs/performance.md, session 7). At most two films' worth: a wave's output and the
+    /// (docs/performance.md, "Film memory"). At most two films' worth: a wave's output and the
     /// one it replaced.
     spare: Vec<TileSums>,
     pub stats: WaveStats,
@@ -144,7 +143,7 @@ impl Film {
     /// Each pixel's sum times 1/spp, row-major from the top-left. One band of tiles per task
     /// on the current rayon pool: on one thread an 800×800 image took 10 ms, 27 ms with its
     /// 38 MB freshly faulted in, after every wave the viewer shows (docs/performance.md,
-    /// session 7).
+    /// "Film memory").
     fn means<const N: usize>(
         &self,
         sums: impl Fn(&TileSums) -> &[[f64; N]] + Sync,

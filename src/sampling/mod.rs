@@ -21,7 +21,7 @@
 /// coordinate (tested). Why not a rank-1 lattice (a golden-ratio recurrence per
 /// coordinate, tried first): its coordinates are stratified only as well as each step's
 /// continued fraction allows, and the four steps cannot all be good; on the Mitsuba
-/// comparison's stone it left 10–45 % more error than this (docs/performance.md, session 4).
+/// comparison's stone it left 10–45 % more error than this (docs/performance.md, "Tried and rejected").
 /// Written here rather than taken from the `sobol_burley` crate, which implements the same
 /// paper (with a later hash): that crate stops at 2¹⁶ samples per sequence and gives `f32`,
 /// while a progressive render here may run past 65 536 samples per pixel; this is forty

@@ -2,9 +2,9 @@
 //!
 //! A spectral path turns RGB inputs into spectra (the dome and softboxes it reaches, the floor's
 //! albedo, a stone's absorption) and its result into linear sRGB. Each of those evaluates the
-//! RGB basis, D65 or the colour-matching functions at the same four wavelengths; before this
-//! module every conversion re-evaluated them (the profile of the Mitsuba comparison's spectral
-//! render spent 12 % in `rgb_basis` and 12 % in `to_xyz`, docs/performance.md, session 4).
+//! RGB basis, D65 or the colour-matching functions at the same four wavelengths; evaluated by
+//! each conversion, they were a quarter of the Mitsuba comparison's spectral render (12 % in
+//! `rgb_basis` and 12 % in `to_xyz`, docs/performance.md).
 //! [`PathSpectrum`] evaluates them once per path. The conversions give the values of
 //! [`rgb_reflectance_to_spectrum`](super::rgb_reflectance_to_spectrum),
 //! [`rgb_absorption_to_spectrum`](super::rgb_absorption_to_spectrum) and

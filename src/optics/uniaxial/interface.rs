@@ -140,7 +140,7 @@ pub(super) fn mode_pair<A: Amp>(
 /// q·row 0 − row 3 and −n·row 1 − (q/n)·row 2, with the crystal's columns real. Same
 /// elimination, same pivots, so the same answers to rounding (tested); a TIR event was the
 /// dearest interface event of a full-model render, at about 3 700 instructions in complex
-/// arithmetic throughout (docs/performance.md, session 6).
+/// arithmetic throughout (docs/performance.md).
 fn solve_tir(
     f: &Frame,
     x: &Uniaxial,

@@ -68,7 +68,7 @@ pub(super) fn solve4<A: Amp>(mut m: [[A; 4]; 4], mut b: [[A; 4]; 2]) -> Option<[
 /// are zero up to rounding are dropped: the answers agree with [`solve4`]'s to rounding
 /// (tested). It takes about 650 instructions per call where the general elimination took
 /// about 1 650 (a full-model path lost 1 000 of its 15 500); the interface problem was the
-/// largest single cost of a full-model render (docs/performance.md, session 5).
+/// largest single cost of a full-model render (docs/performance.md, "Throughput per model").
 pub(super) fn solve_isotropic_block<A: Amp>(
     m: &[[A; 4]; 4],
     b: &[[A; 4]; 2],
