@@ -7,6 +7,7 @@
 
 pub mod bound;
 pub mod chart;
+pub mod clean;
 pub mod metrics;
 pub mod plot;
 pub mod reference;

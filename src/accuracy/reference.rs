@@ -128,3 +128,112 @@ pub fn render_halves(
         exposure_ev,
     })
 }
+
+/// The file format of a cached reference: a magic line, the size, samples, noise figures and
+/// render time, then the Stokes image as little-endian `f32`. A cache, not an exchange format:
+/// a file that does not read back exactly is rendered again.
+const CACHE_MAGIC: &[u8; 8] = b"GSREF01\n";
+
+impl Reference {
+    fn to_bytes(&self) -> Vec<u8> {
+        let mut b = Vec::with_capacity(64 + self.stokes.len() * 48);
+        b.extend_from_slice(CACHE_MAGIC);
+        b.extend_from_slice(&self.width.to_le_bytes());
+        b.extend_from_slice(&self.height.to_le_bytes());
+        b.extend_from_slice(&self.spp.to_le_bytes());
+        for v in [
+            self.noise_rel_rmse,
+            self.noise_delta_e,
+            self.noise_rms_delta_e,
+            self.seconds,
+        ] {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        for p in &self.stokes {
+            for v in p {
+                b.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        b
+    }
+
+    /// Reads a cached reference of `desc`; None when the bytes are not one of its size.
+    fn from_bytes(bytes: &[u8], desc: &SceneDesc) -> Option<Self> {
+        let rest = bytes.strip_prefix(CACHE_MAGIC)?;
+        let (head, image) = rest.split_at_checked(12 + 32)?;
+        let u = |i: usize| u32::from_le_bytes(head[i..i + 4].try_into().unwrap_or_default());
+        let f = |i: usize| f64::from_le_bytes(head[i..i + 8].try_into().unwrap_or_default());
+        let (width, height, spp) = (u(0), u(4), u(8));
+        if (width, height) != (desc.render.width, desc.render.height)
+            || image.len() != width as usize * height as usize * 48
+        {
+            return None;
+        }
+        let stokes: Vec<PixelStokes> = image
+            .chunks_exact(48)
+            .map(|p| {
+                std::array::from_fn(|i| {
+                    f32::from_le_bytes(p[4 * i..4 * i + 4].try_into().unwrap_or_default())
+                })
+            })
+            .collect();
+        let polarizer_deg = desc.effective().camera.polarizer_deg;
+        let exposure_ev = desc.render.exposure_ev;
+        let field = metrics::DeltaEField::new(
+            &colour(&stokes, polarizer_deg),
+            width as usize,
+            height as usize,
+            metrics::DISPLAY_SAMPLES_PER_DEGREE,
+            exposure_ev,
+        )
+        .ok()?;
+        Some(Reference {
+            width,
+            height,
+            spp,
+            stokes,
+            noise_rel_rmse: f(12),
+            noise_delta_e: f(20),
+            noise_rms_delta_e: f(28),
+            field,
+            seconds: f(36),
+            polarizer_deg,
+            exposure_ev,
+        })
+    }
+}
+
+/// A reference of `desc` as it stands (its own models, not the full model: what is measured
+/// is how fast noise goes, not a model's bias) with `spp` samples, from the cache folder
+/// `dir` when one was rendered before for the same scene, sample count and binary.
+///
+/// The key hashes the scene's TOML, `spp` and the running executable's bytes, so a rebuilt
+/// renderer never compares against another renderer's reference.
+pub fn cached_halves(
+    desc: &SceneDesc,
+    spp: u32,
+    pool: &rayon::ThreadPool,
+    dir: &std::path::Path,
+) -> Result<(Reference, bool), String> {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    toml::to_string(desc)
+        .map_err(|e| e.to_string())?
+        .hash(&mut h);
+    spp.hash(&mut h);
+    let exe = std::env::current_exe()
+        .and_then(std::fs::read)
+        .map_err(|e| format!("cannot read the running binary to key the cache: {e}"))?;
+    exe.hash(&mut h);
+    let path = dir.join(format!("reference-{:016x}.bin", h.finish()));
+    if let Some(r) = std::fs::read(&path)
+        .ok()
+        .and_then(|b| Reference::from_bytes(&b, desc))
+    {
+        return Ok((r, true));
+    }
+    let r = render_halves(desc, spp, pool)?;
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    crate::io::write_atomic(&path, &r.to_bytes()).map_err(|e| e.to_string())?;
+    Ok((r, false))
+}

@@ -12,6 +12,7 @@ use crate::integrator::PathStats;
 use crate::render::{Budget, Film, film, output, progressive, render_film};
 use crate::scene::{self, Scene, load_desc};
 
+mod clean;
 mod mesh_export;
 
 #[derive(Parser, Debug)]
@@ -168,6 +169,17 @@ pub enum Command {
         /// re-renders at the least.
         #[arg(long)]
         split: bool,
+        /// Instead: time to a clean image. From a cold restart, the seconds until the image
+        /// the viewer shows reaches RMS S-CIELAB ΔE2000 < 1 and relative RMSE < 2 % against
+        /// a converged reference of the same scene (rendered once, then cached).
+        #[arg(long)]
+        clean: bool,
+        /// With --clean: samples per pixel of the reference.
+        #[arg(long, default_value_t = 256)]
+        reference_spp: u32,
+        /// With --clean: give up after this much render time per sampler (seconds).
+        #[arg(long, default_value_t = 120.0)]
+        max_seconds: f64,
     },
 }
 
@@ -185,10 +197,19 @@ pub fn main() -> ExitCode {
         }) => render_cmd(&scene, &out, spp, time, quiet, png16),
         Some(Command::Bench {
             scene,
+            json,
+            clean: true,
+            reference_spp,
+            max_seconds,
+            ..
+        }) => clean::clean_cmd(&scene, json, reference_spp, max_seconds),
+        Some(Command::Bench {
+            scene,
             spp,
             json,
             bound,
             split,
+            ..
         }) => bench_cmd(&scene, spp, json, bound, split),
         Some(Command::Reference { scene, out, spp }) => reference_cmd(&scene, &out, spp),
         Some(Command::Design { scene, out }) => design_cmd(&scene, &out),

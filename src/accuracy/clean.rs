@@ -1,0 +1,179 @@
+//! Time to a clean image: from a cold restart, how long until the image the viewer shows
+//! reaches RMS S-CIELAB ΔE2000 < 1 (and relative RMSE < 2 %) against a converged reference
+//! of the same scene. This is what a person waits for after moving a slider, so it is the
+//! project's headline speed figure (`gemscope bench SCENE --clean`).
+//!
+//! The reference is rendered from other seeds, so its own noise adds to every measured
+//! error: the squares add (`metrics::DeltaEField` is a quadratic form), and the reference's
+//! noise, known from its two halves, is subtracted, as the chart does. The clock runs while
+//! the film renders and while its mean is taken (the viewer needs that mean to show anything);
+//! it stops while the error is measured.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+
+use crate::render::film::{self, Film};
+use crate::render::output::colour;
+use crate::render::progressive::{self, Budget};
+use crate::scene::Scene;
+
+use super::metrics::{self, MetricError};
+use super::reference::Reference;
+
+/// What counts as clean.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Thresholds {
+    /// RMS linearised S-CIELAB ΔE2000 (1: a difference at the edge of visibility).
+    pub delta_e: f64,
+    /// Relative RMSE of linear radiance.
+    pub rel_rmse: f64,
+}
+
+impl Default for Thresholds {
+    fn default() -> Self {
+        Self {
+            delta_e: 1.0,
+            rel_rmse: 0.02,
+        }
+    }
+}
+
+/// One checkpoint of a converging render.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Checkpoint {
+    pub seconds: f64,
+    pub spp: u32,
+    /// Error against the truth: the reference's own noise taken off.
+    pub rms_delta_e: f64,
+    pub rel_rmse: f64,
+}
+
+/// How one way of rendering converged.
+#[derive(Clone, Debug, Serialize)]
+pub struct Convergence {
+    /// Seconds until the RMS ΔE fell below the threshold (None: not within the time limit).
+    pub delta_e_s: Option<f64>,
+    pub delta_e_spp: Option<u32>,
+    /// Seconds until the relative RMSE fell below its threshold.
+    pub rel_rmse_s: Option<f64>,
+    pub rel_rmse_spp: Option<u32>,
+    pub checkpoints: Vec<Checkpoint>,
+}
+
+/// Errors of `shown` (linear colour) against the reference, with its noise taken off.
+fn error(reference: &Reference, shown: &[[f32; 3]]) -> Result<(f64, f64), MetricError> {
+    let truth = reference.colour();
+    let d2 = reference.field.mean_square(shown, &truth)?;
+    let rel = metrics::rel_rmse(shown, &truth)?;
+    let rms = (d2 - reference.noise_rms_delta_e.powi(2)).max(0.0).sqrt();
+    let rel = (rel * rel - reference.noise_rel_rmse.powi(2))
+        .max(0.0)
+        .sqrt();
+    Ok((rms, rel))
+}
+
+/// Renders `scene` as the viewer does after a restart (the preview ladder, then waves of the
+/// viewer's schedule), measuring the error after every wave, until both thresholds are met or
+/// `limit` of render time has passed.
+pub fn converge(
+    scene: &Scene,
+    reference: &Reference,
+    thresholds: Thresholds,
+    limit: Duration,
+    pool: &rayon::ThreadPool,
+) -> Result<Convergence, String> {
+    let polarizer = reference.polarizer_deg;
+    let start = Instant::now();
+    let mut stats = crate::integrator::PathStats::default();
+    for block in crate::render::SessionOptions::default().ladder {
+        pool.install(|| film::preview(scene, block.max(2), &mut stats));
+    }
+    let mut clock = start.elapsed();
+    let mut out = Convergence {
+        delta_e_s: None,
+        delta_e_spp: None,
+        rel_rmse_s: None,
+        rel_rmse_spp: None,
+        checkpoints: Vec::new(),
+    };
+    let mut failure = None;
+    let done = AtomicBool::new(false);
+    let mut film = Film::new(scene.width, scene.height);
+    let mut wave_start = Instant::now();
+    progressive::render(
+        scene,
+        &mut film,
+        Budget::Samples(u32::MAX),
+        progressive::WAVE_CAP,
+        pool,
+        &|| done.load(Ordering::Relaxed),
+        |f| {
+            let stokes = pool.install(|| f.mean());
+            clock += wave_start.elapsed();
+            let seconds = clock.as_secs_f64();
+            match error(reference, &colour(&stokes, polarizer)) {
+                Ok((rms_delta_e, rel_rmse)) => {
+                    out.checkpoints.push(Checkpoint {
+                        seconds,
+                        spp: f.spp,
+                        rms_delta_e,
+                        rel_rmse,
+                    });
+                    if out.delta_e_s.is_none() && rms_delta_e < thresholds.delta_e {
+                        out.delta_e_s = Some(seconds);
+                        out.delta_e_spp = Some(f.spp);
+                    }
+                    if out.rel_rmse_s.is_none() && rel_rmse < thresholds.rel_rmse {
+                        out.rel_rmse_s = Some(seconds);
+                        out.rel_rmse_spp = Some(f.spp);
+                    }
+                }
+                Err(e) => failure = Some(e.to_string()),
+            }
+            let met = out.delta_e_s.is_some() && out.rel_rmse_s.is_some();
+            if met || failure.is_some() || clock >= limit {
+                done.store(true, Ordering::Relaxed);
+            }
+            wave_start = Instant::now();
+        },
+    );
+    match failure {
+        Some(e) => Err(e),
+        None => Ok(out),
+    }
+}
+
+/// Report of `gemscope bench --clean`.
+#[derive(Clone, Debug, Serialize)]
+pub struct CleanReport {
+    pub threshold_delta_e: f64,
+    pub threshold_rel_rmse: f64,
+    /// Today's sampler, raw image: seconds to ΔE < threshold.
+    pub uniform_s: Option<f64>,
+    /// What the viewer shows by default.
+    pub viewer_s: Option<f64>,
+    /// uniform_s / viewer_s.
+    pub viewer_speedup: Option<f64>,
+    pub reference_spp: u32,
+    pub reference_noise_rms_delta_e: f64,
+    pub uniform: Convergence,
+}
+
+impl CleanReport {
+    pub fn new(thresholds: Thresholds, reference: &Reference, uniform: Convergence) -> Self {
+        // The viewer shows the uniform sampler's raw image.
+        let viewer_s = uniform.delta_e_s;
+        Self {
+            threshold_delta_e: thresholds.delta_e,
+            threshold_rel_rmse: thresholds.rel_rmse,
+            uniform_s: uniform.delta_e_s,
+            viewer_s,
+            viewer_speedup: uniform.delta_e_s.zip(viewer_s).map(|(u, v)| u / v),
+            reference_spp: reference.spp,
+            reference_noise_rms_delta_e: reference.noise_rms_delta_e,
+            uniform,
+        }
+    }
+}

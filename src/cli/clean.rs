@@ -1,0 +1,87 @@
+//! `gemscope bench SCENE --clean`: time to a clean image ([`crate::accuracy::clean`]).
+
+use std::time::Duration;
+
+use anyhow::Result;
+
+use super::{SceneArgs, pool, scene_from_args};
+use crate::accuracy::clean::{self, CleanReport, Thresholds};
+use crate::accuracy::reference;
+
+/// Where cached references live: `$GEMSCOPE_CACHE_DIR`, else the platform's cache folder
+/// (`~/.cache/gemscope` on Linux), else `target/gemscope-cache`.
+fn cache_dir() -> std::path::PathBuf {
+    if let Some(d) = std::env::var_os("GEMSCOPE_CACHE_DIR") {
+        return d.into();
+    }
+    dirs::cache_dir().map_or_else(
+        || std::path::PathBuf::from("target/gemscope-cache"),
+        |d| d.join("gemscope"),
+    )
+}
+
+pub(super) fn clean_cmd(
+    args: &SceneArgs,
+    json: bool,
+    reference_spp: u32,
+    max_seconds: f64,
+) -> Result<()> {
+    if !(max_seconds.is_finite() && (0.1..=3600.0).contains(&max_seconds)) {
+        anyhow::bail!("--max-seconds must be 0.1 to 3600");
+    }
+    if !(2..=1 << 20).contains(&reference_spp) {
+        anyhow::bail!("--reference-spp must be 2 to 1048576");
+    }
+    let scene = scene_from_args(args)?;
+    let pool = pool(args.threads)?;
+    let dir = cache_dir();
+    if !json {
+        eprintln!(
+            "reference: {} spp of {} ({}×{}), cached in {}",
+            reference_spp,
+            args.scene.display(),
+            scene.width,
+            scene.height,
+            dir.display()
+        );
+    }
+    let (reference, cached) = reference::cached_halves(&scene.desc, reference_spp, &pool, &dir)
+        .map_err(anyhow::Error::msg)?;
+    if !json {
+        eprintln!(
+            "reference {} (its own noise: RMS ΔE {:.3}, rel. RMSE {:.4})",
+            if cached {
+                "read from the cache"
+            } else {
+                "rendered"
+            },
+            reference.noise_rms_delta_e,
+            reference.noise_rel_rmse
+        );
+    }
+    let thresholds = Thresholds::default();
+    let limit = Duration::from_secs_f64(max_seconds);
+    let uniform = clean::converge(&scene, &reference, thresholds, limit, &pool)
+        .map_err(anyhow::Error::msg)?;
+    let report = CleanReport::new(thresholds, &reference, uniform);
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({ "clean": report }))?
+        );
+    } else {
+        let s = |v: Option<f64>| v.map_or("not reached".into(), |v| format!("{v:.2} s"));
+        println!(
+            "time to RMS ΔE < {}: uniform {}, viewer {}",
+            thresholds.delta_e,
+            s(report.uniform_s),
+            s(report.viewer_s)
+        );
+        println!(
+            "time to rel. RMSE < {}: uniform {}",
+            thresholds.rel_rmse,
+            s(report.uniform.rel_rmse_s)
+        );
+    }
+    Ok(())
+}
