@@ -582,40 +582,78 @@ pub struct BenchReport {
 fn bench_cmd(args: &SceneArgs, spp: u32, json: bool, bound: bool, split: bool) -> Result<()> {
     let scene = scene_from_args(args)?;
     let pool = pool(args.threads)?;
+    let (report, p) = bench_report(args, &scene, &pool, spp, bound, split);
+    if json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print_bench(&report, &p, bound);
+    }
+    Ok(())
+}
+
+/// Milliseconds to the viewer's first frames.
+struct FirstFrames {
+    /// The 8×8 preview, after one warm-up preview.
+    preview_ms: f64,
+    /// The first 1-spp pass on a fresh film.
+    first_pass_ms: f64,
+    /// The first 1-spp pass on a film recycled from that one.
+    restart_pass_ms: f64,
+}
+
+fn time_first_frames(scene: &Scene, pool: &rayon::ThreadPool) -> FirstFrames {
     let mut st = PathStats::default();
     // Warm up caches and the pool once.
-    pool.install(|| film::preview(&scene, 16, &mut st));
+    pool.install(|| film::preview(scene, 16, &mut st));
     let t = Instant::now();
-    pool.install(|| film::preview(&scene, 8, &mut st));
+    pool.install(|| film::preview(scene, 8, &mut st));
     let preview_ms = t.elapsed().as_secs_f64() * 1e3;
     let t = Instant::now();
-    let first = render_film(&scene, 1, &pool);
+    let first = render_film(scene, 1, pool);
     let first_pass_ms = t.elapsed().as_secs_f64() * 1e3;
     let t = Instant::now();
     let mut again = first.recycle(scene.width, scene.height);
-    pool.install(|| again.add_wave(&scene, 1, &|| false));
+    pool.install(|| again.add_wave(scene, 1, &|| false));
     let restart_pass_ms = t.elapsed().as_secs_f64() * 1e3;
     drop(again);
+    FirstFrames {
+        preview_ms,
+        first_pass_ms,
+        restart_pass_ms,
+    }
+}
+
+/// Times the first frames, then an `spp` render (and, when asked, the kernel bound and the
+/// pass split); the report with the render's path counts.
+fn bench_report(
+    args: &SceneArgs,
+    scene: &Scene,
+    pool: &rayon::ThreadPool,
+    spp: u32,
+    bound: bool,
+    split: bool,
+) -> (BenchReport, PathStats) {
+    let first = time_first_frames(scene, pool);
     let t = Instant::now();
-    let film = render_film(&scene, spp.max(1), &pool);
+    let film = render_film(scene, spp.max(1), pool);
     let seconds = t.elapsed().as_secs_f64();
     let p = film.stats.paths;
     let threads = pool.current_num_threads();
     // After the render, so the timing loops do not share the cores with it.
     let kernel_bound = bound
-        .then(|| crate::accuracy::bound::measure(&scene, threads, 0.3))
+        .then(|| crate::accuracy::bound::measure(scene, threads, 0.3))
         .flatten()
         .map(|b| b.with_counts(&p));
-    let split = split.then(|| crate::accuracy::bound::split_pass(&scene));
+    let split = split.then(|| crate::accuracy::bound::split_pass(scene));
     let segments_per_s = p.segments as f64 / seconds;
     let report = BenchReport {
         scene: args.scene.display().to_string(),
         width: scene.width,
         height: scene.height,
         threads,
-        preview_ms,
-        first_pass_ms,
-        restart_pass_ms,
+        preview_ms: first.preview_ms,
+        first_pass_ms: first.first_pass_ms,
+        restart_pass_ms: first.restart_pass_ms,
         spp: film.spp,
         seconds,
         paths_per_s: p.paths as f64 / seconds,
@@ -627,63 +665,75 @@ fn bench_cmd(args: &SceneArgs, spp: u32, json: bool, bound: bool, split: bool) -
             .map(|b| segments_per_s / b),
         split,
     };
-    if json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
-    } else {
-        println!("scene            {}", report.scene);
-        println!(
-            "image            {}×{}, {} threads",
-            report.width, report.height, report.threads
-        );
-        println!("preview (8×8)    {:.1} ms", report.preview_ms);
-        println!(
-            "first 1-spp pass {:.1} ms ({:.1} ms after a restart)",
-            report.first_pass_ms, report.restart_pass_ms
-        );
-        println!(
-            "throughput       {:.3} Mpaths/s, {:.3} Msegments/s ({:.2} segments/path) over {} spp in {:.2} s",
-            report.paths_per_s / 1e6,
-            report.segments_per_s / 1e6,
-            report.segments_per_path,
-            report.spp,
-            report.seconds
-        );
-        if let Some(b) = report.kernel_bound {
-            println!(
-                "kernels (1 thread) exit {:.0} ns + inside event {:.0} ns; enter {:.0} ns + outside event {:.0} ns",
-                b.exit_ns, b.inside_event_ns, b.enter_ns, b.outside_event_ns
-            );
-            println!(
-                "stone segments   {} inside, {} entering, of {} segments",
-                p.stone_inner, p.stone_entries, p.segments
-            );
-            println!(
-                "kernel bound     {:.3} Msegments/s for this render's kernel counts on {} threads ({:.3} if every segment were inside a stone)",
-                b.segments_per_s.unwrap_or(f64::NAN) / 1e6,
-                b.threads,
-                b.crystal_segments_per_s / 1e6
-            );
-            if let Some(f) = report.fraction_of_bound {
-                println!(
-                    "fraction         the renderer reaches {:.0} % of the bound",
-                    100.0 * f
-                );
-            }
-        } else if bound {
-            println!("kernel bound     no camera ray meets a stone");
-        }
-        if let Some(s) = report.split {
-            println!(
-                "split (1 thread) {} samples met a stone, {:.0} ns each; {} others, {:.0} ns each",
-                s.stone_samples, s.stone_ns_per_sample, s.other_samples, s.other_ns_per_sample
-            );
-            println!(
-                "                 the stone's samples are {:.0} % of the pass: alone, {:.1} ms on {} threads",
-                100.0 * s.stone_share(),
-                s.stone_only_pass_ms(report.threads),
-                report.threads
-            );
-        }
+    (report, p)
+}
+
+/// The report as text; `bound` says whether `--bound` was asked for.
+fn print_bench(report: &BenchReport, p: &PathStats, bound: bool) {
+    println!("scene            {}", report.scene);
+    println!(
+        "image            {}×{}, {} threads",
+        report.width, report.height, report.threads
+    );
+    println!("preview (8×8)    {:.1} ms", report.preview_ms);
+    println!(
+        "first 1-spp pass {:.1} ms ({:.1} ms after a restart)",
+        report.first_pass_ms, report.restart_pass_ms
+    );
+    println!(
+        "throughput       {:.3} Mpaths/s, {:.3} Msegments/s ({:.2} segments/path) over {} spp in {:.2} s",
+        report.paths_per_s / 1e6,
+        report.segments_per_s / 1e6,
+        report.segments_per_path,
+        report.spp,
+        report.seconds
+    );
+    if let Some(b) = report.kernel_bound {
+        print_kernel_bound(report, &b, p);
+    } else if bound {
+        println!("kernel bound     no camera ray meets a stone");
     }
-    Ok(())
+    if let Some(s) = report.split {
+        print_split(report, &s);
+    }
+}
+
+fn print_kernel_bound(
+    report: &BenchReport,
+    b: &crate::accuracy::bound::KernelBound,
+    p: &PathStats,
+) {
+    println!(
+        "kernels (1 thread) exit {:.0} ns + inside event {:.0} ns; enter {:.0} ns + outside event {:.0} ns",
+        b.exit_ns, b.inside_event_ns, b.enter_ns, b.outside_event_ns
+    );
+    println!(
+        "stone segments   {} inside, {} entering, of {} segments",
+        p.stone_inner, p.stone_entries, p.segments
+    );
+    println!(
+        "kernel bound     {:.3} Msegments/s for this render's kernel counts on {} threads ({:.3} if every segment were inside a stone)",
+        b.segments_per_s.unwrap_or(f64::NAN) / 1e6,
+        b.threads,
+        b.crystal_segments_per_s / 1e6
+    );
+    if let Some(f) = report.fraction_of_bound {
+        println!(
+            "fraction         the renderer reaches {:.0} % of the bound",
+            100.0 * f
+        );
+    }
+}
+
+fn print_split(report: &BenchReport, s: &crate::accuracy::bound::PassSplit) {
+    println!(
+        "split (1 thread) {} samples met a stone, {:.0} ns each; {} others, {:.0} ns each",
+        s.stone_samples, s.stone_ns_per_sample, s.other_samples, s.other_ns_per_sample
+    );
+    println!(
+        "                 the stone's samples are {:.0} % of the pass: alone, {:.1} ms on {} threads",
+        100.0 * s.stone_share(),
+        s.stone_only_pass_ms(report.threads),
+        report.threads
+    );
 }
