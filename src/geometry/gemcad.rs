@@ -25,6 +25,8 @@
 //! convention we could not verify: a chiral design may come out mirrored.
 
 use std::fmt;
+use std::iter::Peekable;
+use std::str::SplitWhitespace;
 
 use glam::DVec3;
 
@@ -99,91 +101,11 @@ pub fn parse(text: &str) -> Result<Design, AscError> {
         let Some(first) = toks.peek().copied() else {
             continue;
         };
-        match first {
-            "g" => {
-                toks.next();
-                let gear = toks
-                    .next()
-                    .ok_or_else(|| err(line, "gear line without a tooth count"))?;
-                let gear = number(gear, line, "gear")?;
-                if gear == 0.0 || gear.fract() != 0.0 || gear.abs() > 10_000.0 {
-                    return Err(err(
-                        line,
-                        format!("gear {gear} must be a non-zero whole number"),
-                    ));
-                }
-                design.gear = gear as i64;
-                if let Some(o) = toks.next() {
-                    design.offset = number(o, line, "gear offset")?;
-                }
-                continue;
-            }
-            "I" => {
-                toks.next();
-                let n = toks
-                    .next()
-                    .ok_or_else(|| err(line, "index line without a value"))?;
-                let n = number(n, line, "refractive index")?;
-                if !(1.0..=5.0).contains(&n) {
-                    return Err(err(line, format!("refractive index {n} is outside 1–5")));
-                }
-                design.index_of_refraction = Some(n);
-                continue;
-            }
-            "H" | "F" => {
-                design.headers.push(raw.trim()[1..].trim().to_string());
-                continue;
-            }
-            "y" => continue,
-            t if i == 0 && t.eq_ignore_ascii_case("gemcad") => continue,
-            _ => {}
+        if header_record(&mut design, first, &mut toks, raw, i)? {
+            continue;
         }
         // Tier records, possibly continuing the previous line's index list.
-        while let Some(tok) = toks.next() {
-            match tok {
-                "a" => {
-                    if let Some(t) = current.take() {
-                        design.tiers.push(t);
-                    }
-                    let a = toks
-                        .next()
-                        .ok_or_else(|| err(line, "tier without an angle"))?;
-                    let d = toks
-                        .next()
-                        .ok_or_else(|| err(line, "tier without a distance"))?;
-                    let angle_deg = number(a, line, "tier angle")?;
-                    if angle_deg.abs() > 90.0 + 1e-9 {
-                        return Err(err(line, format!("tier angle {angle_deg}° is beyond ±90°")));
-                    }
-                    current = Some(Tier {
-                        angle_deg,
-                        distance: number(d, line, "tier distance")?,
-                        indices: Vec::new(),
-                        name: None,
-                        instructions: None,
-                    });
-                }
-                "n" => {
-                    let t = current
-                        .as_mut()
-                        .ok_or_else(|| err(line, "a name before any tier"))?;
-                    t.name = toks.next().map(str::to_string);
-                }
-                "G" => {
-                    let t = current
-                        .as_mut()
-                        .ok_or_else(|| err(line, "instructions before any tier"))?;
-                    let rest: Vec<&str> = toks.by_ref().collect();
-                    t.instructions = Some(rest.join(" "));
-                }
-                other => {
-                    let t = current.as_mut().ok_or_else(|| {
-                        err(line, format!("unexpected `{other}` before any tier"))
-                    })?;
-                    t.indices.push(number(other, line, "gear index")?);
-                }
-            }
-        }
+        tier_records(&mut design.tiers, &mut current, toks, line)?;
     }
     if let Some(t) = current.take() {
         design.tiers.push(t);
@@ -201,6 +123,120 @@ pub fn parse(text: &str) -> Result<Design, AscError> {
         ));
     }
     Ok(design)
+}
+
+/// Reads line `i` (0-based) into `design` if it is a whole-line record (gear, index, header or
+/// footnote, symmetry, the first line's program name); whether it was one. `first` is the
+/// line's first token, which `toks` has not yet consumed.
+fn header_record(
+    design: &mut Design,
+    first: &str,
+    toks: &mut Peekable<SplitWhitespace<'_>>,
+    raw: &str,
+    i: usize,
+) -> Result<bool, AscError> {
+    let line = i + 1;
+    match first {
+        "g" => {
+            toks.next();
+            let gear = toks
+                .next()
+                .ok_or_else(|| err(line, "gear line without a tooth count"))?;
+            let gear = number(gear, line, "gear")?;
+            if gear == 0.0 || gear.fract() != 0.0 || gear.abs() > 10_000.0 {
+                return Err(err(
+                    line,
+                    format!("gear {gear} must be a non-zero whole number"),
+                ));
+            }
+            design.gear = gear as i64;
+            if let Some(o) = toks.next() {
+                design.offset = number(o, line, "gear offset")?;
+            }
+            Ok(true)
+        }
+        "I" => {
+            toks.next();
+            let n = toks
+                .next()
+                .ok_or_else(|| err(line, "index line without a value"))?;
+            let n = number(n, line, "refractive index")?;
+            if !(1.0..=5.0).contains(&n) {
+                return Err(err(line, format!("refractive index {n} is outside 1–5")));
+            }
+            design.index_of_refraction = Some(n);
+            Ok(true)
+        }
+        "H" | "F" => {
+            design.headers.push(raw.trim()[1..].trim().to_string());
+            Ok(true)
+        }
+        "y" => Ok(true),
+        t if i == 0 && t.eq_ignore_ascii_case("gemcad") => Ok(true),
+        _ => Ok(false),
+    }
+}
+
+/// Reads the tokens of line `line` as tier records: `a` starts a tier (finishing `current`
+/// into `tiers`), `n` names it, `G` takes the rest of the line as instructions, anything else
+/// is a gear index of the current tier.
+fn tier_records<'a>(
+    tiers: &mut Vec<Tier>,
+    current: &mut Option<Tier>,
+    mut toks: impl Iterator<Item = &'a str>,
+    line: usize,
+) -> Result<(), AscError> {
+    while let Some(tok) = toks.next() {
+        match tok {
+            "a" => {
+                if let Some(t) = current.take() {
+                    tiers.push(t);
+                }
+                *current = Some(tier_start(&mut toks, line)?);
+            }
+            "n" => {
+                let t = current
+                    .as_mut()
+                    .ok_or_else(|| err(line, "a name before any tier"))?;
+                t.name = toks.next().map(str::to_string);
+            }
+            "G" => {
+                let t = current
+                    .as_mut()
+                    .ok_or_else(|| err(line, "instructions before any tier"))?;
+                let rest: Vec<&str> = toks.by_ref().collect();
+                t.instructions = Some(rest.join(" "));
+            }
+            other => {
+                let t = current
+                    .as_mut()
+                    .ok_or_else(|| err(line, format!("unexpected `{other}` before any tier")))?;
+                t.indices.push(number(other, line, "gear index")?);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The tier that an `a` token starts: its angle and distance, the next two tokens.
+fn tier_start<'a>(toks: &mut impl Iterator<Item = &'a str>, line: usize) -> Result<Tier, AscError> {
+    let a = toks
+        .next()
+        .ok_or_else(|| err(line, "tier without an angle"))?;
+    let d = toks
+        .next()
+        .ok_or_else(|| err(line, "tier without a distance"))?;
+    let angle_deg = number(a, line, "tier angle")?;
+    if angle_deg.abs() > 90.0 + 1e-9 {
+        return Err(err(line, format!("tier angle {angle_deg}° is beyond ±90°")));
+    }
+    Ok(Tier {
+        angle_deg,
+        distance: number(d, line, "tier distance")?,
+        indices: Vec::new(),
+        name: None,
+        instructions: None,
+    })
 }
 
 impl Design {
