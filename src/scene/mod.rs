@@ -327,95 +327,17 @@ impl Scene {
         let effective = desc.effective();
         let desc: &SceneDesc = &effective;
         let r = &desc.render;
-        let mut gems = Vec::new();
-        let c = &desc.camera;
-        let forward =
-            (DVec3::from(c.look_at_mm) - DVec3::from(c.position_mm)).normalize_or(DVec3::NEG_Z);
-        let right = forward.cross(DVec3::from(c.up)).normalize_or(DVec3::X);
-        let rock = DQuat::from_axis_angle(right, c.rock_deg.to_radians());
-        for (i, g) in desc.gems.iter().enumerate() {
-            let (unit, length) = g
-                .cut
-                .shape(g.material.lowest_index())
-                .map_err(|e| format!("gem.{i}.cut: {e}"))?;
-            let [rx, ry, rz] = g.rotation_deg.map(f64::to_radians);
-            let rot = rock * DQuat::from_euler(EulerRot::XYZ, rx, ry, rz);
-            let solid = unit
-                .transformed(g.size_mm / length, rot, DVec3::from(g.position_mm))
-                .map_err(|e| format!("gem.{i}: {e}"))?;
-            let m = &g.material;
-            gems.push(Gem {
-                solid,
-                stone: Stone {
-                    n_o: m.n_o,
-                    n_e: m.n_e,
-                    axis: (rot * m.axis()).normalize(),
-                    alpha_o: DVec3::from(m.alpha_o_per_mm).extend(0.0),
-                    alpha_e: DVec3::from(m.alpha_e_per_mm).extend(0.0),
-                    dispersion: m.dispersion_models(),
-                    coherent: false,
-                },
-            });
-        }
-        let floor = desc.floor.as_ref().map(|f| Floor {
-            z: f.z_mm,
-            albedo: DVec3::from(f.albedo),
-            grid: f.grid_mm,
-            line_width: f.line_width_mm,
-            line_albedo: DVec3::from(f.line_albedo),
-            text: PrintedText::new(&f.text, f.text_height_mm, f.text_center_mm),
-        });
+        let mut gems = place_gems(desc)?;
+        let floor = desc.floor.as_ref().map(Floor::new);
         let turn = desc.lighting.rotation_deg.to_radians();
         let lights: Vec<RectLight> = desc
             .lighting
             .softbox
             .iter()
-            .map(|s| {
-                let (az, el) = (
-                    s.azimuth_deg.to_radians() + turn,
-                    s.elevation_deg.to_radians(),
-                );
-                let center =
-                    DVec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin()) * s.distance_mm;
-                let normal = -center.normalize();
-                let horizontal = DVec3::Z.cross(normal);
-                let u = if horizontal.length() > 1e-9 {
-                    horizontal.normalize()
-                } else {
-                    DVec3::X
-                };
-                let v = normal.cross(u);
-                let polarizer = s.polarizer_deg.map(|a| {
-                    let a = a.to_radians();
-                    u * a.cos() + v * a.sin()
-                });
-                RectLight {
-                    polarizer,
-                    center,
-                    half_u: u * (0.5 * s.width_mm),
-                    half_v: v * (0.5 * s.height_mm),
-                    normal,
-                    radiance: DVec3::from(s.radiance),
-                    emission: crate::spectrum::Emission::new(s.radiance),
-                    area: s.width_mm * s.height_mm,
-                }
-            })
+            .map(|s| RectLight::softbox(s, turn))
             .collect();
-        let d = &desc.lighting.dome;
         let camera = Camera::new(&desc.camera, r.width, r.height);
-        let mut coherence_reasons = Vec::new();
-        for (i, (gem, g)) in gems.iter_mut().zip(&desc.gems).enumerate() {
-            // A crop window's pixels are finer than the full image's by its zoom.
-            let height = desc
-                .camera
-                .crop
-                .map_or(r.height, |c| (c.full_height as f64 * c.zoom).round() as u32);
-            let (coherent, why) = coherence(gem, g.coherence, &desc.camera, height.max(1));
-            gem.stone.coherent = coherent;
-            if let Some(why) = why {
-                coherence_reasons.push(format!("gem {i}: {why}"));
-            }
-        }
+        let coherence_reasons = set_coherence(&mut gems, desc);
         let (models, mut model_reasons) = resolve_models(desc, &gems, &lights);
         model_reasons.extend(coherence_reasons);
         Ok(Self {
@@ -428,25 +350,135 @@ impl Scene {
             lights,
             background: desc.lighting.background.map(DVec3::from),
             analyzer_deg: desc.camera.polarizer_deg,
-            dome: Dome {
-                model: d.model,
-                zenith: DVec3::from(d.zenith),
-                horizon: DVec3::from(d.horizon),
-                ground: DVec3::from(d.ground),
-                towards_eye: (DVec3::from(desc.camera.position_mm)
-                    - DVec3::from(desc.camera.look_at_mm))
-                .normalize_or(DVec3::Z),
-                head_shadow_cos: if d.head_shadow_deg > 0.0 {
-                    d.head_shadow_deg.to_radians().cos()
-                } else {
-                    f64::INFINITY
-                },
-            },
+            dome: Dome::new(&desc.lighting.dome, &desc.camera),
             width: r.width,
             height: r.height,
             max_depth: r.max_depth,
             seed: r.seed,
         })
+    }
+}
+
+/// The stones in world space: each cut at its size, turned by its rotation and the camera's
+/// rock, at its position, with its optics turned the same way (not yet coherent: see
+/// [`set_coherence`]).
+fn place_gems(desc: &SceneDesc) -> Result<Vec<Gem>, String> {
+    let mut gems = Vec::new();
+    let c = &desc.camera;
+    let forward =
+        (DVec3::from(c.look_at_mm) - DVec3::from(c.position_mm)).normalize_or(DVec3::NEG_Z);
+    let right = forward.cross(DVec3::from(c.up)).normalize_or(DVec3::X);
+    let rock = DQuat::from_axis_angle(right, c.rock_deg.to_radians());
+    for (i, g) in desc.gems.iter().enumerate() {
+        let (unit, length) = g
+            .cut
+            .shape(g.material.lowest_index())
+            .map_err(|e| format!("gem.{i}.cut: {e}"))?;
+        let [rx, ry, rz] = g.rotation_deg.map(f64::to_radians);
+        let rot = rock * DQuat::from_euler(EulerRot::XYZ, rx, ry, rz);
+        let solid = unit
+            .transformed(g.size_mm / length, rot, DVec3::from(g.position_mm))
+            .map_err(|e| format!("gem.{i}: {e}"))?;
+        let m = &g.material;
+        gems.push(Gem {
+            solid,
+            stone: Stone {
+                n_o: m.n_o,
+                n_e: m.n_e,
+                axis: (rot * m.axis()).normalize(),
+                alpha_o: DVec3::from(m.alpha_o_per_mm).extend(0.0),
+                alpha_e: DVec3::from(m.alpha_e_per_mm).extend(0.0),
+                dispersion: m.dispersion_models(),
+                coherent: false,
+            },
+        });
+    }
+    Ok(gems)
+}
+
+/// Decides for each stone whether its o and e waves recombine coherently ([`coherence`]), at
+/// the pixel size of the rendered image; the reasons, one per stone the rule applied to.
+fn set_coherence(gems: &mut [Gem], desc: &SceneDesc) -> Vec<String> {
+    let r = &desc.render;
+    let mut coherence_reasons = Vec::new();
+    for (i, (gem, g)) in gems.iter_mut().zip(&desc.gems).enumerate() {
+        // A crop window's pixels are finer than the full image's by its zoom.
+        let height = desc
+            .camera
+            .crop
+            .map_or(r.height, |c| (c.full_height as f64 * c.zoom).round() as u32);
+        let (coherent, why) = coherence(gem, g.coherence, &desc.camera, height.max(1));
+        gem.stone.coherent = coherent;
+        if let Some(why) = why {
+            coherence_reasons.push(format!("gem {i}: {why}"));
+        }
+    }
+    coherence_reasons
+}
+
+impl Floor {
+    fn new(f: &description::FloorDesc) -> Self {
+        Floor {
+            z: f.z_mm,
+            albedo: DVec3::from(f.albedo),
+            grid: f.grid_mm,
+            line_width: f.line_width_mm,
+            line_albedo: DVec3::from(f.line_albedo),
+            text: PrintedText::new(&f.text, f.text_height_mm, f.text_center_mm),
+        }
+    }
+}
+
+impl RectLight {
+    /// A softbox, its azimuth turned by `turn` (radians): facing the scene's centre from its
+    /// distance, its width horizontal.
+    fn softbox(s: &description::SoftboxDesc, turn: f64) -> Self {
+        let (az, el) = (
+            s.azimuth_deg.to_radians() + turn,
+            s.elevation_deg.to_radians(),
+        );
+        let center = DVec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin()) * s.distance_mm;
+        let normal = -center.normalize();
+        let horizontal = DVec3::Z.cross(normal);
+        let u = if horizontal.length() > 1e-9 {
+            horizontal.normalize()
+        } else {
+            DVec3::X
+        };
+        let v = normal.cross(u);
+        let polarizer = s.polarizer_deg.map(|a| {
+            let a = a.to_radians();
+            u * a.cos() + v * a.sin()
+        });
+        RectLight {
+            polarizer,
+            center,
+            half_u: u * (0.5 * s.width_mm),
+            half_v: v * (0.5 * s.height_mm),
+            normal,
+            radiance: DVec3::from(s.radiance),
+            emission: crate::spectrum::Emission::new(s.radiance),
+            area: s.width_mm * s.height_mm,
+        }
+    }
+}
+
+impl Dome {
+    /// The dome seen from `camera`, whose head casts the shadow.
+    fn new(d: &description::DomeDesc, camera: &description::CameraDesc) -> Self {
+        Dome {
+            model: d.model,
+            zenith: DVec3::from(d.zenith),
+            horizon: DVec3::from(d.horizon),
+            ground: DVec3::from(d.ground),
+            towards_eye: (DVec3::from(camera.position_mm) - DVec3::from(camera.look_at_mm))
+                .normalize_or(DVec3::Z),
+            head_shadow_cos: if d.head_shadow_deg > 0.0 {
+                d.head_shadow_deg.to_radians().cos()
+            } else {
+                f64::INFINITY
+            },
+        }
     }
 }
 
