@@ -26,85 +26,21 @@ impl TriMesh {
         vertex_normals: Option<Vec<DVec3>>,
         opts: &ObjOptions,
     ) -> Result<(TriMesh, MeshReport), MeshError> {
-        if let Some(index) = positions.iter().position(|p| !p.is_finite()) {
-            return Err(MeshError::NonFinite { index });
-        }
-        if let Some(n) = &vertex_normals
-            && n.len() != positions.len()
-        {
-            return Err(MeshError::NormalCount {
-                given: n.len(),
-                vertices: positions.len(),
-            });
-        }
-        for (triangle, tri) in tris.iter().enumerate() {
-            if let Some(&index) = tri.iter().find(|&&i| i >= positions.len()) {
-                return Err(MeshError::BadIndex {
-                    triangle,
-                    index,
-                    vertices: positions.len(),
-                });
-            }
-        }
-        if tris.is_empty() {
-            return Err(MeshError::Empty);
-        }
-        if tris.len() > (u32::MAX as usize) / 2 {
-            return Err(MeshError::TooLarge);
-        }
-
-        // Bounding box of the vertices in use.
-        let mut used = vec![false; positions.len()];
-        for tri in &tris {
-            for &i in tri {
-                used[i] = true;
-            }
-        }
-        let (lo, hi) = positions.iter().zip(&used).filter(|(_, u)| **u).fold(
-            (DVec3::INFINITY, DVec3::NEG_INFINITY),
-            |(lo, hi), (p, _)| (lo.min(*p), hi.max(*p)),
-        );
+        check_input(&positions, &tris, vertex_normals.as_deref())?;
+        let (used, lo, hi) = used_bounds(&positions, &tris)?;
         let diag = (hi - lo).length();
-        if !diag.is_finite() {
-            return Err(MeshError::TooLarge);
-        }
-        if !(diag > 0.0) {
-            return Err(MeshError::Empty);
-        }
 
         // Weld on a hash grid whose cells are as large as the tolerance.
         let (weld_of, welded_pos) = weld(&positions, &used, lo, 1e-9 * diag);
         let welded = used.iter().filter(|&&u| u).count() - welded_pos.len();
 
-        // Drop degenerate triangles.
-        let min_cross = 2.0 * 1e-12 * diag * diag;
-        let mut kept: Vec<[usize; 3]> = Vec::with_capacity(tris.len());
-        for tri in &tris {
-            let w = [weld_of[tri[0]], weld_of[tri[1]], weld_of[tri[2]]];
-            let [a, b, c] = w.map(|i| welded_pos[i]);
-            let repeated = w[0] == w[1] || w[1] == w[2] || w[0] == w[2];
-            if repeated || !((b - a).cross(c - a).length() >= min_cross) {
-                continue;
-            }
-            kept.push(w);
-        }
+        let mut kept = drop_degenerate(&tris, &weld_of, &welded_pos, diag);
         let degenerate_removed = tris.len() - kept.len();
         if kept.is_empty() {
             return Err(MeshError::Empty);
         }
 
-        // Compact: keep only the welded vertices that surviving triangles use.
-        let mut final_of = vec![usize::MAX; welded_pos.len()];
-        let mut final_pos = Vec::new();
-        for tri in kept.iter_mut() {
-            for i in tri.iter_mut() {
-                if final_of[*i] == usize::MAX {
-                    final_of[*i] = final_pos.len();
-                    final_pos.push(welded_pos[*i]);
-                }
-                *i = final_of[*i];
-            }
-        }
+        let (final_of, final_pos) = compact(&mut kept, &welded_pos);
         drop(positions);
         let positions = final_pos;
         let mut tris = kept;
@@ -113,14 +49,12 @@ impl TriMesh {
 
         // Shading normals, only when asked for: the given ones per welded vertex.
         let vertex_normals = opts.smooth.then(|| {
-            let mut given = vec![DVec3::ZERO; positions.len()];
-            if let Some(normals) = &vertex_normals {
-                for (n, &w) in normals.iter().zip(&weld_of) {
-                    if w != usize::MAX && final_of[w] != usize::MAX && n.is_finite() {
-                        given[final_of[w]] += n.normalize_or_zero();
-                    }
-                }
-            }
+            let given = given_normals(
+                positions.len(),
+                vertex_normals.as_deref(),
+                &weld_of,
+                &final_of,
+            );
             smooth_normals(&positions, &tris, given)
         });
 
@@ -168,6 +102,126 @@ impl TriMesh {
         mesh.convex = mesh.check_convex();
         mesh
     }
+}
+
+/// Rejects input that cannot be a mesh: a non-finite position, a normal count other than the
+/// vertex count, an index past the vertices, no triangles, more triangles than the BVH indexes.
+fn check_input(
+    positions: &[DVec3],
+    tris: &[[usize; 3]],
+    vertex_normals: Option<&[DVec3]>,
+) -> Result<(), MeshError> {
+    if let Some(index) = positions.iter().position(|p| !p.is_finite()) {
+        return Err(MeshError::NonFinite { index });
+    }
+    if let Some(n) = vertex_normals
+        && n.len() != positions.len()
+    {
+        return Err(MeshError::NormalCount {
+            given: n.len(),
+            vertices: positions.len(),
+        });
+    }
+    for (triangle, tri) in tris.iter().enumerate() {
+        if let Some(&index) = tri.iter().find(|&&i| i >= positions.len()) {
+            return Err(MeshError::BadIndex {
+                triangle,
+                index,
+                vertices: positions.len(),
+            });
+        }
+    }
+    if tris.is_empty() {
+        return Err(MeshError::Empty);
+    }
+    if tris.len() > (u32::MAX as usize) / 2 {
+        return Err(MeshError::TooLarge);
+    }
+    Ok(())
+}
+
+/// Which vertices the triangles use, and their bounding box; an error when the box is
+/// infinite or has no extent.
+fn used_bounds(
+    positions: &[DVec3],
+    tris: &[[usize; 3]],
+) -> Result<(Vec<bool>, DVec3, DVec3), MeshError> {
+    let mut used = vec![false; positions.len()];
+    for tri in tris {
+        for &i in tri {
+            used[i] = true;
+        }
+    }
+    let (lo, hi) = positions.iter().zip(&used).filter(|(_, u)| **u).fold(
+        (DVec3::INFINITY, DVec3::NEG_INFINITY),
+        |(lo, hi), (p, _)| (lo.min(*p), hi.max(*p)),
+    );
+    let diag = (hi - lo).length();
+    if !diag.is_finite() {
+        return Err(MeshError::TooLarge);
+    }
+    if !(diag > 0.0) {
+        return Err(MeshError::Empty);
+    }
+    Ok((used, lo, hi))
+}
+
+/// The triangles on welded vertices, without those that repeat a vertex or whose area is
+/// below 10⁻¹² of the squared diagonal `diag`.
+fn drop_degenerate(
+    tris: &[[usize; 3]],
+    weld_of: &[usize],
+    welded_pos: &[DVec3],
+    diag: f64,
+) -> Vec<[usize; 3]> {
+    let min_cross = 2.0 * 1e-12 * diag * diag;
+    let mut kept: Vec<[usize; 3]> = Vec::with_capacity(tris.len());
+    for tri in tris {
+        let w = [weld_of[tri[0]], weld_of[tri[1]], weld_of[tri[2]]];
+        let [a, b, c] = w.map(|i| welded_pos[i]);
+        let repeated = w[0] == w[1] || w[1] == w[2] || w[0] == w[2];
+        if repeated || !((b - a).cross(c - a).length() >= min_cross) {
+            continue;
+        }
+        kept.push(w);
+    }
+    kept
+}
+
+/// Keeps only the welded vertices that `tris` use, renumbering `tris` in order of first use.
+/// Returns each welded vertex's new index (`usize::MAX` for dropped ones) and the positions.
+fn compact(tris: &mut [[usize; 3]], welded_pos: &[DVec3]) -> (Vec<usize>, Vec<DVec3>) {
+    let mut final_of = vec![usize::MAX; welded_pos.len()];
+    let mut final_pos = Vec::new();
+    for tri in tris.iter_mut() {
+        for i in tri.iter_mut() {
+            if final_of[*i] == usize::MAX {
+                final_of[*i] = final_pos.len();
+                final_pos.push(welded_pos[*i]);
+            }
+            *i = final_of[*i];
+        }
+    }
+    (final_of, final_pos)
+}
+
+/// The sum of the given unit normals at each of the `vertices` final vertices (zero where none
+/// was given), through the input → welded (`weld_of`) → final (`final_of`) renumbering.
+fn given_normals(
+    vertices: usize,
+    vertex_normals: Option<&[DVec3]>,
+    weld_of: &[usize],
+    final_of: &[usize],
+) -> Vec<DVec3> {
+    let mut given = vec![DVec3::ZERO; vertices];
+    if let Some(normals) = vertex_normals {
+        for (n, &w) in normals.iter().zip(weld_of) {
+            if w != usize::MAX && final_of[w] != usize::MAX && n.is_finite() {
+                given[final_of[w]] += n.normalize_or_zero();
+            }
+        }
+    }
+    given
 }
 
 /// Welds vertices closer than `eps` on a hash grid of cells `eps` wide, so a partner is in the
@@ -218,7 +272,23 @@ fn weld(positions: &[DVec3], used: &[bool], lo: DVec3, eps: f64) -> (Vec<usize>,
 /// flipped), then turns each connected component outward (positive signed volume about
 /// `center`). Returns how many triangles end up reversed.
 fn orient(positions: &[DVec3], tris: &mut [[usize; 3]], center: DVec3) -> Result<usize, MeshError> {
-    // Edge map: each undirected edge with the triangles that use it.
+    let edges = edge_uses(tris);
+    check_closed_manifold(&edges, positions)?;
+    let adj = neighbours(&edges, tris.len());
+    drop(edges);
+
+    let (comp, mut flip, n_comp) = winding(positions, tris, &adj)?;
+    for (t, tri) in tris.iter_mut().enumerate() {
+        if flip[t] {
+            tri.swap(1, 2);
+        }
+    }
+    turn_outward(positions, tris, center, &comp, n_comp, &mut flip)?;
+    Ok(flip.iter().filter(|&&f| f).count())
+}
+
+/// Edge map: each undirected edge with the triangles that use it.
+fn edge_uses(tris: &[[usize; 3]]) -> HashMap<(usize, usize), EdgeUses> {
     let mut edges: HashMap<(usize, usize), EdgeUses> = HashMap::with_capacity(tris.len() * 2);
     for (t, tri) in tris.iter().enumerate() {
         for k in 0..3 {
@@ -234,10 +304,19 @@ fn orient(positions: &[DVec3], tris: &mut [[usize; 3]], center: DVec3) -> Result
             e.count += 1;
         }
     }
+    edges
+}
+
+/// An error for edges used by more than two triangles, then for edges used by one: how many,
+/// and where the lowest-numbered one starts.
+fn check_closed_manifold(
+    edges: &HashMap<(usize, usize), EdgeUses>,
+    positions: &[DVec3],
+) -> Result<(), MeshError> {
     let report_edges = |pred: &dyn Fn(usize) -> bool| -> Option<(usize, DVec3)> {
         let mut n = 0;
         let mut first: Option<(usize, usize)> = None;
-        for (&key, e) in &edges {
+        for (&key, e) in edges {
             if pred(e.count) {
                 n += 1;
                 if first.is_none_or(|f| key < f) {
@@ -253,18 +332,33 @@ fn orient(positions: &[DVec3], tris: &mut [[usize; 3]], center: DVec3) -> Result
     if let Some((edges, at)) = report_edges(&|c| c == 1) {
         return Err(MeshError::Holes { edges, at });
     }
+    Ok(())
+}
 
-    // Neighbour across each edge slot, and whether it runs the edge the same way.
-    let mut adj = vec![[(usize::MAX, false); 3]; tris.len()];
+/// Neighbour across each edge slot of the `triangles`, and whether it runs the edge the same
+/// way. Every edge must have two uses ([`check_closed_manifold`]).
+fn neighbours(
+    edges: &HashMap<(usize, usize), EdgeUses>,
+    triangles: usize,
+) -> Vec<[(usize, bool); 3]> {
+    let mut adj = vec![[(usize::MAX, false); 3]; triangles];
     for e in edges.values() {
         let [(t0, k0, f0), (t1, k1, f1)] = e.uses;
         adj[t0][k0] = (t1, f0 == f1);
         adj[t1][k1] = (t0, f0 == f1);
     }
-    drop(edges);
+    adj
+}
 
-    // Flood fill: a neighbour that runs the shared edge the same way needs the opposite
-    // flip state.
+/// Flood fill: a neighbour that runs the shared edge the same way needs the opposite flip
+/// state. Returns each triangle's connected component, whether it must be flipped to agree
+/// with the first triangle of its component, and the number of components; an error where
+/// no flip agrees with every neighbour.
+fn winding(
+    positions: &[DVec3],
+    tris: &[[usize; 3]],
+    adj: &[[(usize, bool); 3]],
+) -> Result<(Vec<usize>, Vec<bool>, usize), MeshError> {
     let mut comp = vec![usize::MAX; tris.len()];
     let mut flip = vec![false; tris.len()];
     let mut n_comp = 0;
@@ -291,13 +385,20 @@ fn orient(positions: &[DVec3], tris: &mut [[usize; 3]], center: DVec3) -> Result
         }
         n_comp += 1;
     }
-    for (t, tri) in tris.iter_mut().enumerate() {
-        if flip[t] {
-            tri.swap(1, 2);
-        }
-    }
+    Ok((comp, flip, n_comp))
+}
 
-    // Outward: each component's signed volume must be positive.
+/// Outward: each component's signed volume about `center` must be positive. Reverses the
+/// triangles of each component whose volume is negative (toggling their `flip`); an error for
+/// a component with no volume.
+fn turn_outward(
+    positions: &[DVec3],
+    tris: &mut [[usize; 3]],
+    center: DVec3,
+    comp: &[usize],
+    n_comp: usize,
+    flip: &mut [bool],
+) -> Result<(), MeshError> {
     let mut volume = vec![0.0; n_comp];
     let mut area = vec![0.0; n_comp];
     for (t, tri) in tris.iter().enumerate() {
@@ -319,7 +420,7 @@ fn orient(positions: &[DVec3], tris: &mut [[usize; 3]], center: DVec3) -> Result
             flip[t] = !flip[t];
         }
     }
-    Ok(flip.iter().filter(|&&f| f).count())
+    Ok(())
 }
 
 /// Unit shading normals per vertex: the `given` sum where there is one (turned to the outer
