@@ -245,6 +245,7 @@ impl Channels {
     }
 }
 
+#[allow(clippy::too_many_lines)] // split in the integrator rewrite
 fn trace<T: Transport>(
     scene: &Scene,
     mut ray: Ray,
