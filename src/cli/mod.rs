@@ -10,7 +10,7 @@ use clap::{Parser, Subcommand};
 
 use crate::integrator::PathStats;
 use crate::render::{Budget, Film, film, output, progressive, render_film};
-use crate::scene::{self, Scene, load_desc};
+use crate::scene::{Scene, load_desc};
 
 mod mesh_export;
 
@@ -232,7 +232,7 @@ pub fn main() -> ExitCode {
 fn run_viewer(scene: Option<PathBuf>) -> Result<()> {
     let desc = match &scene {
         Some(p) => load_desc(p, &[])?,
-        None => scene::default_desc(),
+        None => crate::scene::default_desc(),
     };
     crate::app::run(desc, scene)
 }
