@@ -10,7 +10,7 @@
 use eframe::egui;
 
 use crate::geometry::cuts::{Cut, EmeraldCut, Facets, MeshCut, Rhombohedron, RoundBrilliant, Slab};
-use crate::geometry::fancy::{FancyBrilliant, Outline};
+use crate::geometry::shaped_brilliants::{FancyBrilliant, Outline};
 use crate::scene::description::GemDesc;
 
 /// What the "Cut" section remembers between frames.
@@ -157,9 +157,9 @@ pub fn show(ui: &mut egui::Ui, gem: &mut GemDesc, edit: &mut CutEdit) -> bool {
             match &mut cut {
                 Cut::Emerald(c) => emerald(ui, c, n),
                 Cut::RoundBrilliant(c) => round(ui, c, n),
-                Cut::Oval(c) => fancy(ui, c, Outline::Oval, n),
-                Cut::Cushion(c) => fancy(ui, c, Outline::Cushion, n),
-                Cut::Pear(c) => fancy(ui, c, Outline::Pear, n),
+                Cut::Oval(c) => shaped_brilliant(ui, c, Outline::Oval, n),
+                Cut::Cushion(c) => shaped_brilliant(ui, c, Outline::Cushion, n),
+                Cut::Pear(c) => shaped_brilliant(ui, c, Outline::Pear, n),
                 Cut::Slab(c) => slab(ui, c),
                 Cut::Rhombohedron(c) => rhomb(ui, c),
                 Cut::Facets(c) => imported(ui, c),
@@ -462,7 +462,7 @@ fn round(ui: &mut egui::Ui, c: &mut RoundBrilliant, n: f64) {
     girdle_facets(ui, &mut c.girdle_facets, 16);
 }
 
-fn fancy(ui: &mut egui::Ui, c: &mut FancyBrilliant, outline: Outline, n: f64) {
+fn shaped_brilliant(ui: &mut egui::Ui, c: &mut FancyBrilliant, outline: Outline, n: f64) {
     let a = c.resolved(outline, n);
     let min_ratio = if outline == Outline::Pear { 1.1 } else { 1.0 };
     optional(

@@ -15,9 +15,9 @@ use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 use super::convex::{ConvexSolid, FacetPlane, SolidError};
-use super::fancy::{FancyBrilliant, Outline};
 use super::mesh::{MeshReport, ObjOptions, TriMesh};
 use super::shape::Shape;
+use super::shaped_brilliants::{FancyBrilliant, Outline};
 
 /// Crown (bezel) and pavilion main angles, degrees from the girdle plane, that cutters use for a
 /// stone of refractive index `n`.
@@ -183,15 +183,16 @@ impl Cut {
     /// The convex solid at unit width, and its longest girdle dimension (see [`Cut::shape`]);
     /// an error for a non-convex mesh.
     pub fn solid(&self, n: f64) -> Result<(ConvexSolid, f64), CutError> {
-        let fancy = |c: &FancyBrilliant, o: Outline| -> Result<(ConvexSolid, f64), CutError> {
-            Ok((c.solid(o, n)?, c.resolved(o, n).length_to_width))
-        };
+        let shaped_brilliant =
+            |c: &FancyBrilliant, o: Outline| -> Result<(ConvexSolid, f64), CutError> {
+                Ok((c.solid(o, n)?, c.resolved(o, n).length_to_width))
+            };
         match self {
             Cut::Emerald(c) => Ok((c.solid(n)?, c.length_to_width)),
             Cut::RoundBrilliant(c) => Ok((c.solid(n)?, 1.0)),
-            Cut::Oval(c) => fancy(c, Outline::Oval),
-            Cut::Cushion(c) => fancy(c, Outline::Cushion),
-            Cut::Pear(c) => fancy(c, Outline::Pear),
+            Cut::Oval(c) => shaped_brilliant(c, Outline::Oval),
+            Cut::Cushion(c) => shaped_brilliant(c, Outline::Cushion),
+            Cut::Pear(c) => shaped_brilliant(c, Outline::Pear),
             Cut::Mesh(m) => match m.shape()? {
                 Shape::Convex(s) => {
                     let length = girdle_length(s.facet_polygons().iter().flatten());

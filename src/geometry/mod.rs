@@ -3,11 +3,11 @@
 
 pub mod convex;
 pub mod cuts;
-pub mod fancy;
 pub mod gemcad;
 pub mod mesh;
 pub mod ray;
 pub mod shape;
+pub mod shaped_brilliants;
 
 pub use convex::{ConvexSolid, FacetPlane, SolidError};
 pub use mesh::{MeshError, MeshHit, MeshReport, ObjOptions, TriMesh};
