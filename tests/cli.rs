@@ -281,3 +281,107 @@ fn sequence_writes_numbered_frames_and_renders_instruments() {
     let img = image::open(&png).expect("png").to_rgb8();
     assert_eq!(img.get_pixel(0, 0).0, [0, 0, 0]);
 }
+
+#[test]
+fn compare_reports_the_error_of_one_render_against_another() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let render = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let o = gemscope()
+            .args(["render", "default", "--spp", "2", "--width", "24"])
+            .args(["--height", "16", "--quiet"])
+            .args(extra)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .expect("run");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        out
+    };
+    let a = render("a.exr", &[]);
+    let b = render("b.exr", &["--set", "render.seed=7"]);
+    let compare = |x: &std::path::Path, y: &std::path::Path, extra: &[&str]| {
+        gemscope()
+            .arg("compare")
+            .arg(x)
+            .arg(y)
+            .args(extra)
+            .output()
+            .expect("run")
+    };
+    let json = |o: std::process::Output| -> serde_json::Value {
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).expect("json")
+    };
+    // An image against itself: every error exactly 0.
+    let v = json(compare(&a, &a, &["--json"]));
+    assert_eq!(v["rms_delta_e"], 0.0);
+    assert_eq!(v["rel_rmse"], 0.0);
+    assert_eq!(v["mean_delta_e"], 0.0);
+    assert_eq!(v["stokes_rmse"], serde_json::json!([0.0, 0.0, 0.0]));
+    assert_eq!(
+        (v["width"].as_u64(), v["height"].as_u64()),
+        (Some(24), Some(16))
+    );
+    // Another seed: noise differs.
+    let map = dir.path().join("m.png");
+    let mut args = vec!["--json", "--map"];
+    args.push(map.to_str().expect("utf8"));
+    let v = json(compare(&a, &b, &args));
+    assert!(v["rms_delta_e"].as_f64().expect("rms") > 0.0, "{v}");
+    assert!(v["rel_rmse"].as_f64().expect("rel") > 0.0, "{v}");
+    assert_eq!(v["stokes_rmse"].as_array().map(Vec::len), Some(3));
+    let img = image::open(&map).expect("map");
+    assert_eq!((img.width(), img.height()), (24, 16));
+    assert_eq!(img.color(), image::ColorType::Rgb8);
+    // The human report: one line per metric.
+    let o = compare(&a, &b, &[]);
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    for want in [
+        "RMS S-CIELAB ΔE2000",
+        "mean ΔE2000",
+        "relative RMSE",
+        "Stokes RMSE",
+    ] {
+        assert!(text.contains(want), "{text}");
+    }
+    // PNG against PNG (no Stokes data), and against itself.
+    let pa = render("a.png", &[]);
+    let pb = render("b.png", &["--set", "render.seed=7"]);
+    let v = json(compare(&pa, &pb, &["--json"]));
+    assert!(v["rms_delta_e"].as_f64().expect("rms") > 0.0, "{v}");
+    assert!(v["stokes_rmse"].is_null(), "{v}");
+    let v = json(compare(&pa, &pa, &["--json"]));
+    assert_eq!(
+        (v["rms_delta_e"].as_f64(), v["rel_rmse"].as_f64()),
+        (Some(0.0), Some(0.0))
+    );
+    // Failures name the file.
+    let small = {
+        let out = dir.path().join("small.exr");
+        let o = gemscope()
+            .args(["render", "default", "--spp", "1", "--width", "12"])
+            .args(["--height", "8", "--quiet", "--out"])
+            .arg(&out)
+            .output()
+            .expect("run");
+        assert!(o.status.success());
+        out
+    };
+    let err = |o: std::process::Output| {
+        assert!(!o.status.success());
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let e = err(compare(&small, &a, &[]));
+    assert!(
+        e.contains("small.exr") && e.contains("12×8") && e.contains("24×16"),
+        "{e}"
+    );
+    let e = err(compare(&dir.path().join("missing.exr"), &a, &[]));
+    assert!(e.contains("missing.exr"), "{e}");
+    let e = err(compare(&a, &dir.path().join("ref.tif"), &[]));
+    assert!(e.contains("ref.tif") && e.contains("unsupported"), "{e}");
+    let e = err(compare(&a, &b, &["--map", "m.jpg"]));
+    assert!(e.contains("m.jpg"), "{e}");
+}

@@ -1,4 +1,4 @@
-//! Command line: `gemscope` opens the viewer; `render` and `bench` run headless.
+//! Command line: `gemscope` opens the viewer; `render`, `bench`, `compare` … run headless.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -12,6 +12,7 @@ use crate::integrator::PathStats;
 use crate::render::{Budget, Film, film, output, progressive, render_film};
 use crate::scene::{self, Scene, load_desc};
 
+pub mod compare;
 mod mesh_export;
 
 #[derive(Parser, Debug)]
@@ -149,6 +150,9 @@ pub enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Check image A against the reference B (.exr or .png, same size): RMS S-CIELAB ΔE2000,
+    /// mean ΔE2000 of the displayed pixels, relative RMSE, Stokes RMSE (two EXRs).
+    Compare(compare::CompareArgs),
     /// Measure throughput: preview latency, first full pass, paths/s and segments/s.
     Bench {
         #[command(flatten)]
@@ -201,6 +205,7 @@ pub fn main() -> ExitCode {
             png16,
         }) => sequence_cmd(&scene, out, frames, rock, spp, png16),
         Some(Command::Mesh { scene, out }) => mesh_export::mesh_cmd(&scene, &out),
+        Some(Command::Compare(args)) => compare::compare_cmd(&args),
         Some(Command::Chart {
             quick,
             replot,

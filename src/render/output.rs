@@ -1,9 +1,10 @@
 //! Turning radiance into files and display pixels: exposure and the sRGB transfer curve,
 //! PNG (8- or 16-bit sRGB, render parameters in a text chunk) and EXR (linear 32-bit float
 //! with the Stokes channels), always written through [`crate::io::write_atomic`], so an
-//! export that fails half-way never leaves half a file.
+//! export that fails half-way never leaves half a file; and reading both back as linear
+//! pixels ([`read_image`]).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
@@ -209,12 +210,7 @@ pub fn save_image(
     png_depth: PngDepth,
     metadata: &[(&str, String)],
 ) -> Result<(), OutputError> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .unwrap_or_default();
-    let bytes = match ext.as_str() {
+    let bytes = match extension(path).as_str() {
         "png" => match png_depth {
             PngDepth::Eight => encode_png(width, height, &to_srgb8(linear, exposure_ev), metadata)?,
             PngDepth::Sixteen => encode_png_depth(
@@ -229,6 +225,203 @@ pub fn save_image(
         other => return Err(OutputError::Format(other.to_string())),
     };
     Ok(crate::io::write_atomic(path, &bytes)?)
+}
+
+/// The extension of `path` in lower case (empty when it has none): what picks the format.
+pub fn extension(path: &Path) -> String {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .unwrap_or_default()
+}
+
+/// An image read back as linear pixels ([`read_image`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinearImage {
+    pub width: u32,
+    pub height: u32,
+    /// Linear RGB, row by row from the top: an EXR's `R`, `G`, `B`; a PNG decoded from sRGB.
+    pub linear: Vec<[f32; 3]>,
+    /// An EXR's `S0.R` … `S3.B` (element `4k + j` is `S_j` of channel `k`), as
+    /// [`encode_exr`] writes them; `None` for a PNG or an EXR without them.
+    pub stokes: Option<Vec<[f32; 12]>>,
+}
+
+/// Why an image could not be read, naming the file.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {kind}", path.display())]
+pub struct ReadError {
+    pub path: PathBuf,
+    pub kind: ReadErrorKind,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ReadErrorKind {
+    #[error("unsupported image format `{0}` (use .png or .exr)")]
+    Format(String),
+    #[error("{0}")]
+    Io(std::io::Error),
+    #[error("not a readable PNG: {0}")]
+    Png(png::DecodingError),
+    #[error("not a readable EXR: {0}")]
+    Exr(exr::error::Error),
+    #[error("{0}")]
+    Content(String),
+}
+
+/// Reads a PNG (8- or 16-bit; grey or RGB, alpha ignored; decoded as sRGB with
+/// [`crate::spectrum::srgb_decode`]) or an EXR with float `R`, `G`, `B` channels and, when all
+/// twelve are there, the Stokes channels [`encode_exr`] writes, by the extension of `path`.
+/// Non-finite EXR values are an error, naming the channel and pixel.
+pub fn read_image(path: &Path) -> Result<LinearImage, ReadError> {
+    let err = |kind| ReadError {
+        path: path.to_path_buf(),
+        kind,
+    };
+    let decode = match extension(path).as_str() {
+        "png" => decode_png,
+        "exr" => decode_exr,
+        other => return Err(err(ReadErrorKind::Format(other.to_string()))),
+    };
+    let bytes = std::fs::read(path).map_err(|e| err(ReadErrorKind::Io(e)))?;
+    decode(&bytes).map_err(err)
+}
+
+fn decode_png(bytes: &[u8]) -> Result<LinearImage, ReadErrorKind> {
+    let content = |m: String| ReadErrorKind::Content(m);
+    let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+    // Palettes and bit depths below 8 expanded to 8-bit grey or RGB(A).
+    decoder.set_transformations(png::Transformations::EXPAND);
+    let mut reader = decoder.read_info().map_err(ReadErrorKind::Png)?;
+    let size = reader
+        .output_buffer_size()
+        .ok_or_else(|| content("image too large".into()))?;
+    let mut buf = vec![0; size];
+    let info = reader.next_frame(&mut buf).map_err(ReadErrorKind::Png)?;
+    let channels = match info.color_type {
+        png::ColorType::Grayscale => 1,
+        png::ColorType::GrayscaleAlpha => 2,
+        png::ColorType::Rgb => 3,
+        png::ColorType::Rgba => 4,
+        png::ColorType::Indexed => return Err(content("unexpanded palette".into())),
+    };
+    let sixteen = match info.bit_depth {
+        png::BitDepth::Eight => false,
+        png::BitDepth::Sixteen => true,
+        d => return Err(content(format!("unsupported bit depth {d:?}"))),
+    };
+    let n = info.width as usize * info.height as usize;
+    let stride = channels * if sixteen { 2 } else { 1 };
+    let data = buf
+        .get(..n * stride)
+        .ok_or_else(|| content("truncated pixel data".into()))?;
+    let lut8: Vec<f32> = (0..=255u8)
+        .map(|v| crate::spectrum::srgb_decode(f64::from(v) / 255.0) as f32)
+        .collect();
+    let value = |px: &[u8], k: usize| {
+        if sixteen {
+            let v = u16::from_be_bytes([px[2 * k], px[2 * k + 1]]);
+            crate::spectrum::srgb_decode(f64::from(v) / 65535.0) as f32
+        } else {
+            lut8[usize::from(px[k])]
+        }
+    };
+    let linear = data
+        .chunks_exact(stride)
+        .map(|px| {
+            if channels < 3 {
+                [value(px, 0); 3]
+            } else {
+                [0, 1, 2].map(|k| value(px, k))
+            }
+        })
+        .collect();
+    Ok(LinearImage {
+        width: info.width,
+        height: info.height,
+        linear,
+        stokes: None,
+    })
+}
+
+fn decode_exr(bytes: &[u8]) -> Result<LinearImage, ReadErrorKind> {
+    use exr::prelude::ReadChannels as _;
+    use exr::prelude::ReadLayers as _;
+    let content = |m: String| ReadErrorKind::Content(m);
+    let image = exr::prelude::read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .first_valid_layer()
+        .all_attributes()
+        .from_buffered(std::io::Cursor::new(bytes))
+        .map_err(ReadErrorKind::Exr)?;
+    let layer = image.layer_data;
+    let (w, h) = (layer.size.width(), layer.size.height());
+    let too_large = || content(format!("image size {w}×{h} is too large"));
+    let (width, height) = (
+        u32::try_from(w).map_err(|_| too_large())?,
+        u32::try_from(h).map_err(|_| too_large())?,
+    );
+    let n = w * h;
+    // A channel's samples, row by row, all finite; `None` when the layer has no such channel.
+    let channel = |name: &str| -> Result<Option<Vec<f32>>, ReadErrorKind> {
+        let Some(c) = layer.channel_data.list.iter().find(|c| c.name.eq(name)) else {
+            return Ok(None);
+        };
+        let v: Vec<f32> = c.sample_data.values_as_f32().collect();
+        if v.len() != n {
+            return Err(content(format!(
+                "channel `{name}` has {} samples for {w}×{h} pixels (subsampled?)",
+                v.len()
+            )));
+        }
+        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+            return Err(content(format!(
+                "non-finite value {} in channel `{name}` at pixel ({}, {})",
+                v[i],
+                i % w,
+                i / w
+            )));
+        }
+        Ok(Some(v))
+    };
+    let mut rgb = Vec::with_capacity(3);
+    for name in ["R", "G", "B"] {
+        rgb.push(channel(name)?.ok_or_else(|| {
+            content(format!(
+                "no `{name}` channel (expected R, G, B, as gemscope writes)"
+            ))
+        })?);
+    }
+    let linear = (0..n).map(|i| [rgb[0][i], rgb[1][i], rgb[2][i]]).collect();
+    let mut stokes_channels = Vec::with_capacity(12);
+    for c in ["R", "G", "B"] {
+        for j in 0..4 {
+            if let Some(v) = channel(&format!("S{j}.{c}"))? {
+                stokes_channels.push(v);
+            }
+        }
+    }
+    let stokes = match stokes_channels.len() {
+        0 => None,
+        12 => Some(
+            (0..n)
+                .map(|i| std::array::from_fn(|e| stokes_channels[e][i]))
+                .collect(),
+        ),
+        k => {
+            return Err(content(format!(
+                "{k} of the 12 Stokes channels S0.R … S3.B (all or none expected)"
+            )));
+        }
+    };
+    Ok(LinearImage {
+        width,
+        height,
+        linear,
+        stokes,
+    })
 }
 
 #[cfg(test)]
@@ -333,6 +526,63 @@ mod tests {
                 &[]
             ),
             Err(OutputError::Format(_))
+        ));
+    }
+
+    #[test]
+    fn read_image_gives_back_what_was_written() {
+        let dir = tempfile::tempdir().expect("tmp");
+        let px: Vec<[f32; 3]> = (0..12).map(|i| [i as f32 / 12.0, 0.25, 2.0]).collect();
+        let st: Vec<[f32; 12]> = (0..12)
+            .map(|i| std::array::from_fn(|e| i as f32 - e as f32 * 0.5))
+            .collect();
+        let exr_path = dir.path().join("a.EXR");
+        save_image(&exr_path, 4, 3, &px, Some(&st), 0.0, PngDepth::Eight, &[]).expect("exr");
+        let back = read_image(&exr_path).expect("read exr");
+        assert_eq!((back.width, back.height), (4, 3));
+        assert_eq!(back.linear, px);
+        assert_eq!(back.stokes.as_deref(), Some(&st[..]));
+        let plain = dir.path().join("plain.exr");
+        save_image(&plain, 4, 3, &px, None, 0.0, PngDepth::Eight, &[]).expect("exr");
+        assert_eq!(read_image(&plain).expect("read").stokes, None);
+        // PNG: the displayed pixels come back (8-bit exactly; 16-bit within an 8-bit step).
+        for depth in [PngDepth::Eight, PngDepth::Sixteen] {
+            let png_path = dir.path().join("a.png");
+            save_image(&png_path, 4, 3, &px, None, 0.0, depth, &[]).expect("png");
+            let back = read_image(&png_path).expect("read png");
+            assert_eq!(
+                (back.width, back.height, back.stokes.is_none()),
+                (4, 3, true)
+            );
+            for (a, b) in to_srgb8(&back.linear, 0.0).iter().zip(to_srgb8(&px, 0.0)) {
+                assert!(
+                    a.abs_diff(b) <= u8::from(depth == PngDepth::Sixteen),
+                    "{a} vs {b}"
+                );
+            }
+        }
+        // Errors name the file.
+        let mut bad = px.clone();
+        bad[5][1] = f32::NAN;
+        let nan = dir.path().join("nan.exr");
+        save_image(&nan, 4, 3, &bad, None, 0.0, PngDepth::Eight, &[]).expect("exr");
+        let e = read_image(&nan).unwrap_err().to_string();
+        assert!(
+            e.contains("nan.exr") && e.contains("`G` at pixel (1, 1)"),
+            "{e}"
+        );
+        let e = read_image(&dir.path().join("missing.png")).unwrap_err();
+        assert!(matches!(e.kind, ReadErrorKind::Io(_)), "{e}");
+        assert!(e.to_string().contains("missing.png"), "{e}");
+        let junk = dir.path().join("junk.png");
+        std::fs::write(&junk, b"not a png").expect("write");
+        assert!(matches!(
+            read_image(&junk).unwrap_err().kind,
+            ReadErrorKind::Png(_)
+        ));
+        assert!(matches!(
+            read_image(&dir.path().join("a.tif")).unwrap_err().kind,
+            ReadErrorKind::Format(_)
         ));
     }
 }
