@@ -2,9 +2,11 @@
 //! viewer and command line around it.
 //!
 //! Data flows one way: [`scene`] (file → validated description → world-space scene) →
-//! [`render`] (session, film, output) → [`integrator`] (the path loop) → [`optics`] (pure
-//! physics), with [`geometry`] and [`sampling`] beside. The viewer (`app`, behind the `gui`
-//! feature) and the [`cli`] only send parameters down and read images back.
+//! [`render`] (the progressive loop, session, film, output) → [`integrator`] (the path loop) →
+//! [`materials`] (what happens at a stone) → [`optics`] (pure physics), with [`spectrum`],
+//! [`geometry`], [`sampling`] and [`io`] below. The viewer (`app`, behind the `gui` feature),
+//! the [`cli`] and the [`accuracy`] tools only send parameters down and read images back.
+//! `docs/ARCHITECTURE.md` has the layers; `tests/layers.rs` checks them.
 
 pub mod accuracy;
 pub mod cli;

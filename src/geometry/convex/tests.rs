@@ -1,0 +1,259 @@
+//! Tests of `geometry::convex`: exact facet solids, their rays and the two plane loops.
+
+use super::*;
+
+fn cube() -> ConvexSolid {
+    let axes = [
+        DVec3::X,
+        DVec3::NEG_X,
+        DVec3::Y,
+        DVec3::NEG_Y,
+        DVec3::Z,
+        DVec3::NEG_Z,
+    ];
+    ConvexSolid::new(
+        axes.iter()
+            .map(|&n| FacetPlane::new(n, 1.0, "face"))
+            .collect(),
+    )
+    .expect("cube")
+}
+
+/// A small deterministic generator for test rays (SplitMix64; Steele, Lea & Flood,
+/// OOPSLA 2014), shared by the geometry tests.
+pub(crate) struct Mix(pub(crate) u64);
+impl Mix {
+    pub(crate) fn f(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    pub(crate) fn dir(&mut self) -> DVec3 {
+        let z = 2.0 * self.f() - 1.0;
+        let phi = std::f64::consts::TAU * self.f();
+        let r = (1.0 - z * z).sqrt();
+        DVec3::new(r * phi.cos(), r * phi.sin(), z)
+    }
+}
+
+#[test]
+fn cube_volume_area_and_facets() {
+    let c = cube();
+    assert_eq!(c.facet_count(), 6);
+    assert!((c.volume() - 8.0).abs() < 1e-9);
+    assert!((c.surface_area() - 24.0).abs() < 1e-9);
+    for poly in c.facet_polygons() {
+        assert_eq!(poly.len(), 4);
+    }
+}
+
+#[test]
+fn known_ray_hits_known_facet_at_known_distance() {
+    let c = cube();
+    let hit = c
+        .enter(
+            &Ray::new(DVec3::new(-5.0, 0.3, 0.2), DVec3::X),
+            f64::INFINITY,
+        )
+        .expect("hit");
+    assert!((hit.t - 4.0).abs() < 1e-12);
+    assert_eq!(c.normal(hit.facet), DVec3::NEG_X);
+    let inside = Ray::new(DVec3::new(-1.0, 0.3, 0.2), DVec3::X);
+    let out = c.exit(&inside).expect("exit");
+    assert!((out.t - 2.0).abs() < 1e-12);
+    assert_eq!(c.normal(out.facet), DVec3::X);
+    // Oblique: from (0,0,5) along (0.5,0.5,-4) enters the top face at (0.5, 0.5, 1).
+    let d = DVec3::new(0.5, 0.5, -4.0).normalize();
+    let hit = c
+        .enter(&Ray::new(DVec3::new(0.0, 0.0, 5.0), d), f64::INFINITY)
+        .expect("hit");
+    assert_eq!(c.normal(hit.facet), DVec3::Z);
+    assert!((hit.t - DVec3::new(0.5, 0.5, -4.0).length()).abs() < 1e-12);
+    // Exactly through a vertex: entering and leaving coincide, so it grazes (a miss).
+    let corner = DVec3::new(1.0, 1.0, -4.0).normalize();
+    assert!(
+        c.enter(&Ray::new(DVec3::new(0.0, 0.0, 5.0), corner), f64::INFINITY)
+            .is_none()
+    );
+    assert!(
+        c.enter(&Ray::new(DVec3::new(0.0, 0.0, 5.0), DVec3::Z), 1e9)
+            .is_none()
+    );
+    assert!(
+        c.enter(&Ray::new(DVec3::new(-5.0, 0.0, 0.0), DVec3::X), 3.9)
+            .is_none()
+    );
+}
+
+#[test]
+fn rays_at_edges_and_vertices_never_leak() {
+    let c = cube();
+    let mut rng = Mix(7);
+    // Aim at points on edges and vertices from random outside directions.
+    let mut targets = vec![];
+    for sx in [-1.0, 1.0] {
+        for sy in [-1.0, 1.0] {
+            for sz in [-1.0, 1.0] {
+                targets.push(DVec3::new(sx, sy, sz));
+                targets.push(DVec3::new(sx * 0.37, sy, sz));
+                targets.push(DVec3::new(sx, sy * 0.37, sz));
+                targets.push(DVec3::new(sx, sy, sz * 0.37));
+            }
+        }
+    }
+    let mut hits = 0;
+    for target in targets {
+        for _ in 0..200 {
+            let d = rng.dir();
+            let origin = target - d * 10.0;
+            let ray = Ray::new(origin, d);
+            if let Some(h) = c.enter(&ray, f64::INFINITY) {
+                hits += 1;
+                let p = ray.at(h.t);
+                assert!(c.contains(p, 1e-9), "entry point off the surface");
+                let exit = c.exit(&Ray::new(p, d)).expect("an entered ray must exit");
+                let q = p + d * exit.t;
+                assert!(c.contains(q, 1e-9));
+                // Past the exit the ray is outside and cannot enter again.
+                assert!(c.enter(&Ray::new(q, d), f64::INFINITY).is_none());
+                // The midpoint of the chord is inside.
+                assert!(c.contains(p + d * (0.5 * exit.t), 1e-9));
+            } else {
+                // A miss must not cross the interior: sample the line densely.
+                for k in 0..=400 {
+                    let x = origin + d * (k as f64 * 0.05);
+                    assert!(!c.contains(x, -1e-9), "missed ray passed through the solid");
+                }
+            }
+        }
+    }
+    assert!(hits > 100, "too few rays hit to exercise the test: {hits}");
+}
+
+#[test]
+fn random_rays_from_inside_exit_exactly_once() {
+    let c = cube()
+        .transformed(
+            2.5,
+            DQuat::from_euler(glam::EulerRot::XYZ, 0.3, 0.7, 1.1),
+            DVec3::ONE,
+        )
+        .expect("transformed");
+    let mut rng = Mix(11);
+    for _ in 0..5000 {
+        let local = DVec3::new(rng.f(), rng.f(), rng.f()) * 2.0 - DVec3::ONE;
+        let p = DQuat::from_euler(glam::EulerRot::XYZ, 0.3, 0.7, 1.1) * (local * 2.5) + DVec3::ONE;
+        let d = rng.dir();
+        let exit = c.exit(&Ray::new(p, d)).expect("exit");
+        assert!(exit.t >= 0.0);
+        let q = p + d * exit.t;
+        assert!(c.contains(q, 1e-9));
+        assert!(
+            (c.normal(exit.facet).dot(q) - c.planes()[exit.facet].d).abs() < 1e-9,
+            "exit point not on its facet"
+        );
+        assert!(c.enter(&Ray::new(q, d), f64::INFINITY).is_none());
+    }
+}
+
+#[test]
+fn open_and_empty_sets_are_refused() {
+    let open = [DVec3::X, DVec3::NEG_X, DVec3::Y, DVec3::NEG_Y, DVec3::Z];
+    let err = ConvexSolid::new(open.iter().map(|&n| FacetPlane::new(n, 1.0, "f")).collect())
+        .expect_err("open");
+    assert!(matches!(err, SolidError::Unbounded(v) if v.z < -0.5));
+    let mut planes: Vec<_> = [DVec3::X, DVec3::NEG_X, DVec3::Y, DVec3::NEG_Y, DVec3::Z]
+        .iter()
+        .map(|&n| FacetPlane::new(n, 1.0, "f"))
+        .collect();
+    planes.push(FacetPlane::new(DVec3::NEG_Z, -2.0, "f")); // z >= 2 and z <= 1
+    assert!(matches!(ConvexSolid::new(planes), Err(SolidError::Empty)));
+    assert_eq!(
+        ConvexSolid::new(vec![FacetPlane::new(DVec3::X, 1.0, "f")]).expect_err("few"),
+        SolidError::TooFewPlanes(1)
+    );
+    let mut bad: Vec<_> = cube().planes();
+    bad[2].normal = DVec3::ZERO;
+    assert!(matches!(
+        ConvexSolid::new(bad),
+        Err(SolidError::BadPlane { index: 2, .. })
+    ));
+}
+
+#[test]
+fn lane_wise_loops_give_the_scalar_answers_bit_for_bit() {
+    let mut rng = Mix(23);
+    // 61 tangent planes of the unit sphere (not a multiple of the lane count), plus the
+    // axis-aligned cube, whose planes rays along the axes meet edge-on (denom = 0).
+    let mut planes: Vec<FacetPlane> = (0..61)
+        .map(|_| FacetPlane::new(rng.dir(), 1.0, "f"))
+        .collect();
+    planes.extend(cube().planes());
+    let solids = [ConvexSolid::new(planes).expect("solid"), cube()];
+    for c in &solids {
+        let (center, radius) = c.bounding_sphere();
+        for k in 0..20_000 {
+            let d = if k % 10 == 0 {
+                [DVec3::X, DVec3::NEG_Y, DVec3::Z][k % 3]
+            } else {
+                rng.dir()
+            };
+            let target = center + (DVec3::new(rng.f(), rng.f(), rng.f()) - 0.5) * radius;
+            let outside = Ray::new(target - d * 3.0 * radius, d);
+            let t_max = if k % 7 == 0 { radius } else { f64::INFINITY };
+            assert_eq!(
+                c.enter_lanes(&outside, t_max),
+                c.enter_scalar(&outside, t_max)
+            );
+            let inside = Ray::new(center + (target - center) * 0.5, d);
+            assert_eq!(c.exit_lanes(&inside), c.exit_scalar(&inside));
+        }
+    }
+}
+
+/// The intersection loops visit the facets largest first, but facets keep their given
+/// order and every hit names the facet it lies on.
+#[test]
+fn facets_keep_their_order_whatever_order_the_loops_use() {
+    // A 4 × 2 × 1 box, its faces given smallest first (areas 2, 4, 8).
+    let faces = [
+        (DVec3::X, 2.0, "right"),
+        (DVec3::NEG_X, 2.0, "left"),
+        (DVec3::Y, 1.0, "back"),
+        (DVec3::NEG_Y, 1.0, "front"),
+        (DVec3::Z, 0.5, "top"),
+        (DVec3::NEG_Z, 0.5, "bottom"),
+    ];
+    let planes = faces
+        .iter()
+        .map(|&(n, d, name)| FacetPlane::new(n, d, name))
+        .collect();
+    let c = ConvexSolid::new(planes).expect("box");
+    assert_ne!(c.facet_of, (0..6).collect::<Vec<_>>(), "the loops reorder");
+    for (i, (n, d, name)) in faces.iter().enumerate() {
+        assert_eq!(c.facet_name(i), *name);
+        assert_eq!(c.normal(i), *n);
+        assert_eq!(c.planes()[i].d, *d);
+    }
+    assert!((c.volume() - 8.0).abs() < 1e-12, "{}", c.volume());
+    for (i, (n, d, _)) in faces.iter().enumerate() {
+        let hit = c.enter(&Ray::new(*n * (d + 3.0) + 0.01, -*n), f64::INFINITY);
+        assert_eq!(hit.map(|h| h.facet), Some(i));
+        let out = c.exit(&Ray::new(DVec3::ZERO, *n));
+        assert_eq!(out.map(|h| h.facet), Some(i));
+    }
+}
+
+#[test]
+fn redundant_planes_are_dropped() {
+    let mut planes = cube().planes();
+    planes.push(FacetPlane::new(
+        DVec3::new(1.0, 1.0, 1.0).normalize(),
+        5.0,
+        "far",
+    ));
+    let c = ConvexSolid::new(planes).expect("solid");
+    assert_eq!(c.facet_count(), 6);
+}
