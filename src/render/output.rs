@@ -177,7 +177,12 @@ pub fn encode_exr(
     let layer = Layer::new(
         (width as usize, height as usize),
         LayerAttributes::default(),
-        Encoding::FAST_LOSSLESS,
+        // Blocks in increasing order: the same image gives the same bytes (unordered, the
+        // writer stores blocks as its threads finish them).
+        Encoding {
+            line_order: LineOrder::Increasing,
+            ..Encoding::FAST_LOSSLESS
+        },
         AnyChannels::sort(channels.into()),
     );
     let mut cursor = std::io::Cursor::new(Vec::new());
@@ -468,6 +473,21 @@ mod tests {
         let px = to_srgb8(&[[0.5, f32::NAN, 4.0]], 0.0);
         assert_eq!(px, vec![188, 0, 255]);
         assert_eq!(to_srgb8(&[[0.25, 0.0, 0.0]], 1.0)[0], 188);
+    }
+
+    /// An EXR's blocks are compressed on several threads; the file must still be the same
+    /// bytes every time (an export compared with `cmp` or hashed in a cache).
+    #[test]
+    fn the_same_image_gives_the_same_exr_bytes() {
+        let (w, h) = (97, 211);
+        let linear: Vec<[f32; 3]> = (0..w * h)
+            .map(|i| [(i % 13) as f32, (i % 7) as f32 * 0.1, 0.5])
+            .collect();
+        let stokes: Vec<[f32; 12]> = linear.iter().map(|p| [p[0]; 12]).collect();
+        let first = encode_exr(w, h, &linear, Some(&stokes)).unwrap();
+        for _ in 0..4 {
+            assert!(encode_exr(w, h, &linear, Some(&stokes)).unwrap() == first);
+        }
     }
 
     #[test]
