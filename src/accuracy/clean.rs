@@ -150,30 +150,49 @@ pub fn converge(
 pub struct CleanReport {
     pub threshold_delta_e: f64,
     pub threshold_rel_rmse: f64,
-    /// Today's sampler, raw image: seconds to ΔE < threshold.
+    /// The uniform sampler, raw image: seconds to ΔE < threshold.
     pub uniform_s: Option<f64>,
-    /// What the viewer shows by default.
+    /// Adaptive sampling (`render::adaptive`), raw image.
+    pub adaptive_s: Option<f64>,
+    /// What the viewer shows by default: the scene's own sampling, raw.
     pub viewer_s: Option<f64>,
+    /// uniform_s / adaptive_s.
+    pub adaptive_speedup: Option<f64>,
     /// uniform_s / viewer_s.
     pub viewer_speedup: Option<f64>,
     pub reference_spp: u32,
     pub reference_noise_rms_delta_e: f64,
     pub uniform: Convergence,
+    pub adaptive: Convergence,
 }
 
 impl CleanReport {
-    pub fn new(thresholds: Thresholds, reference: &Reference, uniform: Convergence) -> Self {
-        // The viewer shows the uniform sampler's raw image.
-        let viewer_s = uniform.delta_e_s;
+    /// `viewer_adaptive`: whether the scene the viewer opens samples adaptively.
+    pub fn new(
+        thresholds: Thresholds,
+        reference: &Reference,
+        uniform: Convergence,
+        adaptive: Convergence,
+        viewer_adaptive: bool,
+    ) -> Self {
+        let viewer_s = if viewer_adaptive {
+            adaptive.delta_e_s
+        } else {
+            uniform.delta_e_s
+        };
+        let ratio = |v: Option<f64>| uniform.delta_e_s.zip(v).map(|(u, v)| u / v);
         Self {
             threshold_delta_e: thresholds.delta_e,
             threshold_rel_rmse: thresholds.rel_rmse,
             uniform_s: uniform.delta_e_s,
+            adaptive_s: adaptive.delta_e_s,
             viewer_s,
-            viewer_speedup: uniform.delta_e_s.zip(viewer_s).map(|(u, v)| u / v),
+            adaptive_speedup: ratio(adaptive.delta_e_s),
+            viewer_speedup: ratio(viewer_s),
             reference_spp: reference.spp,
             reference_noise_rms_delta_e: reference.noise_rms_delta_e,
             uniform,
+            adaptive,
         }
     }
 }

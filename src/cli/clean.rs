@@ -7,6 +7,8 @@ use anyhow::Result;
 use super::{SceneArgs, pool, scene_from_args};
 use crate::accuracy::clean::{self, CleanReport, Thresholds};
 use crate::accuracy::reference;
+use crate::scene::Scene;
+use crate::scene::description::Sampling;
 
 /// Where cached references live: `$GEMSCOPE_CACHE_DIR`, else the platform's cache folder
 /// (`~/.cache/gemscope` on Linux), else `target/gemscope-cache`.
@@ -61,9 +63,18 @@ pub(super) fn clean_cmd(
     }
     let thresholds = Thresholds::default();
     let limit = Duration::from_secs_f64(max_seconds);
-    let uniform = clean::converge(&scene, &reference, thresholds, limit, &pool)
-        .map_err(anyhow::Error::msg)?;
-    let report = CleanReport::new(thresholds, &reference, uniform);
+    let with = |sampling: Sampling| -> Result<Scene> {
+        let mut desc = scene.desc.clone();
+        desc.render.sampling = sampling;
+        Scene::build(&desc).map_err(anyhow::Error::msg)
+    };
+    let run = |s: &Scene| {
+        clean::converge(s, &reference, thresholds, limit, &pool).map_err(anyhow::Error::msg)
+    };
+    let uniform = run(&with(Sampling::Uniform)?)?;
+    let adaptive = run(&with(Sampling::Adaptive)?)?;
+    let viewer_adaptive = scene.desc.render.sampling == Sampling::Adaptive;
+    let report = CleanReport::new(thresholds, &reference, uniform, adaptive, viewer_adaptive);
     if json {
         println!(
             "{}",
@@ -72,15 +83,17 @@ pub(super) fn clean_cmd(
     } else {
         let s = |v: Option<f64>| v.map_or("not reached".into(), |v| format!("{v:.2} s"));
         println!(
-            "time to RMS ΔE < {}: uniform {}, viewer {}",
+            "time to RMS ΔE < {}: uniform {}, adaptive {}, viewer {}",
             thresholds.delta_e,
             s(report.uniform_s),
+            s(report.adaptive_s),
             s(report.viewer_s)
         );
         println!(
-            "time to rel. RMSE < {}: uniform {}",
+            "time to rel. RMSE < {}: uniform {}, adaptive {}",
             thresholds.rel_rmse,
-            s(report.uniform.rel_rmse_s)
+            s(report.uniform.rel_rmse_s),
+            s(report.adaptive.rel_rmse_s)
         );
     }
     Ok(())

@@ -11,11 +11,15 @@
 //! that rendered its tile (a row-major film cost the first 800×800 pass about 55 ms, a tenth
 //! of its time, faulting in and copying 76 MB on one thread; docs/performance.md).
 
+use std::sync::Arc;
+
 use rayon::prelude::*;
 
+use super::adaptive::{self, PILOT_SPP, Plan};
 use crate::integrator::{self, PathSamples, PathStats, StokesRgb};
 use crate::sampling::{Rng, mix64, sobol_owen};
 use crate::scene::Scene;
+use crate::scene::description::Sampling;
 use crate::spectrum::wavelength_sample;
 
 pub const TILE: u32 = 32;
@@ -92,12 +96,16 @@ fn flatten(s: &StokesRgb) -> Sum {
     out
 }
 
-/// Accumulated Stokes sums; every pixel holds the same number of samples.
+/// Accumulated Stokes sums. With uniform sampling every pixel holds `spp` samples; with
+/// adaptive sampling `spp` is the nominal count and each pixel holds what its rate gives
+/// ([`adaptive::Plan::count`]).
 #[derive(Clone, Debug)]
 pub struct Film {
     pub width: u32,
     pub height: u32,
     pub spp: u32,
+    /// The adaptive rates, fixed once the pilot is done; None: every pixel holds `spp`.
+    plan: Option<Arc<Plan>>,
     tiles: Vec<Tile>,
     /// Per tile of `tiles`, its pixels row by row; empty while `spp` is 0.
     sums: Vec<TileSums>,
@@ -116,6 +124,7 @@ impl Film {
             width,
             height,
             spp: 0,
+            plan: None,
             tiles: tiles(width, height),
             sums: Vec::new(),
             spare: Vec::new(),
@@ -140,7 +149,20 @@ impl Film {
         self.spare = Vec::new();
     }
 
-    /// Each pixel's sum times 1/spp, row-major from the top-left. One band of tiles per task
+    /// The adaptive rates, once the pilot is done.
+    pub fn plan(&self) -> Option<&Plan> {
+        self.plan.as_deref()
+    }
+
+    /// Samples pixel (x, y) holds.
+    pub fn samples_at(&self, x: u32, y: u32) -> u32 {
+        let pixel = (y * self.width + x) as usize;
+        self.plan
+            .as_ref()
+            .map_or(self.spp, |p| p.count(pixel, self.spp))
+    }
+
+    /// Each pixel's sum times 1/(its sample count), row-major from the top-left. One band of tiles per task
     /// on the current rayon pool: on one thread an 800×800 image took 10 ms, 27 ms with its
     /// 38 MB freshly faulted in, after every wave the viewer shows (docs/performance.md,
     /// "Film memory").
@@ -150,11 +172,8 @@ impl Film {
     ) -> Vec<[f32; N]> {
         let w = self.width as usize;
         let mut image = vec![[0.0; N]; w * self.height as usize];
-        let k = if self.spp > 0 {
-            1.0 / self.spp as f64
-        } else {
-            0.0
-        };
+        let inverse = |n: u32| if n > 0 { 1.0 / n as f64 } else { 0.0 };
+        let k = inverse(self.spp);
         if image.is_empty() {
             return image;
         }
@@ -165,8 +184,16 @@ impl Film {
             for (tile, s) in tiles.iter().zip(tile_sums) {
                 for (row, src) in sums(s).chunks_exact(tile.w as usize).enumerate() {
                     let start = row * w + tile.x0 as usize;
-                    for (dst, v) in band[start..start + src.len()].iter_mut().zip(src) {
-                        *dst = v.map(|x| (x * k) as f32);
+                    let dst = band[start..start + src.len()].iter_mut().zip(src);
+                    match &self.plan {
+                        None => dst.for_each(|(d, v)| *d = v.map(|x| (x * k) as f32)),
+                        Some(plan) => {
+                            let first = (tile.y0 as usize + row) * w + tile.x0 as usize;
+                            for (i, (d, v)) in dst.enumerate() {
+                                let k = inverse(plan.count(first + i, self.spp));
+                                *d = v.map(|x| (x * k) as f32);
+                            }
+                        }
                     }
                 }
             }
@@ -176,24 +203,71 @@ impl Film {
 
     /// Mean radiance per pixel, row-major from the top-left.
     pub fn mean(&self) -> Vec<PixelStokes> {
-        self.means(|s| &s.0)
+        self.means(|s| &s.stokes)
     }
 
     /// Mean path statistics per pixel and sample, in the order of [`Film::mean`].
     pub fn mean_paths(&self) -> Vec<PixelPaths> {
-        self.means(|s| &s.1)
+        self.means(|s| &s.paths)
     }
 
-    /// Adds `count` samples per pixel, numbered from the film's current count. Returns false,
-    /// leaving the film untouched, if `cancelled` turned true before every tile was done.
-    /// Runs on the current rayon pool.
+    /// Adds `count` samples per pixel (nominal, with adaptive sampling), numbered from the
+    /// film's current count. Returns false, leaving the film untouched, if `cancelled` turned
+    /// true before every tile was done. Runs on the current rayon pool.
+    ///
+    /// With adaptive sampling a wave that crosses the end of the pilot is rendered as two, so
+    /// that the rates are fixed from exactly [`PILOT_SPP`] samples whatever the wave sizes; a
+    /// cancel during the second part keeps the first.
     pub fn add_wave(
         &mut self,
         scene: &Scene,
         count: u32,
         cancelled: &(dyn Fn() -> bool + Sync),
     ) -> bool {
+        let adaptive = scene.desc.render.sampling == Sampling::Adaptive;
+        if adaptive && self.spp < PILOT_SPP && self.spp + count > PILOT_SPP {
+            let pilot = PILOT_SPP - self.spp;
+            return self.add_wave(scene, pilot, cancelled)
+                && self.add_wave(scene, count - pilot, cancelled);
+        }
+        if !self.add_samples(scene, count, adaptive && self.spp < PILOT_SPP, cancelled) {
+            return false;
+        }
+        if adaptive && self.spp == PILOT_SPP && self.plan.is_none() {
+            let moments = self.means(|s| &s.moments);
+            let moments: Vec<[f64; 2]> = moments
+                .iter()
+                .map(|m| m.map(|v| f64::from(v) * f64::from(PILOT_SPP)))
+                .collect();
+            let cost: Vec<f64> = self.mean_paths().iter().map(|p| f64::from(p[0])).collect();
+            self.plan = Some(Arc::new(Plan::from_pilot(
+                self.width,
+                self.height,
+                &moments,
+                &cost,
+            )));
+        }
+        true
+    }
+
+    /// One wave of [`Film::add_wave`]; `pilot`: also sum the luminance moments.
+    fn add_samples(
+        &mut self,
+        scene: &Scene,
+        count: u32,
+        pilot: bool,
+        cancelled: &(dyn Fn() -> bool + Sync),
+    ) -> bool {
         let first = self.spp;
+        let plan = self.plan.as_deref();
+        let width = self.width;
+        let range = |x: u32, y: u32| match plan {
+            None => (first, first + count),
+            Some(p) => {
+                let pixel = (y * width + x) as usize;
+                (p.count(pixel, first), p.count(pixel, first + count))
+            }
+        };
         let old = &self.sums;
         let keep = self.spare.len().saturating_sub(self.tiles.len());
         let mut into: Vec<TileSums> = self.spare.split_off(keep);
@@ -209,7 +283,7 @@ impl Film {
                 if cancelled() {
                     return Err(into);
                 }
-                let out = render_tile(scene, tile, old.get(i), first, count, into);
+                let out = render_tile(scene, tile, old.get(i), &range, pilot, into);
                 std::thread::yield_now();
                 Ok(out)
             })
@@ -242,50 +316,72 @@ impl Film {
     }
 }
 
-type TileSums = (Vec<Sum>, Vec<PathSum>);
+/// One tile's sums, its pixels row by row.
+#[derive(Clone, Debug, Default)]
+struct TileSums {
+    stokes: Vec<Sum>,
+    paths: Vec<PathSum>,
+    /// Σ Y and Σ Y² of the clipped sample luminance ([`adaptive::clipped_luminance`]) during an
+    /// adaptive render's pilot; empty otherwise.
+    moments: Vec<[f64; 2]>,
+}
 
-/// Renders `count` samples of every pixel of `tile` onto its sums so far (`old`; none: zero),
-/// into the buffers of `into` (emptied first; their allocation is what is reused).
+/// Renders samples `range(x, y)` of every pixel of `tile` onto its sums so far (`old`; none:
+/// zero), into the buffers of `into` (emptied first; their allocation is what is reused);
+/// `pilot`: the luminance moments too.
 fn render_tile(
     scene: &Scene,
     tile: Tile,
     old: Option<&TileSums>,
-    first: u32,
-    count: u32,
+    range: &(impl Fn(u32, u32) -> (u32, u32) + Sync),
+    pilot: bool,
     into: TileSums,
 ) -> (TileSums, WaveStats) {
     let n = (tile.w * tile.h) as usize;
-    let (mut buf, mut pbuf) = into;
-    buf.clear();
-    pbuf.clear();
-    buf.reserve(n);
-    pbuf.reserve(n);
+    let mut out = into;
+    out.stokes.clear();
+    out.paths.clear();
+    out.moments.clear();
+    out.stokes.reserve(n);
+    out.paths.reserve(n);
     let mut stats = WaveStats::default();
     for y in tile.y0..tile.y0 + tile.h {
         for x in tile.x0..tile.x0 + tile.w {
-            let pixel = buf.len();
-            let mut acc = old.map_or([0.0; 12], |o| o.0[pixel]);
+            let pixel = out.stokes.len();
+            let mut acc = old.map_or([0.0; 12], |o| o.stokes[pixel]);
+            let mut moments = old
+                .and_then(|o| o.moments.get(pixel).copied())
+                .unwrap_or([0.0; 2]);
             let before = stats.paths;
-            for s in first..first + count {
+            let (from, to) = range(x, y);
+            for s in from..to {
                 let v = flatten(&sample_pixel(scene, x, y, s, &mut stats.paths));
                 if v.iter().all(|x| x.is_finite()) {
                     for (a, b) in acc.iter_mut().zip(v) {
                         *a += b;
+                    }
+                    if pilot {
+                        let y = adaptive::clipped_luminance([v[0], v[4], v[8]]);
+                        moments[0] += y;
+                        moments[1] += y * y;
                     }
                 } else {
                     stats.bad_samples += 1;
                     stats.first_bad.get_or_insert(BadSample { x, y, sample: s });
                 }
             }
-            buf.push(acc);
-            let mut p = old.map_or([0.0; 3], |o| o.1[pixel]);
+            out.stokes.push(acc);
+            if pilot {
+                out.moments.push(moments);
+            }
+            let mut p = old.map_or([0.0; 3], |o| o.paths[pixel]);
             for (a, b) in p.iter_mut().zip(path_sum(stats.paths - before)) {
                 *a += b;
             }
-            pbuf.push(p);
+            out.paths.push(p);
         }
     }
-    ((buf, pbuf), stats)
+    (out, stats)
 }
 
 /// The seed of a pixel's scrambled sequence ([`sobol_owen`]).
@@ -441,7 +537,7 @@ mod tests {
     /// Where each tile buffer's pixels live: to see which allocations a wave reused.
     fn addresses(sums: &[TileSums]) -> Vec<(usize, usize)> {
         sums.iter()
-            .map(|(s, p)| (s.as_ptr() as usize, p.as_ptr() as usize))
+            .map(|s| (s.stokes.as_ptr() as usize, s.paths.as_ptr() as usize))
             .collect()
     }
 

@@ -1,5 +1,6 @@
 //! From scene to pixels: the film and its waves, the progressive session, and image output.
 
+pub mod adaptive;
 pub mod film;
 pub mod offline;
 pub mod output;

@@ -75,6 +75,20 @@ pub struct RenderDesc {
     pub rgb_wavelengths_nm: [f64; 3],
     pub crystal: CrystalSwitch,
     pub absorption: AbsorptionSwitch,
+    /// How samples are spread over the pixels (`render::adaptive`).
+    pub sampling: Sampling,
+}
+
+/// How a render spreads its samples over the pixels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Sampling {
+    /// Every pixel gets the same number of samples.
+    #[default]
+    Uniform,
+    /// After a uniform pilot, each pixel gets samples in proportion to its neighbours'
+    /// estimated visible error (`render::adaptive`); unbiased, the same number in all.
+    Adaptive,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -128,6 +142,7 @@ impl Default for RenderDesc {
             rgb_wavelengths_nm: [612.0, 549.0, 465.0],
             crystal: CrystalSwitch::Auto,
             absorption: AbsorptionSwitch::Auto,
+            sampling: Sampling::Uniform,
         }
     }
 }
