@@ -71,7 +71,7 @@ fn restart_discards_the_running_wave_and_stop_joins_all_threads() {
         "accumulation did not restart: {} spp",
         next.spp
     );
-    assert_eq!(next.scene.gems[0].stone.n_o, 2.4);
+    assert_eq!(next.scene.gems[0].material.n_o, 2.4);
     // Later snapshots keep refining the new scene only.
     let later = wait_for(&session, |s| s.spp >= 8);
     assert_eq!(later.generation, g2);

@@ -33,17 +33,17 @@ fn index_slider_restarts_with_the_new_value() {
         .set_value_accesskit(2.1);
     h.run();
     assert_eq!(h.state().restarts, 1);
-    assert_eq!(h.state().scene().gems[0].stone.n_o, 2.1);
+    assert_eq!(h.state().scene().gems[0].material.n_o, 2.1);
     assert_eq!(
         h.state().latest().expect("snapshot").scene.gems[0]
-            .stone
+            .material
             .n_o,
         2.1
     );
     h.get_by_role_and_label(Role::Slider, "n_e")
         .set_value_accesskit(1.5);
     h.run();
-    assert_eq!(h.state().scene().gems[0].stone.n_e, 1.5);
+    assert_eq!(h.state().scene().gems[0].material.n_e, 1.5);
     h.get_by_role_and_label(Role::Slider, "Max bounces")
         .set_value_accesskit(3.0);
     h.run();
@@ -52,16 +52,16 @@ fn index_slider_restarts_with_the_new_value() {
     h.get_by_role_and_label(Role::Slider, "α_e G (1/mm)")
         .set_value_accesskit(1.5);
     h.run();
-    assert_eq!(h.state().scene().gems[0].stone.alpha_e.y, 1.5);
+    assert_eq!(h.state().scene().gems[0].material.alpha_e.y, 1.5);
     h.get_by_role_and_label(Role::Slider, "α_o R (1/mm)")
         .set_value_accesskit(2.5);
     h.run();
-    assert_eq!(h.state().scene().gems[0].stone.alpha_o.x, 2.5);
+    assert_eq!(h.state().scene().gems[0].material.alpha_o.x, 2.5);
     // The optic axis: polar 0° puts it along the table normal (the stone is not rotated).
     h.get_by_role_and_label(Role::Slider, "Axis polar (°)")
         .set_value_accesskit(0.0);
     h.run();
-    assert!((h.state().scene().gems[0].stone.axis - glam::DVec3::Z).length() < 1e-12);
+    assert!((h.state().scene().gems[0].material.axis - glam::DVec3::Z).length() < 1e-12);
     assert_eq!(h.state().restarts, 6);
 }
 
@@ -210,7 +210,7 @@ fn dropping_files_loads_them_and_a_bad_one_keeps_the_scene() {
         h.state().state.desc.gems[0].cut,
         gemscope::geometry::cuts::Cut::Facets(_)
     ));
-    assert_eq!(h.state().scene().gems[0].stone.n_o, 2.418);
+    assert_eq!(h.state().scene().gems[0].material.n_o, 2.418);
     assert_eq!(h.state().restarts, 1);
     let dir = tempfile::tempdir().expect("tmp");
     let bad = dir.path().join("bad.toml");
@@ -432,7 +432,7 @@ fn a_cut_that_does_not_close_shows_why_and_the_last_good_scene_stays() {
         "{:?}",
         h.state().state.message
     );
-    assert_eq!(h.state().scene().gems[0].stone.n_o, 1.7);
+    assert_eq!(h.state().scene().gems[0].material.n_o, 1.7);
     // Moving the table back to where it built clears the error; the scene already has that
     // cut, so nothing restarts. Longer stars then take a wide table again.
     h.get_by_role_and_label(Role::Slider, "Table (% of width)")
@@ -731,7 +731,7 @@ fn a_material_saved_from_the_viewer_comes_back_from_the_library() {
         .set_value_accesskit(1.5);
     h.run();
     pick(&mut h, "Material preset", "my stone (saved)");
-    assert_eq!(h.state().scene().gems[0].stone.n_o, 1.9);
+    assert_eq!(h.state().scene().gems[0].material.n_o, 1.9);
     // A second viewer reads it back.
     let mut other = app();
     other.use_library(dir.path());

@@ -80,7 +80,7 @@ impl KernelCases {
                 });
             }
             let importance = camera_importance(scene, ray.dir);
-            let Some(it) = gem.stone.from_outside(
+            let Some(it) = gem.material.from_outside(
                 &scene.models,
                 ray.dir,
                 h.normal,
@@ -104,7 +104,7 @@ impl KernelCases {
                         n_out: exit.normal,
                     });
                 }
-                let Some(it) = gem.stone.from_inside(
+                let Some(it) = gem.material.from_inside(
                     &scene.models,
                     state,
                     ray.dir,
@@ -159,7 +159,7 @@ impl KernelCases {
             .zip(self.u.iter().cycle())
             .map(|(c, &u)| {
                 scene.gems[c.gem]
-                    .stone
+                    .material
                     .from_inside(&scene.models, c.state, black_box(c.ray.dir), c.n_out, u)
                     .map_or(0.0, |it| it.weight)
             })
@@ -175,7 +175,7 @@ impl KernelCases {
             .map(|(c, &u)| {
                 let importance = camera_importance(scene, c.ray.dir);
                 scene.gems[c.gem]
-                    .stone
+                    .material
                     .from_outside(
                         &scene.models,
                         black_box(c.ray.dir),

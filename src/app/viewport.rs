@@ -167,10 +167,10 @@ impl GemscopeApp {
         let Some(gem) = self.scene.gems.first() else {
             return;
         };
-        if !gem.stone.birefringent() && !gem.stone.pleochroic() {
+        if !gem.material.birefringent() && !gem.material.pleochroic() {
             return;
         }
-        let (x, y) = self.scene.camera.project(gem.stone.axis);
+        let (x, y) = self.scene.camera.project(gem.material.axis);
         let centre = rect.left_top() + egui::vec2(36.0, 36.0);
         let tip = egui::vec2(x as f32, -y as f32) * 26.0;
         let painter = ui.painter_at(rect);

@@ -16,7 +16,7 @@ use glam::{DVec3, DVec4};
 pub mod transport;
 
 use crate::geometry::Ray;
-use crate::materials::{ChannelMatrices, Inside, SpectralStone};
+use crate::materials::{ChannelMatrices, Inside, SpectralMaterial};
 use crate::optics::uniaxial::CrystalMode;
 use crate::sampling::Rng;
 use crate::scene::{RectLight, Scene};
@@ -64,7 +64,7 @@ impl std::ops::Sub for PathStats {
 /// Where a segment of a path ends.
 enum Hit {
     /// A stone's facet: stone index, distance, outward normal.
-    Stone(usize, f64, DVec3),
+    Gem(usize, f64, DVec3),
     Floor(f64),
     Light(usize),
     /// Nothing: the dome.
@@ -82,7 +82,7 @@ fn nearest(scene: &Scene, ray: &Ray, skip_stone: Option<usize>) -> Hit {
         }
         if let Some(h) = gem.solid.enter(ray, t_best) {
             t_best = h.t;
-            best = Hit::Stone(i, h.t, h.normal);
+            best = Hit::Gem(i, h.t, h.normal);
         }
     }
     if let Some(f) = &scene.floor
@@ -293,7 +293,7 @@ fn trace<T: Transport>(
                     stats.e_segments += 1;
                 }
                 match scene.gems[g].solid.exit(&ray) {
-                    Some(h) => Hit::Stone(g, h.t, h.normal),
+                    Some(h) => Hit::Gem(g, h.t, h.normal),
                     None => break,
                 }
             }
@@ -317,7 +317,7 @@ fn trace<T: Transport>(
                 break;
             }
             // A facet: the stone chooses a branch (reflected or refracted; o or e).
-            Hit::Stone(g, t, n) => {
+            Hit::Gem(g, t, n) => {
                 if path.inside.is_none() {
                     stats.stone_entries += 1;
                 }
@@ -355,7 +355,7 @@ struct PathState {
     events: usize,
     /// The stone last met, at the path's wavelengths: a path meets a stone many times and the
     /// wavelengths never change along it.
-    spectral_stone: Option<(usize, SpectralStone)>,
+    spectral_stone: Option<(usize, SpectralMaterial)>,
     /// The secondary wavelengths are still carried (until a refraction disperses them).
     secondaries: bool,
     /// Emission met next counts (false straight after the floor, whose shadow rays count it).
@@ -384,7 +384,7 @@ fn stone_event<T: Transport>(
     let models = &scene.models;
     let gem = &scene.gems[g];
     let spectral = stone_at_wavelengths(&mut path.spectral_stone, channels, scene, g);
-    let stone = spectral.map_or(&gem.stone, |s| &s.hero);
+    let stone = spectral.map_or(&gem.material, |s| &s.hero);
     if let Some((_, state)) = path.inside {
         let wavelengths = channels.wavelengths(scene);
         beta.absorb(
@@ -506,14 +506,14 @@ fn survives_roulette<T: Transport>(beta: &mut T, rng: &mut Rng) -> bool {
 
 /// Stone `g` at the path's wavelengths (spectral model only), from `cache` when that holds it.
 fn stone_at_wavelengths<'a>(
-    cache: &'a mut Option<(usize, SpectralStone)>,
+    cache: &'a mut Option<(usize, SpectralMaterial)>,
     channels: &Channels,
     scene: &Scene,
     g: usize,
-) -> Option<&'a SpectralStone> {
+) -> Option<&'a SpectralMaterial> {
     let w = channels.0.as_ref()?;
     if !matches!(cache, Some((i, _)) if *i == g) {
-        *cache = Some((g, scene.gems[g].stone.at_wavelengths(w)));
+        *cache = Some((g, scene.gems[g].material.at_wavelengths(w)));
     }
     cache.as_ref().map(|(_, s)| s)
 }

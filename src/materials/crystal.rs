@@ -5,7 +5,7 @@
 use glam::DVec3;
 use num_complex::Complex64;
 
-use super::{Frame, Importance, Inside, Interaction, Stone, jones_from_solver, pick};
+use super::{Frame, Importance, Inside, Interaction, Material, jones_from_solver, pick};
 use crate::optics::polarization::jones_to_mueller;
 use crate::optics::uniaxial::{
     CrystalMode, IncidentWave, InterfaceResult, Medium, ModeKind, interface,
@@ -43,7 +43,7 @@ pub(super) const FROM_INSIDE: [FromInside; 3] = [
     FromInside::Transmitted,
 ];
 
-impl Stone {
+impl Material {
     /// The time-reversed problem for a camera ray arriving from outside and the choice
     /// probabilities of its branches: reflected, o, e.
     ///
@@ -217,7 +217,7 @@ impl Stone {
 }
 
 #[cfg(test)]
-impl Stone {
+impl Material {
     /// The branch with the physical problem solved explicitly (a second 4×4 solve): the
     /// reference for the reciprocity shortcut of [`Self::outside_branch`].
     pub(super) fn outside_branch_solved(

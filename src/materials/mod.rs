@@ -13,7 +13,7 @@
 //!   outgoing waves onto a physical incident wave, J. Lekner 1991 §2; Born & Wolf §15.3.4). Its
 //!   flux fractions choose the branch; the Mueller matrix is that of the *physical* incident
 //!   wave of the chosen branch, which reciprocity reads off the same solution (the
-//!   flux-normalised scattering matrix is symmetric; see `Stone::outside_branch`), and the
+//!   flux-normalised scattering matrix is symmetric; see `Material::outside_branch`), and the
 //!   estimate is divided by the choice probability, so it stays unbiased whatever the
 //!   probabilities (they need only be non-zero wherever the physical coefficient is).
 //!
@@ -28,7 +28,7 @@
 mod crystal;
 mod spectral;
 
-pub use spectral::{ChannelMatrices, SpectralStone};
+pub use spectral::{ChannelMatrices, SpectralMaterial};
 
 use glam::{DVec3, DVec4};
 use num_complex::Complex64;
@@ -82,13 +82,13 @@ impl Models {
 
 /// Optical constants of one stone, in world space.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Stone {
+pub struct Material {
     pub n_o: f64,
     pub n_e: f64,
     /// Unit optic axis c.
     pub axis: DVec3,
     /// Absorption coefficients (1/mm) for E ⊥ c and E ∥ c, per path channel: linear sRGB
-    /// (r, g, b, unused), or — in [`SpectralStone::hero`] — the path's four wavelengths.
+    /// (r, g, b, unused), or — in [`SpectralMaterial::hero`] — the path's four wavelengths.
     pub alpha_o: DVec4,
     pub alpha_e: DVec4,
     /// Dispersion shapes for the o and e indices: n(λ) = n + m(λ) − m(589.3 nm), so the
@@ -205,7 +205,7 @@ fn pick(probabilities: &[f64], u: f64) -> Option<(usize, f64)> {
     last
 }
 
-impl Stone {
+impl Material {
     /// An isotropic, non-dispersive stone (tests and simple scenes).
     pub fn isotropic(n: f64, alpha: DVec3) -> Self {
         Self {

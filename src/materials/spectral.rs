@@ -5,7 +5,7 @@
 
 use glam::{DVec3, DVec4};
 
-use super::{CrystalModel, Interaction, Models, Stone};
+use super::{CrystalModel, Interaction, Material, Models};
 use crate::optics::dispersion::{IndexModel, LAMBDA_D_NM};
 use crate::optics::fresnel;
 use crate::optics::polarization::Mueller;
@@ -14,8 +14,8 @@ use crate::spectrum::PathSpectrum;
 /// The stone seen at four wavelengths: the hero's indices, per-channel absorption, and
 /// every channel's indices (to tell whether a refraction separates them).
 #[derive(Clone, Debug)]
-pub struct SpectralStone {
-    pub hero: Stone,
+pub struct SpectralMaterial {
+    pub hero: Material,
     pub n_o: [f64; 4],
     pub n_e: [f64; 4],
 }
@@ -36,14 +36,14 @@ pub enum ChannelMatrices {
     EndSecondaries,
 }
 
-impl Stone {
+impl Material {
     pub fn dispersive(&self) -> bool {
         self.dispersion.is_some()
     }
 
     /// The stone at a path's wavelengths (hero first). Absorption comes from the RGB triples
     /// through the smooth basis of [`crate::spectrum::rgb_basis`].
-    pub fn at_wavelengths(&self, spectrum: &PathSpectrum) -> SpectralStone {
+    pub fn at_wavelengths(&self, spectrum: &PathSpectrum) -> SpectralMaterial {
         let lambda_nm = &spectrum.wavelengths.lambda;
         let shift = |m: &IndexModel, l: f64| m.n(l) - m.n(LAMBDA_D_NM);
         let (n_o, n_e) = match &self.dispersion {
@@ -54,8 +54,8 @@ impl Stone {
             None => ([self.n_o; 4], [self.n_e; 4]),
         };
         let spec = |a: DVec4| DVec4::from(spectrum.absorption(a.truncate().to_array()));
-        SpectralStone {
-            hero: Stone {
+        SpectralMaterial {
+            hero: Material {
                 n_o: n_o[0],
                 n_e: n_e[0],
                 alpha_o: spec(self.alpha_o),
@@ -79,7 +79,7 @@ impl Stone {
     }
 }
 
-impl SpectralStone {
+impl SpectralMaterial {
     /// How the path's channels take the chosen event `it` of a camera ray along `d` at the
     /// facet with outward normal `n_out`. `mirror`: `it` is a mirror reflection (the same
     /// direction at every wavelength); `inside`: the camera ray was inside the stone.
@@ -99,7 +99,7 @@ impl SpectralStone {
         // depends on its index, so only an isotropic mirror keeps every wavelength.
         if mirror && !(models.crystal == CrystalModel::Full && self.hero.birefringent()) {
             let at = |c: usize| {
-                Stone {
+                Material {
                     n_o: self.n_o[c],
                     n_e: self.n_e[c],
                     ..self.hero.clone()

@@ -56,7 +56,7 @@ fn solver_jones_conjugated_matches_fresnel_mueller_including_tir_phase() {
 
 #[test]
 fn isotropic_stone_branches_conserve_energy() {
-    let stone = Stone::isotropic(1.5, DVec3::ZERO);
+    let stone = Material::isotropic(1.5, DVec3::ZERO);
     let d = unit(DVec3::new(0.4, 0.1, -1.0));
     let bs = branches(|u| stone.from_outside(&Models::FULL, d, DVec3::Z, u, None));
     assert_eq!(bs.len(), 2);
@@ -70,12 +70,12 @@ fn isotropic_stone_branches_conserve_energy() {
     }
 }
 
-fn calcite(axis: DVec3) -> Stone {
-    Stone {
+fn calcite(axis: DVec3) -> Material {
+    Material {
         n_o: 1.65834,
         n_e: 1.48613,
         axis: unit(axis),
-        ..Stone::isotropic(1.0, DVec3::ZERO)
+        ..Material::isotropic(1.0, DVec3::ZERO)
     }
 }
 
@@ -122,7 +122,7 @@ proptest! {
         let axis = DVec3::new(ax, ay, az);
         prop_assume!(axis.length() > 0.1 && dn.abs() > 1e-3);
         prop_assume!(DVec3::new(dx, dy, -1.0).normalize().cross(axis.normalize()).length() > 0.05);
-        let stone = Stone { n_o: no, n_e: no + dn, axis: axis.normalize(), ..Stone::isotropic(1.0, DVec3::ZERO) };
+        let stone = Material { n_o: no, n_e: no + dn, axis: axis.normalize(), ..Material::isotropic(1.0, DVec3::ZERO) };
         let d = DVec3::new(dx, dy, -1.0).normalize();
         let bs = stone.all_outside(d, DVec3::Z);
         let sum: f64 = bs.iter().map(|b| b.mueller.0[0][0]).sum();
@@ -145,7 +145,7 @@ proptest! {
 
 #[test]
 fn dichroic_absorption_averages_transmittances_not_absorbances() {
-    let stone = Stone {
+    let stone = Material {
         n_o: 1.64,
         n_e: 1.62,
         axis: DVec3::X,
@@ -197,12 +197,12 @@ fn dichroic_absorption_averages_transmittances_not_absorbances() {
 #[test]
 fn thin_quartz_plate_is_a_retarder_with_the_textbook_phase() {
     // 30 µm of quartz, axis in the plate, light along the normal: δ = 2π·d·Δn/λ.
-    let stone = Stone {
+    let stone = Material {
         n_o: 1.54421,
         n_e: 1.55331,
         axis: DVec3::X,
         coherent: true,
-        ..Stone::isotropic(1.0, DVec3::ZERO)
+        ..Material::isotropic(1.0, DVec3::ZERO)
     };
     let lambda = [589.3; 4];
     let a = stone.absorb(&Models::FULL, Inside::Iso, DVec3::NEG_Z, 0.03, &lambda);
@@ -330,7 +330,7 @@ proptest! {
     ) {
         let axis = DVec3::new(ax, ay, az);
         prop_assume!(axis.length() > 0.1 && dn.abs() > 1e-3);
-        let stone = Stone { n_o: no, n_e: no + dn, axis: axis.normalize(), ..Stone::isotropic(1.0, DVec3::ZERO) };
+        let stone = Material { n_o: no, n_e: no + dn, axis: axis.normalize(), ..Material::isotropic(1.0, DVec3::ZERO) };
         let d = DVec3::new(dx, dy, -1.0).normalize();
         let Some((rev, probs)) = stone.reversed_outside(d, DVec3::Z, None) else { return Ok(()) };
         for b in (0..3).filter(|&b| probs[b] > 0.0) {

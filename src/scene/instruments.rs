@@ -183,8 +183,8 @@ mod tests {
         // The turn is a rotation about the vertical: the optic axis keeps its elevation and
         // turns by 30° in azimuth.
         desc.instrument = Instrument::Polariscope { turn_deg: 0.0 };
-        let a0 = Scene::build(&desc).expect("0°").gems[0].stone.axis;
-        let a1 = scene.gems[0].stone.axis;
+        let a0 = Scene::build(&desc).expect("0°").gems[0].material.axis;
+        let a1 = scene.gems[0].material.axis;
         assert!((a0.z - a1.z).abs() < 1e-12);
         let az = |a: DVec3| a.y.atan2(a.x).to_degrees();
         let turned = (az(a1) - az(a0)).rem_euclid(360.0);

@@ -11,7 +11,7 @@ pub mod presets;
 use glam::{DQuat, DVec3, EulerRot};
 
 use crate::geometry::{Ray, Shape};
-use crate::materials::{AbsorptionModel, CrystalModel, Models, Stone};
+use crate::materials::{AbsorptionModel, CrystalModel, Material, Models};
 pub use description::SceneDesc;
 use description::{AbsorptionSwitch, ColourSwitch, CrystalSwitch, Switch};
 pub use formats::load_desc;
@@ -118,7 +118,7 @@ impl Camera {
 #[derive(Clone, Debug)]
 pub struct Gem {
     pub solid: Shape,
-    pub stone: Stone,
+    pub material: Material,
 }
 
 /// The paper the stone lies on: a horizontal Lambertian plane with a printed grid and text.
@@ -382,7 +382,7 @@ fn place_gems(desc: &SceneDesc) -> Result<Vec<Gem>, String> {
         let m = &g.material;
         gems.push(Gem {
             solid,
-            stone: Stone {
+            material: Material {
                 n_o: m.n_o,
                 n_e: m.n_e,
                 axis: (rot * m.axis()).normalize(),
@@ -408,7 +408,7 @@ fn set_coherence(gems: &mut [Gem], desc: &SceneDesc) -> Vec<String> {
             .crop
             .map_or(r.height, |c| (c.full_height as f64 * c.zoom).round() as u32);
         let (coherent, why) = coherence(gem, g.coherence, &desc.camera, height.max(1));
-        gem.stone.coherent = coherent;
+        gem.material.coherent = coherent;
         if let Some(why) = why {
             coherence_reasons.push(format!("gem {i}: {why}"));
         }
@@ -491,8 +491,8 @@ pub fn resolve_models(
 ) -> (Models, Vec<String>) {
     let r = &desc.render;
     let mut why = Vec::new();
-    let birefringent = gems.iter().any(|g| g.stone.birefringent());
-    let pleochroic = gems.iter().any(|g| g.stone.pleochroic());
+    let birefringent = gems.iter().any(|g| g.material.birefringent());
+    let pleochroic = gems.iter().any(|g| g.material.pleochroic());
     let crystal = match r.crystal {
         CrystalSwitch::Auto if birefringent => {
             why.push("crystal: full o/e (a stone is birefringent)".into());
@@ -543,10 +543,10 @@ pub fn resolve_models(
         Switch::On => true,
         Switch::Off => false,
     };
-    let dispersive = gems.iter().any(|g| g.stone.dispersive());
+    let dispersive = gems.iter().any(|g| g.material.dispersive());
     let thin_plate = gems
         .iter()
-        .any(|g| g.stone.coherent && g.stone.birefringent());
+        .any(|g| g.material.coherent && g.material.birefringent());
     let spectral = match r.colour {
         ColourSwitch::Auto if dispersive => {
             why.push("colour: spectral (a stone disperses)".into());
@@ -591,7 +591,7 @@ fn coherence(
     height: u32,
 ) -> (bool, Option<String>) {
     use description::Coherence;
-    let s = &gem.stone;
+    let s = &gem.material;
     if !s.birefringent() {
         return (false, None);
     }

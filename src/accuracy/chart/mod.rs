@@ -142,8 +142,8 @@ impl Choice {
 /// What a scene's stones make distinct: a crystal model only matters for a birefringent stone,
 /// an absorption model only for a pleochroic one. Choices equal after this are the same render.
 fn effective(scene: &Scene, c: Choice) -> Choice {
-    let birefringent = scene.gems.iter().any(|g| g.stone.birefringent());
-    let pleochroic = scene.gems.iter().any(|g| g.stone.pleochroic());
+    let birefringent = scene.gems.iter().any(|g| g.material.birefringent());
+    let pleochroic = scene.gems.iter().any(|g| g.material.pleochroic());
     Choice {
         crystal: if birefringent {
             c.crystal
