@@ -27,6 +27,7 @@ fn a_small_render_converges_and_its_error_falls() {
         &reference,
         Thresholds::default(),
         Duration::from_secs(20),
+        false,
         &pool,
     )
     .expect("converges");

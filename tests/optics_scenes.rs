@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{mean_and_sigma, render};
+use common::{mean_and_sigma, render, render_view};
 use gemscope::render::output::colour;
 use gemscope::render::render_film;
 use gemscope::scene::{Scene, parse};
@@ -171,9 +171,15 @@ axis_azimuth_deg = {axis2_azimuth_deg}
 /// scalar problem with incoherent multiple reflections (Born & Wolf §1.6; docs/physics.md §2): a slab
 /// transmits T = (1 − R)²t/(1 − R²t²) and reflects R_s = R + (1 − R)²R t²/(1 − R²t²); two slabs
 /// pass T₁T₂/(1 − R_s1 R_s2). Parallel: ½[T_e²/(1 − R_se²) + T_o²/(1 − R_so²)]; crossed (e of one
-/// plate is o of the other): T_e T_o/(1 − R_se R_so).
+/// plate is o of the other): T_e T_o/(1 − R_se R_so). The denoised view must measure the same.
 #[test]
 fn tourmaline_tongs_block_light_when_crossed() {
+    for denoised in [false, true] {
+        tongs_transmission(denoised);
+    }
+}
+
+fn tongs_transmission(denoised: bool) {
     let slab = |n: f64, t: f64| {
         let r = ((n - 1.0) / (n + 1.0)).powi(2);
         let d = 1.0 - r * r * t * t;
@@ -189,18 +195,18 @@ fn tourmaline_tongs_block_light_when_crossed() {
         let ((t_o, r_o), (t_e, r_e)) = (slab(1.64, to), slab(n_e, te));
         let parallel = 0.5 * (t_e * t_e / (1.0 - r_e * r_e) + t_o * t_o / (1.0 - r_o * r_o));
         let crossed = t_e * t_o / (1.0 - r_e * r_o);
-        let (scene, par) = render(&tongs(0.0, crystal), 256);
+        let (scene, par) = render_view(&tongs(0.0, crystal), 256, denoised);
         assert!(scene.models.polarized);
-        let (_, cro) = render(&tongs(90.0, crystal), 256);
+        let (_, cro) = render_view(&tongs(90.0, crystal), 256, denoised);
         let (p, sp) = stats(&par, None);
         let (c, sc) = stats(&cro, None);
         assert!(
             (p / parallel - 1.0).abs() < 0.003 + 3.0 * sp / parallel,
-            "{crystal} parallel {p} ± {sp} vs {parallel}"
+            "{crystal} parallel {p} ± {sp} vs {parallel} (denoised: {denoised})"
         );
         assert!(
             (c / crossed - 1.0).abs() < 0.003 + 3.0 * sc / crossed,
-            "{crystal} crossed {c} ± {sc} vs {crossed}"
+            "{crystal} crossed {c} ± {sc} vs {crossed} (denoised: {denoised})"
         );
         assert!(c < 0.05 * p, "crossed tongs must be dark");
     }
@@ -209,9 +215,15 @@ fn tourmaline_tongs_block_light_when_crossed() {
 /// A 10 mm calcite plate whose optic axis is 44.62° from its normal (the cleavage rhomb's
 /// geometry) over paper printed with one line: two images of the line 0.1094·t = 1.094 mm
 /// apart, the o image (E ⊥ the principal plane: vertical here) and the e image (E in it), each
-/// vanishing when the polarizer is turned across it.
+/// vanishing when the polarizer is turned across it. The denoised view must measure the same.
 #[test]
 fn calcite_plate_doubles_a_line_with_orthogonal_polarizations() {
+    for denoised in [false, true] {
+        calcite_double_image(denoised);
+    }
+}
+
+fn calcite_double_image(denoised: bool) {
     let toml = r#"
 [render]
 width = 400
@@ -246,7 +258,7 @@ horizon = [1.0, 1.0, 1.0]
 ground = [0.0, 0.0, 0.0]
 head_shadow_deg = 0.0
 "#;
-    let (scene, stokes) = render(toml, 48);
+    let (scene, stokes) = render_view(toml, 48, denoised);
     assert!(
         scene.models.polarized && scene.models.crystal == gemscope::materials::CrystalModel::Full
     );

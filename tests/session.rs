@@ -43,6 +43,7 @@ fn restart_discards_the_running_wave_and_stop_joins_all_threads() {
         threads: 2,
         wave_cap: 4,
         ladder: vec![8, 4],
+        denoise: true,
     };
     let session = RenderSession::new(
         scene(1.62),

@@ -150,6 +150,9 @@ fn view_modes_probe_and_keys_do_not_restart() {
     h.run();
     h.state_mut().state.view = gemscope::render::views::ViewMode::ERays;
     h.run();
+    assert!(h.state().state.denoised_view, "the denoised view is the default");
+    h.state_mut().state.denoised_view = false;
+    h.run();
     assert_eq!(h.state().restarts, 0, "views are display-only");
     assert_eq!(h.state().latest().expect("snapshot").generation, generation);
     // The probe reads the film at a pixel.

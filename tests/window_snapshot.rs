@@ -44,6 +44,7 @@ fn the_whole_window_matches_its_snapshot() {
             block: 1,
             path_stats: Arc::new(vec![[1.0, 0.0, 0.0]; stokes.len()]),
             stokes: Arc::new(stokes),
+            denoised: None,
             elapsed: std::time::Duration::ZERO,
             paths: 0,
             segments: 0,

@@ -14,6 +14,7 @@ use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
+use crate::render::denoise;
 use crate::render::film::{self, Film};
 use crate::render::output::colour;
 use crate::render::progressive::{self, Budget};
@@ -76,12 +77,14 @@ fn error(reference: &Reference, shown: &[[f32; 3]]) -> Result<(f64, f64), Metric
 
 /// Renders `scene` as the viewer does after a restart (the preview ladder, then waves of the
 /// viewer's schedule), measuring the error after every wave, until both thresholds are met or
-/// `limit` of render time has passed.
+/// `limit` of render time has passed. `denoised`: measure the denoised view, as the viewer
+/// shows it (its guides and filter are timed too).
 pub fn converge(
     scene: &Scene,
     reference: &Reference,
     thresholds: Thresholds,
     limit: Duration,
+    denoised: bool,
     pool: &rayon::ThreadPool,
 ) -> Result<Convergence, String> {
     let polarizer = reference.polarizer_deg;
@@ -101,6 +104,7 @@ pub fn converge(
     let mut failure = None;
     let done = AtomicBool::new(false);
     let mut film = Film::new(scene.width, scene.height);
+    let mut guides = None;
     let mut wave_start = Instant::now();
     progressive::render(
         scene,
@@ -110,7 +114,13 @@ pub fn converge(
         pool,
         &|| done.load(Ordering::Relaxed),
         |f| {
-            let stokes = pool.install(|| f.mean());
+            let mut stokes = pool.install(|| f.mean());
+            if denoised && denoise::is_active(f.spp) {
+                stokes = pool.install(|| {
+                    let g = guides.get_or_insert_with(|| denoise::guides(scene));
+                    denoise::denoise_film(f, &stokes, g)
+                });
+            }
             clock += wave_start.elapsed();
             let seconds = clock.as_secs_f64();
             match error(reference, &colour(&stokes, polarizer)) {
@@ -154,7 +164,7 @@ pub struct CleanReport {
     pub uniform_s: Option<f64>,
     /// Adaptive sampling (`render::adaptive`), raw image.
     pub adaptive_s: Option<f64>,
-    /// What the viewer shows by default: the scene's own sampling, raw.
+    /// What the viewer shows by default: the scene's own sampling, denoised.
     pub viewer_s: Option<f64>,
     /// uniform_s / adaptive_s.
     pub adaptive_speedup: Option<f64>,
@@ -164,22 +174,18 @@ pub struct CleanReport {
     pub reference_noise_rms_delta_e: f64,
     pub uniform: Convergence,
     pub adaptive: Convergence,
+    pub viewer: Convergence,
 }
 
 impl CleanReport {
-    /// `viewer_adaptive`: whether the scene the viewer opens samples adaptively.
     pub fn new(
         thresholds: Thresholds,
         reference: &Reference,
         uniform: Convergence,
         adaptive: Convergence,
-        viewer_adaptive: bool,
+        viewer: Convergence,
     ) -> Self {
-        let viewer_s = if viewer_adaptive {
-            adaptive.delta_e_s
-        } else {
-            uniform.delta_e_s
-        };
+        let viewer_s = viewer.delta_e_s;
         let ratio = |v: Option<f64>| uniform.delta_e_s.zip(v).map(|(u, v)| u / v);
         Self {
             threshold_delta_e: thresholds.delta_e,
@@ -193,6 +199,7 @@ impl CleanReport {
             reference_noise_rms_delta_e: reference.noise_rms_delta_e,
             uniform,
             adaptive,
+            viewer,
         }
     }
 }

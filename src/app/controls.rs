@@ -240,6 +240,11 @@ fn polarizer_and_view(ui: &mut egui::Ui, state: &mut ViewerState) -> bool {
     let views: Vec<(ViewMode, &str)> = ViewMode::ALL.iter().map(|v| (*v, v.label())).collect();
     // Display only: never restarts.
     combo(ui, "View", &mut state.view, &views);
+    ui.checkbox(&mut state.denoised_view, "Denoise while the image is young")
+        .on_hover_text(
+            "An edge-aware filter guided by facets and the printed floor; it fades out as \
+             samples accumulate. Exports and the pixel probe stay raw.",
+        );
     changed
 }
 

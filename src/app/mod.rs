@@ -247,6 +247,7 @@ fn inline_snapshot(scene: &Arc<Scene>, generation: u64) -> Arc<Snapshot> {
         spp: f.spp,
         block: 1,
         stokes: Arc::new(f.mean()),
+        denoised: None,
         path_stats: Arc::new(f.mean_paths()),
         elapsed: std::time::Duration::ZERO,
         paths: f.stats.paths.paths,

@@ -28,6 +28,8 @@ pub struct ViewerState {
     pub polarizer_angle: f64,
     /// Display-only view of the Stokes film.
     pub view: ViewMode,
+    /// Show the denoised view while the image is young (display only; exports stay raw).
+    pub denoised_view: bool,
     /// The pixel under the cursor, or the one pinned by a click.
     pub probe: Option<(u32, u32)>,
     pub probe_pinned: bool,
@@ -66,6 +68,7 @@ impl ViewerState {
             open_path: String::new(),
             polarizer_angle,
             view: ViewMode::Colour,
+            denoised_view: true,
             probe: None,
             probe_pinned: false,
             paused: false,

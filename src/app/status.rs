@@ -19,8 +19,10 @@ impl GemscopeApp {
                 };
                 let what = if s.spp == 0 {
                     format!("preview {}×{}", s.block, s.block)
+                } else if s.has_denoised() && self.state.denoised_view {
+                    format!("{} spp, denoised", s.spp)
                 } else {
-                    format!("{} spp", s.spp)
+                    format!("{} spp, raw", s.spp)
                 };
                 let bad = if s.bad_samples > 0 {
                     format!(" · {} NaN samples zeroed", s.bad_samples)

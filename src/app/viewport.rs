@@ -24,6 +24,7 @@ pub(super) struct TextureKey {
     pub(super) polarizer_deg: Option<f64>,
     pub(super) view: ViewMode,
     pub(super) dichroscope: bool,
+    pub(super) denoised: bool,
 }
 
 impl GemscopeApp {
@@ -198,18 +199,20 @@ pub(super) fn texture_key(state: &ViewerState, snap: &Snapshot) -> TextureKey {
         polarizer_deg: state.desc.camera.polarizer_deg,
         view: state.view,
         dichroscope: state.desc.instrument == Instrument::Dichroscope,
+        denoised: state.denoised_view,
     }
 }
 
 /// The display pixels of a snapshot for a view (the dichroscope's two windows, or one view).
 pub(super) fn display_image(snap: &Snapshot, key: TextureKey) -> egui::ColorImage {
     let (w, h) = (snap.width as usize, snap.height as usize);
+    let stokes = snap.shown_stokes(key.denoised);
     if key.dichroscope {
-        let rgb = dichroscope_pixels(&snap.stokes, snap.width, snap.height, key.exposure_ev);
+        let rgb = dichroscope_pixels(stokes, snap.width, snap.height, key.exposure_ev);
         return egui::ColorImage::from_rgb([2 * w, h], &rgb);
     }
     let rgb = view_pixels(
-        &snap.stokes,
+        stokes,
         &snap.path_stats,
         key.view,
         key.polarizer_deg,

@@ -68,13 +68,15 @@ pub(super) fn clean_cmd(
         desc.render.sampling = sampling;
         Scene::build(&desc).map_err(anyhow::Error::msg)
     };
-    let run = |s: &Scene| {
-        clean::converge(s, &reference, thresholds, limit, &pool).map_err(anyhow::Error::msg)
+    let run = |s: &Scene, denoised: bool| {
+        clean::converge(s, &reference, thresholds, limit, denoised, &pool)
+            .map_err(anyhow::Error::msg)
     };
-    let uniform = run(&with(Sampling::Uniform)?)?;
-    let adaptive = run(&with(Sampling::Adaptive)?)?;
-    let viewer_adaptive = scene.desc.render.sampling == Sampling::Adaptive;
-    let report = CleanReport::new(thresholds, &reference, uniform, adaptive, viewer_adaptive);
+    let uniform = run(&with(Sampling::Uniform)?, false)?;
+    let adaptive = run(&with(Sampling::Adaptive)?, false)?;
+    // The viewer renders the scene as it is and shows the denoised view.
+    let viewer = run(&scene, true)?;
+    let report = CleanReport::new(thresholds, &reference, uniform, adaptive, viewer);
     if json {
         println!(
             "{}",
@@ -90,10 +92,11 @@ pub(super) fn clean_cmd(
             s(report.viewer_s)
         );
         println!(
-            "time to rel. RMSE < {}: uniform {}, adaptive {}",
+            "time to rel. RMSE < {}: uniform {}, adaptive {}, viewer {}",
             thresholds.rel_rmse,
             s(report.uniform.rel_rmse_s),
-            s(report.adaptive.rel_rmse_s)
+            s(report.adaptive.rel_rmse_s),
+            s(report.viewer.rel_rmse_s)
         );
     }
     Ok(())

@@ -9,7 +9,7 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
 use crate::integrator::PathStats;
-use crate::render::{Budget, Film, film, output, progressive, render_film};
+use crate::render::{Budget, Film, denoise, film, output, progressive, render_film};
 use crate::scene::{Scene, load_desc};
 
 mod clean;
@@ -72,6 +72,10 @@ pub enum Command {
         /// Write a 16-bit-per-channel PNG instead of 8-bit.
         #[arg(long)]
         png16: bool,
+        /// Write the denoised view, as the viewer shows it after as many samples, instead of
+        /// the raw (unbiased) image; the PNG's metadata says which (`gemscope:image`).
+        #[arg(long)]
+        denoised: bool,
     },
     /// Render a converged full-model reference (spectral, polarized, full o/e, pleochroic,
     /// bounce limit 64) to EXR with S0–S3, as two halves that state its noise.
@@ -198,7 +202,8 @@ pub fn main() -> ExitCode {
             time,
             quiet,
             png16,
-        }) => render_cmd(&scene, &out, spp, time, quiet, png16),
+            denoised,
+        }) => render_cmd(&scene, &out, spp, time, quiet, png16, denoised),
         Some(Command::Bench {
             scene,
             json,
@@ -351,6 +356,7 @@ fn render_cmd(
     time: Option<f64>,
     quiet: bool,
     png16: bool,
+    denoised: bool,
 ) -> Result<()> {
     let scene = scene_from_args(args)?;
     let pool = pool(args.threads)?;
@@ -398,7 +404,15 @@ fn render_cmd(
     );
     bar.finish_and_clear();
     let elapsed = start.elapsed().as_secs_f64();
-    let stokes = pool.install(|| film.mean());
+    let mut stokes = pool.install(|| film.mean());
+    if denoised {
+        stokes = pool.install(|| denoise::denoise_film(&film, &stokes, &denoise::guides(&scene)));
+    }
+    let mut metadata = png_metadata(&scene.desc, film.spp);
+    metadata.push((
+        "gemscope:image",
+        if denoised { "denoised" } else { "raw" }.into(),
+    ));
     output::save_image(
         out,
         film.width,
@@ -411,7 +425,7 @@ fn render_cmd(
         } else {
             output::PngDepth::Eight
         },
-        &png_metadata(&scene.desc, film.spp),
+        &metadata,
     )?;
     if film.stats.bad_samples > 0 {
         eprintln!(

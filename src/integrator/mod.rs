@@ -13,6 +13,7 @@
 
 use glam::{DVec3, DVec4};
 
+pub mod guide;
 pub mod transport;
 
 use crate::geometry::Ray;

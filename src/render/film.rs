@@ -201,6 +201,24 @@ impl Film {
         image
     }
 
+    /// Per pixel, the variance of its mean clipped luminance, from the sample moments; with one
+    /// sample, the square of that sample (noise as large as the value, for want of better).
+    pub fn luminance_variance(&self) -> Vec<f32> {
+        let m = self.means(|s| &s.moments);
+        m.iter()
+            .enumerate()
+            .map(|(i, &[y, y2])| {
+                let (x, row) = (i as u32 % self.width.max(1), i as u32 / self.width.max(1));
+                let n = self.samples_at(x, row) as f32;
+                if n >= 2.0 {
+                    ((y2 - y * y) / (n - 1.0)).max(0.0)
+                } else {
+                    y2
+                }
+            })
+            .collect()
+    }
+
     /// Mean radiance per pixel, row-major from the top-left.
     pub fn mean(&self) -> Vec<PixelStokes> {
         self.means(|s| &s.stokes)
@@ -230,7 +248,7 @@ impl Film {
             return self.add_wave(scene, pilot, cancelled)
                 && self.add_wave(scene, count - pilot, cancelled);
         }
-        if !self.add_samples(scene, count, adaptive && self.spp < PILOT_SPP, cancelled) {
+        if !self.add_samples(scene, count, cancelled) {
             return false;
         }
         if adaptive && self.spp == PILOT_SPP && self.plan.is_none() {
@@ -250,12 +268,11 @@ impl Film {
         true
     }
 
-    /// One wave of [`Film::add_wave`]; `pilot`: also sum the luminance moments.
+    /// One wave of [`Film::add_wave`].
     fn add_samples(
         &mut self,
         scene: &Scene,
         count: u32,
-        pilot: bool,
         cancelled: &(dyn Fn() -> bool + Sync),
     ) -> bool {
         let first = self.spp;
@@ -283,7 +300,7 @@ impl Film {
                 if cancelled() {
                     return Err(into);
                 }
-                let out = render_tile(scene, tile, old.get(i), &range, pilot, into);
+                let out = render_tile(scene, tile, old.get(i), &range, into);
                 std::thread::yield_now();
                 Ok(out)
             })
@@ -321,20 +338,18 @@ impl Film {
 struct TileSums {
     stokes: Vec<Sum>,
     paths: Vec<PathSum>,
-    /// Σ Y and Σ Y² of the clipped sample luminance ([`adaptive::clipped_luminance`]) during an
-    /// adaptive render's pilot; empty otherwise.
+    /// Σ Y and Σ Y² of the clipped sample luminance ([`adaptive::clipped_luminance`]): the
+    /// adaptive pilot's noise and the denoiser's variance.
     moments: Vec<[f64; 2]>,
 }
 
 /// Renders samples `range(x, y)` of every pixel of `tile` onto its sums so far (`old`; none:
-/// zero), into the buffers of `into` (emptied first; their allocation is what is reused);
-/// `pilot`: the luminance moments too.
+/// zero), into the buffers of `into` (emptied first; their allocation is what is reused).
 fn render_tile(
     scene: &Scene,
     tile: Tile,
     old: Option<&TileSums>,
     range: &(impl Fn(u32, u32) -> (u32, u32) + Sync),
-    pilot: bool,
     into: TileSums,
 ) -> (TileSums, WaveStats) {
     let n = (tile.w * tile.h) as usize;
@@ -344,14 +359,13 @@ fn render_tile(
     out.moments.clear();
     out.stokes.reserve(n);
     out.paths.reserve(n);
+    out.moments.reserve(n);
     let mut stats = WaveStats::default();
     for y in tile.y0..tile.y0 + tile.h {
         for x in tile.x0..tile.x0 + tile.w {
             let pixel = out.stokes.len();
             let mut acc = old.map_or([0.0; 12], |o| o.stokes[pixel]);
-            let mut moments = old
-                .and_then(|o| o.moments.get(pixel).copied())
-                .unwrap_or([0.0; 2]);
+            let mut moments = old.map_or([0.0; 2], |o| o.moments[pixel]);
             let before = stats.paths;
             let (from, to) = range(x, y);
             for s in from..to {
@@ -360,20 +374,16 @@ fn render_tile(
                     for (a, b) in acc.iter_mut().zip(v) {
                         *a += b;
                     }
-                    if pilot {
-                        let y = adaptive::clipped_luminance([v[0], v[4], v[8]]);
-                        moments[0] += y;
-                        moments[1] += y * y;
-                    }
+                    let y = adaptive::clipped_luminance([v[0], v[4], v[8]]);
+                    moments[0] += y;
+                    moments[1] += y * y;
                 } else {
                     stats.bad_samples += 1;
                     stats.first_bad.get_or_insert(BadSample { x, y, sample: s });
                 }
             }
             out.stokes.push(acc);
-            if pilot {
-                out.moments.push(moments);
-            }
+            out.moments.push(moments);
             let mut p = old.map_or([0.0; 3], |o| o.paths[pixel]);
             for (a, b) in p.iter_mut().zip(path_sum(stats.paths - before)) {
                 *a += b;

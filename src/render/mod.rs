@@ -1,6 +1,7 @@
 //! From scene to pixels: the film and its waves, the progressive session, and image output.
 
 pub mod adaptive;
+pub mod denoise;
 pub mod film;
 pub mod offline;
 pub mod output;

@@ -12,9 +12,11 @@ use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
+use super::denoise;
 use super::film::{self, Film};
 use super::progressive::{self, Budget};
 use crate::integrator::PathStats;
+use crate::integrator::guide::Guide;
 use crate::scene::Scene;
 
 /// What the viewer shows: mean linear radiance and how it was obtained.
@@ -30,6 +32,9 @@ pub struct Snapshot {
     pub block: u32,
     /// Mean Stokes vectors per pixel and channel (see [`film::PixelStokes`]).
     pub stokes: Arc<Vec<film::PixelStokes>>,
+    /// The denoised view of `stokes` ([`super::denoise`]), while it differs from the raw
+    /// image and the session denoises; None for previews.
+    pub denoised: Option<Arc<Vec<film::PixelStokes>>>,
     /// Mean path statistics per pixel (see [`film::PixelPaths`]), same order.
     pub path_stats: Arc<Vec<film::PixelPaths>>,
     /// Time since the restart.
@@ -46,12 +51,27 @@ pub struct SessionOptions {
     pub wave_cap: u32,
     /// Preview block sizes shown before the first full pass, coarse first.
     pub ladder: Vec<u32>,
+    /// Whether snapshots carry the denoised view as well as the raw image.
+    pub denoise: bool,
 }
 
 impl Snapshot {
     /// Linear colour through the camera polarizer, if any.
     pub fn colour(&self, polarizer_deg: Option<f64>) -> Vec<[f32; 3]> {
         super::output::colour(&self.stokes, polarizer_deg)
+    }
+
+    /// The Stokes image to show: the denoised view if asked for and there is one, else raw.
+    pub fn shown_stokes(&self, denoised: bool) -> &Arc<Vec<film::PixelStokes>> {
+        match &self.denoised {
+            Some(d) if denoised => d,
+            _ => &self.stokes,
+        }
+    }
+
+    /// Whether [`Snapshot::shown_stokes`]`(true)` is a denoised view.
+    pub fn has_denoised(&self) -> bool {
+        self.denoised.is_some()
     }
 }
 
@@ -61,6 +81,7 @@ impl Default for SessionOptions {
             threads: std::thread::available_parallelism().map_or(2, |n| n.get()),
             wave_cap: 4,
             ladder: vec![8, 4],
+            denoise: true,
         }
     }
 }
@@ -205,6 +226,25 @@ impl Drop for RenderSession {
     }
 }
 
+/// What a snapshot of `film` shows: its means, and its denoised view when `denoise` and the
+/// view still differs from the raw image (the scene's guides traced on first use).
+fn wave_image(
+    film: &Film,
+    scene: &Scene,
+    denoise: bool,
+    guides: &mut Option<Vec<Guide>>,
+    pool: &rayon::ThreadPool,
+) -> (film::Image, Option<Vec<film::PixelStokes>>) {
+    pool.install(|| {
+        let image = (film.mean(), film.mean_paths());
+        let denoised = (denoise && denoise::is_active(film.spp)).then(|| {
+            let g = guides.get_or_insert_with(|| denoise::guides(scene));
+            denoise::denoise_film(film, &image.0, g)
+        });
+        (image, denoised)
+    })
+}
+
 fn coordinate(shared: &Shared, pool: &rayon::ThreadPool, options: &SessionOptions) {
     let mut finished = 0u64;
     // The last generation's film, whose buffers the next one reuses (`Film::recycle`).
@@ -225,7 +265,12 @@ fn coordinate(shared: &Shared, pool: &rayon::ThreadPool, options: &SessionOption
         let cancelled = || shared.generation.load(Ordering::SeqCst) != generation;
         let start = Instant::now();
         let mut preview_stats = PathStats::default();
-        let publish = |spp: u32, block: u32, image: film::Image, stats: PathStats, bad: u64| {
+        let publish = |spp: u32,
+                       block: u32,
+                       image: film::Image,
+                       denoised: Option<Vec<film::PixelStokes>>,
+                       stats: PathStats,
+                       bad: u64| {
             // Checked under the request lock, so no snapshot of a stale generation can land
             // after `restart` returned.
             let req = lock(&shared.request);
@@ -240,6 +285,7 @@ fn coordinate(shared: &Shared, pool: &rayon::ThreadPool, options: &SessionOption
                 spp,
                 block,
                 stokes: Arc::new(image.0),
+                denoised: denoised.map(Arc::new),
                 path_stats: Arc::new(image.1),
                 elapsed: start.elapsed(),
                 paths: stats.paths,
@@ -254,7 +300,7 @@ fn coordinate(shared: &Shared, pool: &rayon::ThreadPool, options: &SessionOption
                 break;
             }
             let image = pool.install(|| film::preview(&scene, block.max(2), &mut preview_stats));
-            publish(0, block, image, preview_stats, 0);
+            publish(0, block, image, None, preview_stats, 0);
         }
         let mut film = match last.take() {
             Some(f) => f.recycle(scene.width, scene.height),
@@ -271,6 +317,8 @@ fn coordinate(shared: &Shared, pool: &rayon::ThreadPool, options: &SessionOption
             );
         };
         let target = scene.desc.render.spp;
+        // Traced once per scene, at the first wave that is denoised.
+        let mut guides = None;
         wait_while_paused();
         progressive::render(
             &scene,
@@ -282,13 +330,9 @@ fn coordinate(shared: &Shared, pool: &rayon::ThreadPool, options: &SessionOption
             |film| {
                 let mut stats = film.stats.paths;
                 stats += preview_stats;
-                publish(
-                    film.spp,
-                    1,
-                    pool.install(|| (film.mean(), film.mean_paths())),
-                    stats,
-                    film.stats.bad_samples,
-                );
+                let (image, denoised) =
+                    wave_image(film, &scene, options.denoise, &mut guides, pool);
+                publish(film.spp, 1, image, denoised, stats, film.stats.bad_samples);
                 // A paused session (a minimised window) waits between waves.
                 if film.spp < target {
                     wait_while_paused();

@@ -1,12 +1,18 @@
 //! Shared by the tests that render a scene and measure the film.
 #![allow(dead_code)]
 
-use gemscope::render::render_film;
+use gemscope::render::{denoise, render_film};
 use gemscope::scene::{Scene, parse};
 
 /// Parses and builds a scene (panicking with the located error), renders `spp` samples per
 /// pixel on two threads, and checks that no sample was NaN.
 pub fn render(toml: &str, spp: u32) -> (Scene, Vec<[f32; 12]>) {
+    render_view(toml, spp, false)
+}
+
+/// [`render`], and with `denoised` the denoised view the viewer shows after as many samples
+/// (`render::denoise`) instead of the raw mean.
+pub fn render_view(toml: &str, spp: u32, denoised: bool) -> (Scene, Vec<[f32; 12]>) {
     let desc = parse(toml, "test.toml", &[]).unwrap_or_else(|e| panic!("{e}"));
     let scene = Scene::build(&desc).expect("build");
     let pool = rayon::ThreadPoolBuilder::new()
@@ -15,7 +21,13 @@ pub fn render(toml: &str, spp: u32) -> (Scene, Vec<[f32; 12]>) {
         .expect("pool");
     let film = render_film(&scene, spp, &pool);
     assert_eq!(film.stats.bad_samples, 0, "NaN samples");
-    (scene, film.mean())
+    let mean = film.mean();
+    if denoised {
+        let guides = pool.install(|| denoise::guides(&scene));
+        let view = pool.install(|| denoise::denoise_film(&film, &mean, &guides));
+        return (scene, view);
+    }
+    (scene, mean)
 }
 
 /// Mean and standard error of the mean of independent values (pixels).

@@ -1,0 +1,135 @@
+//! What the denoiser is guided by: per pixel, the normal of the first surface a camera ray
+//! meets, a **path signature** (the facets that the ray's main specular chain meets inside a
+//! stone and what it leaves toward) and the **albedo** of the printed floor that the pixel
+//! sees, directly or through the stone (so that the grid and the text stay sharp).
+//!
+//! A facet edge seen *through* a stone is an edge of the signature even where the first hit
+//! is one flat facet: so a filter that never mixes pixels of different signatures keeps the
+//! edges of the pavilion's reflections sharp. The chain follows one deterministic ray with the
+//! mean index (n_o + n_e)/2, refracting where it can and reflecting where it cannot (total
+//! internal reflection), for up to [`SIGNATURE_EVENTS`] events inside the stone. It is a
+//! feature for the filter, never a radiance estimate.
+
+use glam::DVec3;
+
+use super::{Hit, nearest};
+use crate::geometry::Ray;
+use crate::scene::Scene;
+
+/// Events inside a stone that the signature records.
+pub const SIGNATURE_EVENTS: usize = 4;
+
+/// The guide of one pixel.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Guide {
+    /// Hash of what the main chain met (kind of first hit, facets, where it left to); equal
+    /// signatures mean the same optical route.
+    pub signature: u64,
+    /// Unit normal at the first hit (zero where the ray escapes or meets a light).
+    pub normal: [f32; 3],
+    /// The floor's albedo where the pixel sees the floor, averaged over
+    /// [`ALBEDO_RAYS`]² positions in the pixel where 2×2 of them disagree (where the pixel
+    /// sees a stone: at the floor point its main chain leaves toward, else 1).
+    pub albedo: [f32; 3],
+}
+
+/// Rays per pixel side for the albedo.
+pub const ALBEDO_RAYS: u32 = 4;
+
+/// Folds a value into a hash (splitmix64's finaliser).
+fn fold(h: u64, v: u64) -> u64 {
+    crate::sampling::mix64(h ^ v.wrapping_mul(0x9E37_79B9_7F4A_7C15))
+}
+
+/// A normal quantised to about half a degree, so that the pixels of one flat facet agree.
+fn facet_key(n: DVec3) -> u64 {
+    let q = |v: f64| ((v * 128.0).round() as i64 + 1024) as u64 & 0x7FF;
+    q(n.x) | q(n.y) << 11 | q(n.z) << 22
+}
+
+/// Refracts `d` through a surface of unit normal `n` (facing against `d`) with relative index
+/// `eta` (incident over transmitted); None: total internal reflection (Snell's law in vector
+/// form, Pharr, Jakob & Humphreys, *PBRT* 4th ed., §9.3).
+fn refract(d: DVec3, n: DVec3, eta: f64) -> Option<DVec3> {
+    let cos_i = -d.dot(n);
+    let k = 1.0 - eta * eta * (1.0 - cos_i * cos_i);
+    (k >= 0.0).then(|| (eta * d + (eta * cos_i - k.sqrt()) * n).normalize())
+}
+
+/// The guide of pixel (x, y): the signature and normal of the ray through its centre, the
+/// albedo over the pixel.
+pub fn guide(scene: &Scene, x: u32, y: u32) -> Guide {
+    let centre = scene.camera.ray(x as f64 + 0.5, y as f64 + 0.5);
+    let (signature, normal, through) = chain(scene, &centre);
+    let seen = |n: u32, i: u32| {
+        let u = (f64::from(i % n) + 0.5) / f64::from(n);
+        let v = (f64::from(i / n) + 0.5) / f64::from(n);
+        let ray = scene.camera.ray(x as f64 + u, y as f64 + v);
+        match (nearest(scene, &ray, None), &scene.floor) {
+            (Hit::Floor(t), Some(f)) => f.albedo_at(ray.at(t)),
+            _ => through,
+        }
+    };
+    // 2×2 first; the full grid only where those disagree (an edge of the print or of a stone).
+    let corners: Vec<DVec3> = (0..4).map(|i| seen(2, i)).collect();
+    let albedo = if corners.iter().all(|&c| c == corners[0]) {
+        corners[0]
+    } else {
+        (0..ALBEDO_RAYS * ALBEDO_RAYS)
+            .map(|i| seen(ALBEDO_RAYS, i))
+            .sum::<DVec3>()
+            / f64::from(ALBEDO_RAYS * ALBEDO_RAYS)
+    };
+    Guide {
+        signature,
+        normal: normal.as_vec3().to_array(),
+        albedo: albedo.as_vec3().to_array(),
+    }
+}
+
+/// Follows `ray`'s main chain: its signature, the first hit's normal (zero where there is no
+/// surface) and the floor albedo where a chain through a stone lands (1 elsewhere).
+fn chain(scene: &Scene, ray: &Ray) -> (u64, DVec3, DVec3) {
+    let (g, t, n) = match nearest(scene, ray, None) {
+        Hit::Gem(g, t, n) => (g, t, n),
+        Hit::Floor(_) => return (fold(1, 0), DVec3::Z, DVec3::ONE),
+        Hit::Light(i) => return (fold(2, i as u64), DVec3::ZERO, DVec3::ONE),
+        Hit::Escaped => return (fold(3, 0), DVec3::ZERO, DVec3::ONE),
+    };
+    let gem = &scene.gems[g];
+    let index = 0.5 * (gem.material.n_o + gem.material.n_e);
+    let mut h = fold(fold(4, g as u64), facet_key(n));
+    let Some(mut dir) = refract(ray.dir, n, 1.0 / index) else {
+        return (h, n, DVec3::ONE);
+    };
+    let mut origin = ray.at(t);
+    let mut albedo = DVec3::ONE;
+    for _ in 0..SIGNATURE_EVENTS {
+        let Some(exit) = gem.solid.exit(&Ray::new(origin, dir)) else {
+            break;
+        };
+        h = fold(h, facet_key(exit.normal));
+        origin += dir * exit.t;
+        match refract(dir, -exit.normal, index) {
+            Some(out) => {
+                // Where the chain leaves to: the floor, a light or the dome.
+                let leaving = Ray::new(origin, out);
+                let kind = match nearest(scene, &leaving, Some(g)) {
+                    Hit::Gem(o, ..) => 10 + o as u64,
+                    Hit::Floor(t) => {
+                        if let Some(f) = &scene.floor {
+                            albedo = f.albedo_at(leaving.at(t));
+                        }
+                        5
+                    }
+                    Hit::Light(i) => 6 + ((i as u64) << 8),
+                    Hit::Escaped => 7,
+                };
+                h = fold(h, kind);
+                break;
+            }
+            None => dir = dir - 2.0 * dir.dot(exit.normal) * exit.normal,
+        }
+    }
+    (h, n, albedo)
+}

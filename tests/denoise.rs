@@ -1,0 +1,84 @@
+//! The denoised view (`render::denoise`): it lowers the error of a young image against a
+//! converged one, keeps facet edges seen through the stone, and after 1024 samples per pixel
+//! stays within RMS S-CIELAB ΔE 0.3 of the raw image. (The instruments measured on the
+//! denoised view are in `optics_scenes.rs`: the tongs' transmission, the calcite double image.)
+
+use gemscope::accuracy::metrics::{DISPLAY_SAMPLES_PER_DEGREE, DeltaEField};
+use gemscope::render::output::colour;
+use gemscope::render::{denoise, render_film};
+use gemscope::scene::{Scene, default_desc};
+
+fn pool() -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .expect("pool")
+}
+
+/// The default scene at `w`×`w` with `seed`: the raw mean and the denoised view at `spp`.
+fn views(w: u32, seed: u64, spp: u32) -> (Scene, Vec<[f32; 3]>, Vec<[f32; 3]>) {
+    let mut desc = default_desc();
+    (desc.render.width, desc.render.height, desc.render.seed) = (w, w, seed);
+    let scene = Scene::build(&desc).expect("scene");
+    let pool = pool();
+    let film = render_film(&scene, spp, &pool);
+    let raw = film.mean();
+    let guides = pool.install(|| denoise::guides(&scene));
+    let view = pool.install(|| denoise::denoise_film(&film, &raw, &guides));
+    let pol = scene.analyzer_deg;
+    (scene, colour(&raw, pol), colour(&view, pol))
+}
+
+fn rms_delta_e(a: &[[f32; 3]], reference: &[[f32; 3]], w: u32) -> f64 {
+    DeltaEField::new(
+        reference,
+        w as usize,
+        w as usize,
+        DISPLAY_SAMPLES_PER_DEGREE,
+        0.0,
+    )
+    .expect("field")
+    .mean_square(a, reference)
+    .expect("same size")
+    .sqrt()
+}
+
+#[test]
+fn a_young_denoised_view_is_closer_to_the_converged_image() {
+    let w = 64;
+    let (_, truth, _) = views(w, 77, 512);
+    let (_, raw, view) = views(w, 1, 8);
+    let (e_raw, e_view) = (rms_delta_e(&raw, &truth, w), rms_delta_e(&view, &truth, w));
+    assert!(
+        e_view < 0.85 * e_raw,
+        "8 spp: denoised ΔE {e_view:.3}, raw {e_raw:.3}"
+    );
+}
+
+#[test]
+fn after_1024_samples_the_view_is_the_raw_image_within_delta_e_0_3() {
+    let w = 48;
+    let (_, raw, view) = views(w, 2, 1024);
+    let e = rms_delta_e(&view, &raw, w);
+    assert!(e < 0.3, "ΔE {e:.3} between denoised and raw at 1024 spp");
+    assert!(e > 0.0, "the view still filters at 1024 spp");
+}
+
+/// The guides split the stone by optical route: many signatures over the stone, so the filter
+/// cannot blur the facet edges seen through it, and one over the plain floor.
+#[test]
+fn guides_tell_the_routes_through_the_stone_apart() {
+    let mut desc = default_desc();
+    (desc.render.width, desc.render.height) = (96, 96);
+    let scene = Scene::build(&desc).expect("scene");
+    let guides = pool().install(|| denoise::guides(&scene));
+    let distinct: std::collections::BTreeSet<u64> = guides.iter().map(|g| g.signature).collect();
+    assert!(
+        distinct.len() > 40,
+        "{} signatures: the pavilion's routes are not told apart",
+        distinct.len()
+    );
+    // The top-left corner sees the floor: one signature, the paper's albedo.
+    assert_eq!(guides[0].signature, guides[1].signature);
+    assert!(guides[0].albedo.iter().all(|&a| a > 0.0 && a <= 1.0));
+}
