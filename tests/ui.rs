@@ -150,7 +150,10 @@ fn view_modes_probe_and_keys_do_not_restart() {
     h.run();
     h.state_mut().state.view = gemscope::render::views::ViewMode::ERays;
     h.run();
-    assert!(h.state().state.denoised_view, "the denoised view is the default");
+    assert!(
+        h.state().state.denoised_view,
+        "the denoised view is the default"
+    );
     h.state_mut().state.denoised_view = false;
     h.run();
     assert_eq!(h.state().restarts, 0, "views are display-only");

@@ -17,7 +17,7 @@
 //! is the same whatever the wave sizes or thread count, in the viewer and the CLI alike.
 //!
 //! **Where the error is.** What a viewer sees is lightness: CIELAB's L* = 116·Y^(1/3) − 16
-//! (CIE 15:2004, docs/physics.md §9), so an error δY shows as δL* ∝ Y^(−2/3)·δY. The mean of n
+//! (CIE 15:2004, docs/physics.md §10), so an error δY shows as δL* ∝ Y^(−2/3)·δY. The mean of n
 //! samples errs by σ/√n; minimising the summed squared visible error Σ (w_i σ_i)²/n_i at a fixed
 //! total Σ n_i gives n_i ∝ w_i σ_i (a Lagrange multiplier; the allocation of Neyman, 1934), and
 //! at a fixed total *time* Σ n_i c_i, with c_i the cost of one sample there, n_i ∝ w_i σ_i/√c_i.

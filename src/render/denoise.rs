@@ -1,9 +1,10 @@
 //! A denoised view that keeps facets sharp: an edge-aware à-trous wavelet filter in the manner
 //! of SVGF (Schied et al., "Spatiotemporal Variance-Guided Filtering", HPG 2017, §4; the
-//! à-trous scheme of Dammertz et al., "Edge-Avoiding À-Trous Wavelet Transform", HPG 2010),
-//! guided by what a gem has: the first hit's facet normal and the path signature of
-//! [`crate::integrator::guide`], so that pixels of different optical routes never mix, and by
-//! each pixel's own noise, so that a converged difference is never smoothed away.
+//! à-trous scheme of Dammertz et al., "Edge-Avoiding À-Trous Wavelet Transform", HPG 2010;
+//! docs/physics.md §10), guided by what a gem has: the first hit's facet normal, the path
+//! signature of [`crate::integrator::guide`] (so that pixels of different optical routes never
+//! mix) and the printed floor's albedo, and by each pixel's own noise, so that a converged
+//! difference is never smoothed away.
 //!
 //! Weights of neighbour q for pixel p, at level i (taps 2^i apart, a 3×3 B3-spline kernel):
 //! h(q) · [sig_p = sig_q] · max(0, n_p·n_q)^[`NORMAL_POWER`] · f(|a_p − a_q|∞/[`SIGMA_ALBEDO`]) ·

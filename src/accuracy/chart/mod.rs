@@ -14,11 +14,14 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::materials::{AbsorptionModel, CrystalModel, Models};
+use crate::render::denoise;
 use crate::render::film::Film;
 use crate::render::output::{colour, to_srgb8};
 use crate::render::progressive::{self, Budget};
 use crate::scene::Scene;
-use crate::scene::description::{AbsorptionSwitch, ColourSwitch, CrystalSwitch, SceneDesc, Switch};
+use crate::scene::description::{
+    AbsorptionSwitch, ColourSwitch, CrystalSwitch, Sampling, SceneDesc, Switch,
+};
 
 mod report;
 
@@ -74,7 +77,8 @@ impl ChartConfig {
     }
 }
 
-/// One model choice: the four switches and a bounce limit.
+/// One model choice: the four switches and a bounce limit, and how the image is made from
+/// the samples (uniform or adaptive sampling, raw or the denoised view).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Choice {
     pub spectral: bool,
@@ -82,6 +86,11 @@ pub struct Choice {
     pub crystal: CrystalModel,
     pub absorption: AbsorptionModel,
     pub depth: u32,
+    #[serde(default)]
+    pub sampling: Sampling,
+    /// Measured on the denoised view ([`crate::render::denoise`]) instead of the raw mean.
+    #[serde(default)]
+    pub denoised: bool,
 }
 
 impl Choice {
@@ -92,12 +101,14 @@ impl Choice {
             crystal: models.crystal,
             absorption: models.absorption,
             depth,
+            sampling: Sampling::Uniform,
+            denoised: false,
         }
     }
 
     pub fn label(&self) -> String {
         format!(
-            "{} {} {} {} d{}",
+            "{} {} {} {} d{}{}{}",
             if self.spectral { "spectral" } else { "RGB" },
             if self.polarized { "pol" } else { "unpol" },
             match self.crystal {
@@ -109,7 +120,13 @@ impl Choice {
                 AbsorptionModel::Isotropic => "iso-abs",
                 AbsorptionModel::Pleochroic => "pleo",
             },
-            self.depth
+            self.depth,
+            if self.sampling == Sampling::Adaptive {
+                " adaptive"
+            } else {
+                ""
+            },
+            if self.denoised { " denoised" } else { "" }
         )
     }
 
@@ -135,6 +152,7 @@ impl Choice {
             AbsorptionModel::Pleochroic => AbsorptionSwitch::Pleochroic,
         };
         d.render.max_depth = self.depth;
+        d.render.sampling = self.sampling;
         d
     }
 }
@@ -233,6 +251,7 @@ impl SceneChart {
 /// the linear RMSE exactly, the RMS S-CIELAB ΔE to first order.
 fn measure(
     desc: &SceneDesc,
+    denoised: bool,
     reference: &Reference,
     max_spp: u32,
     pool: &rayon::ThreadPool,
@@ -252,6 +271,7 @@ fn measure(
     ];
     let mut seconds = 0.0;
     let mut points = Vec::new();
+    let mut guides = None;
     let ref_noise2 = reference.noise_rms_delta_e.powi(2);
     let ref_rel2 = reference.noise_rel_rmse.powi(2);
     while 2 * films[0].spp < max_spp {
@@ -261,8 +281,19 @@ fn measure(
         for (film, scene) in films.iter_mut().zip([&scene_a, &scene_b]) {
             progressive::render(scene, film, budget, u32::MAX, pool, &|| false, |_| {});
         }
+        let (sa, sb) = pool.install(|| {
+            let [ma, mb] = films.each_ref().map(Film::mean);
+            if !denoised {
+                return (ma, mb);
+            }
+            // Both halves share the guides (they depend on the scene, not the seed).
+            let g = guides.get_or_insert_with(|| denoise::guides(&scene_a));
+            (
+                denoise::denoise_film(&films[0], &ma, g),
+                denoise::denoise_film(&films[1], &mb, g),
+            )
+        });
         seconds += t.elapsed().as_secs_f64();
-        let (sa, sb) = pool.install(|| (films[0].mean(), films[1].mean()));
         let stokes: Vec<_> = sa
             .iter()
             .zip(&sb)
@@ -325,6 +356,7 @@ fn choices(
                             crystal,
                             absorption,
                             depth,
+                            ..full
                         });
                     }
                 }
@@ -357,13 +389,22 @@ fn choices(
             polarized: false,
             crystal: CrystalModel::IsotropicMean,
             absorption: AbsorptionModel::Isotropic,
-            depth,
+            ..full
         });
     }
     for d in cfg.depths.iter().copied().chain([REFERENCE_DEPTH]) {
         raw.push(Choice { depth: d, ..full });
     }
     raw.push(auto);
+    // How the auto model's samples become an image: adaptive sampling, the denoised view.
+    raw.push(Choice {
+        sampling: Sampling::Adaptive,
+        ..auto
+    });
+    raw.push(Choice {
+        denoised: true,
+        ..auto
+    });
     let mut out: Vec<Choice> = Vec::new();
     for c in raw {
         let e = effective(&auto_scene, c);
@@ -396,7 +437,13 @@ pub fn chart_scene(
             list.len(),
             choice.label()
         ));
-        let points = measure(&choice.apply(&desc), &reference, cfg.max_spp, pool)?;
+        let points = measure(
+            &choice.apply(&desc),
+            choice.denoised,
+            &reference,
+            cfg.max_spp,
+            pool,
+        )?;
         let last = points.last().copied().ok_or("no samples rendered")?;
         let seconds_per_spp = last.seconds / last.spp as f64;
         let (floor_delta_e, floor_rel_rmse) = (last.bias_delta_e, last.bias_rel_rmse);

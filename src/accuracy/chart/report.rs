@@ -61,9 +61,10 @@ fn write_method(md: &mut String, run: &ChartRun) -> anyhow::Result<()> {
          choice is rendered at 1, 2, 4 … {} spp; after each doubling its per-pixel CIEDE2000 \
          (on the displayed 8-bit image, through the scene's polarizer if it has one) and \
          relative RMSE (linear colour, normalised by the reference's mean) are measured against \
-         the reference, with the render's wall time. Colour error is the **RMS S-CIELAB \
-         ΔE2000** (Zhang & Wandell 1997: the image filtered as the eye sees it 1:1 on a 96 dpi \
-         screen from 60 cm, then CIEDE2000 per pixel), linearised at the reference (the \
+         the reference, with the render's wall time (the samples and the image's mean). \
+         Colour error is the **RMS S-CIELAB ΔE2000** (Zhang & Wandell 1997: the image \
+         filtered as the eye sees it 1:1 on a 96 dpi screen from 60 cm, then CIEDE2000 per \
+         pixel), linearised at the reference (the \
          quadratic form of ΔE2000 for small differences, the display's clipping included), so \
          that squared errors add exactly; plain per-pixel ΔE, dominated by chromatic Monte \
          Carlo noise finer than the eye resolves, is in the tables only. \
@@ -81,7 +82,10 @@ fn write_method(md: &mut String, run: &ChartRun) -> anyhow::Result<()> {
          The auto mode's choice is drawn thick and marked (auto). A choice that the scene's \
          stones cannot tell apart from another (e.g. o-only on an isotropic diamond) is \
          rendered once. Model labels: colour (RGB/spectral), polarization (unpol/pol), crystal \
-         (iso-mean / o-only / o/e), absorption (iso-abs / pleo), bounce limit (dN).\n",
+         (iso-mean / o-only / o/e), absorption (iso-abs / pleo), bounce limit (dN); \
+         *adaptive*: the auto model with adaptive sampling (`render.sampling`), *denoised*: the \
+         auto model measured on the viewer's denoised view, whose noise and bias are split \
+         from its halves like any other (the wall time includes the mean, and the filter).\n",
         cfg.width, cfg.height, cfg.reference_spp, cfg.max_spp, cfg.max_spp
     )?;
     Ok(())
