@@ -61,7 +61,7 @@ pub enum Command {
         #[arg(long)]
         out: PathBuf,
         /// Samples per pixel (default: render.spp of the scene).
-        #[arg(long, conflicts_with = "time")]
+        #[arg(long, value_parser = clap::value_parser!(u32).range(SPP_RANGE), conflicts_with = "time")]
         spp: Option<u32>,
         /// Render for this many seconds instead of a fixed sample count.
         #[arg(long)]
@@ -86,7 +86,7 @@ pub enum Command {
         #[arg(long)]
         out: PathBuf,
         /// Samples per pixel, split over the two halves.
-        #[arg(long, default_value_t = 4096)]
+        #[arg(long, value_parser = clap::value_parser!(u32).range(SPP_RANGE), default_value_t = 4096)]
         spp: u32,
     },
     /// Chart error against render time for every model choice of the chart scenes and write
@@ -136,13 +136,13 @@ pub enum Command {
         /// Folder for the frames (created if missing).
         #[arg(long)]
         out: PathBuf,
-        #[arg(long, default_value_t = 36)]
+        #[arg(long, value_parser = clap::value_parser!(u32).range(FRAMES_RANGE), default_value_t = 36)]
         frames: u32,
         /// Rock the stone instead of turning it.
         #[arg(long)]
         rock: bool,
         /// Samples per pixel per frame (default: render.spp of the scene).
-        #[arg(long)]
+        #[arg(long, value_parser = clap::value_parser!(u32).range(SPP_RANGE))]
         spp: Option<u32>,
         /// Write 16-bit PNGs.
         #[arg(long)]
@@ -163,7 +163,7 @@ pub enum Command {
         #[command(flatten)]
         scene: SceneArgs,
         /// Samples per pixel for the throughput run.
-        #[arg(long, default_value_t = 4)]
+        #[arg(long, value_parser = clap::value_parser!(u32).range(SPP_RANGE), default_value_t = 4)]
         spp: u32,
         /// Print JSON instead of text.
         #[arg(long)]
@@ -183,7 +183,7 @@ pub enum Command {
         #[arg(long)]
         clean: bool,
         /// With --clean: samples per pixel of the reference.
-        #[arg(long, default_value_t = 256)]
+        #[arg(long, value_parser = clap::value_parser!(u32).range(SPP_RANGE), default_value_t = 256)]
         reference_spp: u32,
         /// With --clean: give up after this much render time per sampler (seconds).
         #[arg(long, default_value_t = 120.0)]
@@ -288,15 +288,34 @@ fn scene_from_args(args: &SceneArgs) -> Result<Arc<Scene>> {
         set.push(format!("render.seed={s}"));
     }
     let desc = load_desc(&args.scene, &set)?;
+    film::check_memory(desc.render.width, desc.render.height)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", args.scene.display()))?;
     let scene =
         Scene::build(&desc).map_err(|e| anyhow::anyhow!("{}: {e}", args.scene.display()))?;
     Ok(Arc::new(scene))
 }
 
+/// Samples per pixel a command accepts: 2²⁴ is days of rendering at any size, and keeps
+/// every per-pixel count far inside 32 bits even at the adaptive sampler's highest rate.
+const SPP_RANGE: std::ops::RangeInclusive<i64> = 1..=(1 << 24);
+/// Frames of a sequence.
+const FRAMES_RANGE: std::ops::RangeInclusive<i64> = 1..=100_000;
+/// Render threads per core: more only adds switching (and 10⁵ threads never start).
+const THREADS_PER_CORE: usize = 4;
+/// The longest `--time`: about 11.6 days.
+const MAX_TIME_S: f64 = 1e6;
+
 fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     let mut b = rayon::ThreadPoolBuilder::new();
     if let Some(t) = threads {
-        b = b.num_threads(t.max(1));
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let max = THREADS_PER_CORE * cores;
+        if !(1..=max).contains(&t) {
+            anyhow::bail!(
+                "--threads must be 1 to {max} ({THREADS_PER_CORE} × this machine's {cores} cores)"
+            );
+        }
+        b = b.num_threads(t);
     }
     b.build().context("cannot start render threads")
 }
@@ -375,8 +394,8 @@ fn render_cmd(
     let start = Instant::now();
     let budget = match time {
         Some(secs) => {
-            if !(secs.is_finite() && secs > 0.0) {
-                anyhow::bail!("--time must be a positive number of seconds");
+            if !(secs.is_finite() && secs > 0.0 && secs <= MAX_TIME_S) {
+                anyhow::bail!("--time must be more than 0 and at most {MAX_TIME_S} seconds");
             }
             bar.set_length(0);
             Budget::Time(Duration::from_secs_f64(secs))

@@ -476,6 +476,34 @@ pub fn preview(scene: &Scene, block: u32, stats: &mut PathStats) -> Image {
     (out, out_paths)
 }
 
+/// Bytes a render of one pixel holds at its peak: two sets of tile sums (a wave reads one and
+/// writes the other; Stokes 96, path statistics 24, luminance moments 16 bytes each) and the
+/// images taken from them (means, the denoised view, display pixels: about 130 bytes).
+pub const PEAK_BYTES_PER_PIXEL: u64 = 2 * (96 + 24 + 16) + 130;
+
+/// Refuses, with the figures, a render that needs more memory than this machine has available
+/// (Linux's MemAvailable; elsewhere nothing is checked): an allocation that fails aborts the
+/// process, with no message that says why.
+pub fn check_memory(width: u32, height: u32) -> Result<(), String> {
+    let need = u64::from(width) * u64::from(height) * PEAK_BYTES_PER_PIXEL;
+    let available = std::fs::read_to_string("/proc/meminfo").ok().and_then(|m| {
+        m.lines()
+            .find_map(|l| l.strip_prefix("MemAvailable:"))
+            .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
+            .map(|kb| kb * 1024)
+    });
+    match available {
+        Some(avail) if need > avail => Err(format!(
+            "a {width}×{height} render needs about {:.1} GB ({PEAK_BYTES_PER_PIXEL} bytes per \
+             pixel) and this machine has {:.1} GB available; render it smaller, or in crops \
+             (camera.crop)",
+            need as f64 / 1e9,
+            avail as f64 / 1e9
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// Samples per wave after a restart: 1, 1, 2, 4, then `cap` per wave, never past `target`.
 pub fn wave_size(done: u32, target: u32, cap: u32) -> u32 {
     let n = match done {

@@ -74,15 +74,20 @@ pub fn parse_in(
         };
         err(line, key, message)
     };
+    let table: toml::Table = toml::from_str(source).map_err(located)?;
+    let mut root = toml::Value::Table(table);
+    for o in overrides {
+        apply_override(&mut root, o)
+            .map_err(|m| err(None, o.split('=').next().map(|k| k.trim().to_string()), m))?;
+        override_shorthand(&mut root, o);
+    }
+    if let Some((key, message)) = shorthand_conflict(&root) {
+        return Err(err(find_path_line(source, &key), Some(key), message));
+    }
     let desc: SceneDesc = if overrides.is_empty() {
+        // From the text, so that a type error carries its span.
         toml::from_str(source).map_err(located)?
     } else {
-        let table: toml::Table = toml::from_str(source).map_err(located)?;
-        let mut root = toml::Value::Table(table);
-        for o in overrides {
-            apply_override(&mut root, o)
-                .map_err(|m| err(None, o.split('=').next().map(|k| k.trim().to_string()), m))?;
-        }
         // Re-serialised values carry no spans: the key is found by name instead.
         root.try_into().map_err(located)?
     };
@@ -120,6 +125,67 @@ pub fn parse_in(
         return Err(err(line, Some(key), message));
     }
     Ok(desc)
+}
+
+/// The two keys a material shorthand stands for.
+const SHORTHANDS: [(&str, [&str; 2]); 2] = [
+    ("n", ["n_o", "n_e"]),
+    ("alpha_per_mm", ["alpha_o_per_mm", "alpha_e_per_mm"]),
+];
+
+/// An override of a shorthand (`--set gem.0.material.n=1.7`) says what both keys it stands for
+/// become, so it replaces them where the file gives them. (The other way round, `n_o` over a
+/// file's `n`, says nothing about `n_e` and stays an error.)
+fn override_shorthand(root: &mut toml::Value, assignment: &str) {
+    let Some((path, _)) = assignment.split_once('=') else {
+        return;
+    };
+    let path: Vec<&str> = path.trim().split('.').collect();
+    let [gem, i, material, key] = path[..] else {
+        return;
+    };
+    let Some((_, long)) = SHORTHANDS.iter().find(|(s, _)| *s == key) else {
+        return;
+    };
+    if gem != "gem" || material != "material" {
+        return;
+    }
+    let table = i.parse::<usize>().ok().and_then(|i| {
+        root.get_mut("gem")?
+            .get_mut(i)?
+            .get_mut("material")?
+            .as_table_mut()
+    });
+    if let Some(t) = table {
+        for l in long {
+            t.remove(*l);
+        }
+    }
+}
+
+/// A material that gives a shorthand (`n`, `alpha_per_mm`) and one of the keys it stands for
+/// (`n_o`/`n_e`, `alpha_o_per_mm`/`alpha_e_per_mm`): one of them would silently win.
+fn shorthand_conflict(root: &toml::Value) -> Option<(String, String)> {
+    let gems = root.get("gem")?.as_array()?;
+    for (i, g) in gems.iter().enumerate() {
+        let Some(m) = g.get("material").and_then(toml::Value::as_table) else {
+            continue;
+        };
+        for (short, long) in SHORTHANDS {
+            if let Some(both) = long.iter().find(|l| m.contains_key(**l))
+                && m.contains_key(short)
+            {
+                return Some((
+                    format!("gem.{i}.material.{both}"),
+                    format!(
+                        "`{short}` sets {} and {} at once; give either `{short}` or them, not both",
+                        long[0], long[1]
+                    ),
+                ));
+            }
+        }
+    }
+    None
 }
 
 /// `a.b.c=value`: sets a key, creating tables as needed; a numeric segment indexes an array
@@ -196,9 +262,9 @@ pub fn validate(desc: &SceneDesc) -> Vec<(String, String)> {
     p.need(
         desc.lighting
             .background
-            .is_none_or(|b| b.iter().all(|v| v.is_finite() && *v >= 0.0)),
+            .is_none_or(|b| b.iter().all(|v| (0.0..=MAX_RADIANCE).contains(v))),
         "lighting.background".into(),
-        "each channel must be finite and non-negative",
+        RADIANCE_RANGE,
     );
     camera_filter_and_crop(&mut p, &desc.camera);
     if let Instrument::Polariscope { turn_deg } = desc.instrument {
@@ -211,6 +277,14 @@ pub fn validate(desc: &SceneDesc) -> Vec<(String, String)> {
     lighting(&mut p, &desc.lighting);
     p.0
 }
+
+/// The largest radiance of a light, the dome or the background: 10⁹ times paper white, far
+/// beyond any scene, and sums of it over millions of samples stay finite in the EXR's 32-bit
+/// floats (whose largest value is 3.4·10³⁸).
+pub const MAX_RADIANCE: f64 = 1e9;
+const RADIANCE_RANGE: &str = "each channel must be 0 to 1e9";
+/// The smallest stone: 10 µm.
+pub const MIN_SIZE_MM: f64 = 0.01;
 
 /// The problems found so far, in the order they were found.
 #[derive(Default)]
@@ -240,7 +314,11 @@ fn render(p: &mut Problems, r: &RenderDesc) {
         "render.height".into(),
         "must be 1 to 16384 pixels",
     );
-    p.need(r.spp >= 1, "render.spp".into(), "must be at least 1");
+    p.need(
+        (1..=1 << 24).contains(&r.spp),
+        "render.spp".into(),
+        "must be 1 to 16777216",
+    );
     p.need(
         r.rgb_wavelengths_nm
             .iter()
@@ -306,9 +384,9 @@ fn camera_view(p: &mut Problems, c: &CameraDesc) {
 fn gem(p: &mut Problems, i: usize, g: &GemDesc) {
     let k = |s: &str| format!("gem.{i}.{s}");
     p.need(
-        g.size_mm > 0.0 && g.size_mm.is_finite() && g.size_mm <= 1e5,
+        g.size_mm.is_finite() && (MIN_SIZE_MM..=1e5).contains(&g.size_mm),
         k("size_mm"),
-        "must be positive and at most 100 m",
+        "must be 0.01 mm to 100 m (below 10 µm the facets' plane tests lose their precision)",
     );
     p.need(finite3(&g.position_mm), k("position_mm"), "must be finite");
     p.need(
@@ -443,10 +521,11 @@ fn camera_filter_and_crop(p: &mut Problems, c: &CameraDesc) {
             "camera.crop.zoom".into(),
             "must be between 0.001 and 10000",
         );
+        let within = |v: f64, full: u32| v.is_finite() && v.abs() <= 2.0 * f64::from(full);
         p.need(
-            k.x0.is_finite() && k.y0.is_finite(),
+            within(k.x0, k.full_width) && within(k.y0, k.full_height),
             "camera.crop.x0".into(),
-            "x0 and y0 must be finite",
+            "x0 and y0 must lie within twice the full image's size of its corner",
         );
     }
 }
@@ -463,21 +542,21 @@ fn lighting(p: &mut Problems, l: &LightingDesc) {
         "lighting.rotation_deg".into(),
         "must be finite",
     );
-    let radiance = |v: &[f64; 3]| v.iter().all(|x| x.is_finite() && *x >= 0.0);
+    let radiance = |v: &[f64; 3]| v.iter().all(|x| (0.0..=MAX_RADIANCE).contains(x));
     p.need(
         radiance(&l.dome.zenith),
         "lighting.dome.zenith".into(),
-        "must be non-negative",
+        RADIANCE_RANGE,
     );
     p.need(
         radiance(&l.dome.horizon),
         "lighting.dome.horizon".into(),
-        "must be non-negative",
+        RADIANCE_RANGE,
     );
     p.need(
         radiance(&l.dome.ground),
         "lighting.dome.ground".into(),
-        "must be non-negative",
+        RADIANCE_RANGE,
     );
     for (i, s) in l.softbox.iter().enumerate() {
         let k = |s: &str| format!("lighting.softbox.{i}.{s}");
@@ -501,7 +580,7 @@ fn lighting(p: &mut Problems, l: &LightingDesc) {
             k("elevation_deg"),
             "must be finite",
         );
-        p.need(radiance(&s.radiance), k("radiance"), "must be non-negative");
+        p.need(radiance(&s.radiance), k("radiance"), RADIANCE_RANGE);
         p.need(
             s.polarizer_deg.is_none_or(f64::is_finite),
             k("polarizer_deg"),

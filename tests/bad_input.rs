@@ -1,0 +1,75 @@
+//! Bad input gets a clear error that names the flag or the file, line and key, and exits
+//! non-zero without writing anything: the reproducers in `tests/data/bad-input` and the
+//! command-line flags that once panicked, hung or wrote Inf/NaN.
+
+use std::process::Command;
+
+fn gemscope() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_gemscope"))
+}
+
+/// Runs `gemscope render … --out <tmp>/x.exr` and returns its stderr, asserting that it failed
+/// and wrote nothing.
+fn refused(args: &[&str]) -> String {
+    let dir = tempfile::tempdir().expect("tmp");
+    let out = dir.path().join("x.exr");
+    let o = gemscope()
+        .arg("render")
+        .args(args)
+        .args(["--width", "8", "--height", "8", "--quiet", "--out"])
+        .arg(&out)
+        .output()
+        .expect("run");
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(!o.status.success(), "{args:?} succeeded: {err}");
+    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    assert!(
+        std::fs::read_dir(dir.path()).expect("dir").next().is_none(),
+        "{args:?} wrote a file"
+    );
+    err
+}
+
+#[test]
+fn numeric_flags_have_ranges() {
+    let e = refused(&["default", "--time", "1e300"]);
+    assert!(e.contains("--time must be"), "{e}");
+    let e = refused(&["default", "--threads", "100000"]);
+    assert!(e.contains("--threads must be 1 to"), "{e}");
+    let e = refused(&["default", "--spp", "0"]);
+    assert!(e.contains("--spp"), "{e}");
+}
+
+#[test]
+fn radiance_must_stay_finite_in_the_exr() {
+    let e = refused(&[
+        "default",
+        "--set",
+        "lighting.softbox.0.radiance=[1e100,1e100,1e100]",
+    ]);
+    assert!(
+        e.contains("lighting.softbox.0.radiance") && e.contains("1e9"),
+        "{e}"
+    );
+}
+
+#[test]
+fn the_reproducers_are_refused_with_their_key() {
+    for (file, key, says) in [
+        ("tiny-stone.toml", "gem.0.size_mm", "0.01 mm"),
+        ("crop-far-away.toml", "camera.crop.x0", "within"),
+        ("index-twice.toml", "gem.0.material.n_o", "`n`"),
+    ] {
+        let path = format!("tests/data/bad-input/{file}");
+        let e = refused(&[path.as_str()]);
+        assert!(e.contains(key) && e.contains(says), "{file}: {e}");
+        assert!(e.contains(file), "{file}: the error names the file: {e}");
+    }
+}
+
+/// On a shipped scene that sets `n`, overriding `n_o` used to change nothing.
+#[test]
+fn an_override_of_a_shorthand_key_is_an_error_naming_both() {
+    let e = refused(&["scenes/diamond.toml", "--set", "gem.0.material.n_o=1.0"]);
+    assert!(e.contains("gem.0.material.n_o") && e.contains("`n`"), "{e}");
+}
