@@ -31,3 +31,39 @@ fn clear_stones_vanish_in_a_uniform_environment() {
         }
     }
 }
+
+/// The bounce limit must not darken a clear stone: a lossless round-brilliant diamond at the
+/// scene's *default* settings (no `max_depth` given) returns exactly what the dome sends, in
+/// every pixel. A lossless path keeps its throughput, so each sample is 1 unless the bounce cap
+/// cut it off (0): a pixel below 1 by more than 4σ of its own mean is a cap that changes the
+/// image (the old default of 16 left pixels at 0.36).
+#[test]
+fn the_default_bounce_cap_leaves_a_clear_diamond_white() {
+    let toml = common::furnace_toml("style = \"round-brilliant\"", "n = 2.417", "auto")
+        .replace("max_depth = 1000\n", "");
+    let desc = gemscope::scene::parse(&toml, "furnace.toml", &[]).expect("scene");
+    assert_eq!(
+        desc.render.max_depth,
+        gemscope::scene::description::RenderDesc::default().max_depth
+    );
+    let scene = gemscope::scene::Scene::build(&desc).expect("build");
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .expect("pool");
+    let film = gemscope::render::render_film(&scene, 256, &pool);
+    let (mean, var) = (film.mean(), film.luminance_variance());
+    let mut worst = (0.0f64, 0usize);
+    for (i, (p, v)) in mean.iter().zip(&var).enumerate() {
+        let y = 0.2126 * f64::from(p[0]) + 0.7152 * f64::from(p[4]) + 0.0722 * f64::from(p[8]);
+        let z = (1.0 - y) / f64::from(*v).sqrt().max(1e-9);
+        if (1.0 - y).abs() > 1e-5 && z > worst.0 {
+            worst = (z, i);
+        }
+        assert!(
+            (1.0 - y).abs() < 1e-5 || z.abs() < 4.0,
+            "pixel {i}: S0 {y:.5}, {z:.1}σ below 1"
+        );
+    }
+    eprintln!("worst pixel {} at {:.2}σ", worst.1, worst.0);
+}

@@ -60,7 +60,10 @@ pub struct RenderDesc {
     pub height: u32,
     /// Samples per pixel at which refinement stops.
     pub spp: u32,
-    /// Longest path, in scattering events.
+    /// Longest path, in scattering events: a safety net. Paths end by Russian roulette on what
+    /// they carry; a lossless stone keeps all of it, and a cap low enough to cut its paths
+    /// darkens it (16 left pixels of a clear diamond at 0.36; 1000 costs the diamond scene
+    /// 2.5 % more segments per path and the tourmaline none, docs/performance.md).
     pub max_depth: u32,
     pub seed: u64,
     /// Display exposure in stops; it never changes the rendered radiance.
@@ -134,7 +137,7 @@ impl Default for RenderDesc {
             width: 800,
             height: 800,
             spp: 1024,
-            max_depth: 16,
+            max_depth: 1000,
             seed: 0,
             exposure_ev: 0.0,
             polarization: Switch::Auto,
