@@ -38,9 +38,9 @@ pub const CLIP_Y: f64 = 4.0;
 /// (about the lightness step between black and the darkest displayed grey).
 const DARK_Y: f64 = 0.01;
 
-/// Luminance of a sample's linear-sRGB S0 (ITU-R BT.709 weights), clipped at [`CLIP_Y`].
+/// Luminance of a sample's linear-sRGB S0, clipped at [`CLIP_Y`].
 pub fn clipped_luminance(rgb_s0: [f64; 3]) -> f64 {
-    (0.2126 * rgb_s0[0] + 0.7152 * rgb_s0[1] + 0.0722 * rgb_s0[2]).clamp(0.0, CLIP_Y)
+    crate::spectrum::colour::luminance(rgb_s0).clamp(0.0, CLIP_Y)
 }
 
 /// The fixed per-pixel rates of an adaptive render.

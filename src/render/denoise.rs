@@ -79,7 +79,7 @@ pub fn is_active(spp: u32) -> bool {
 }
 
 fn luminance(p: &PixelStokes) -> f64 {
-    0.2126 * f64::from(p[0]) + 0.7152 * f64::from(p[4]) + 0.0722 * f64::from(p[8])
+    crate::spectrum::colour::luminance([p[0], p[4], p[8]].map(f64::from))
 }
 
 /// The B3-spline's 3-tap kernel (1/4, 1/2, 1/4).

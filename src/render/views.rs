@@ -69,7 +69,7 @@ impl ViewMode {
 /// Luminance of each Stokes component of a pixel: [Y0, Y1, Y2, Y3].
 pub fn stokes_luminance(p: &PixelStokes) -> [f64; 4] {
     std::array::from_fn(|i| {
-        0.2126 * p[i] as f64 + 0.7152 * p[4 + i] as f64 + 0.0722 * p[8 + i] as f64
+        crate::spectrum::colour::luminance([p[i], p[4 + i], p[8 + i]].map(f64::from))
     })
 }
 

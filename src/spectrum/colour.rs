@@ -45,6 +45,12 @@ pub const SRGB_TO_XYZ: [[f64; 3]; 3] = [
     [0.0193, 0.1192, 0.9505],
 ];
 
+/// Relative luminance Y of linear sRGB: the middle row of [`SRGB_TO_XYZ`].
+pub fn luminance(rgb: [f64; 3]) -> f64 {
+    let w = SRGB_TO_XYZ[1];
+    w[0] * rgb[0] + w[1] * rgb[1] + w[2] * rgb[2]
+}
+
 const fn y_sum() -> f64 {
     let mut s = 0.0;
     let mut i = 0;
