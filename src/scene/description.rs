@@ -87,10 +87,12 @@ pub struct RenderDesc {
 #[serde(rename_all = "kebab-case")]
 pub enum Sampling {
     /// Every pixel gets the same number of samples.
-    #[default]
     Uniform,
     /// After a uniform pilot, each pixel gets samples in proportion to its neighbours'
-    /// estimated visible error (`render::adaptive`); unbiased, the same number in all.
+    /// estimated visible error (`render::adaptive`); unbiased, the same number in all. The
+    /// default: it is never slower to a clean image than uniform sampling and up to several
+    /// times faster on the chart's stones (docs/speed-vs-accuracy.md, docs/performance.md).
+    #[default]
     Adaptive,
 }
 
@@ -145,7 +147,7 @@ impl Default for RenderDesc {
             rgb_wavelengths_nm: [612.0, 549.0, 465.0],
             crystal: CrystalSwitch::Auto,
             absorption: AbsorptionSwitch::Auto,
-            sampling: Sampling::Uniform,
+            sampling: Sampling::Adaptive,
         }
     }
 }
