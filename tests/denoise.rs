@@ -23,8 +23,7 @@ fn views(w: u32, seed: u64, spp: u32) -> (Scene, Vec<[f32; 3]>, Vec<[f32; 3]>) {
     let pool = pool();
     let film = render_film(&scene, spp, &pool);
     let raw = film.mean();
-    let guides = pool.install(|| denoise::guides(&scene));
-    let view = pool.install(|| denoise::denoise_film(&film, &raw, &guides));
+    let view = pool.install(|| denoise::Denoiser::default().view(&scene, &film, &raw));
     let pol = scene.analyzer_deg;
     (scene, colour(&raw, pol), colour(&view, pol))
 }

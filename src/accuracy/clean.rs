@@ -104,7 +104,7 @@ pub fn converge(
     let mut failure = None;
     let done = AtomicBool::new(false);
     let mut film = Film::new(scene.width, scene.height);
-    let mut guides = None;
+    let mut denoiser = denoise::Denoiser::default();
     let mut wave_start = Instant::now();
     progressive::render(
         scene,
@@ -116,10 +116,7 @@ pub fn converge(
         |f| {
             let mut stokes = pool.install(|| f.mean());
             if denoised && denoise::is_active(f.spp) {
-                stokes = pool.install(|| {
-                    let g = guides.get_or_insert_with(|| denoise::guides(scene));
-                    denoise::denoise_film(f, &stokes, g)
-                });
+                stokes = pool.install(|| denoiser.view(scene, f, &stokes));
             }
             clock += wave_start.elapsed();
             let seconds = clock.as_secs_f64();

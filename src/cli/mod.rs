@@ -425,7 +425,7 @@ fn render_cmd(
     let elapsed = start.elapsed().as_secs_f64();
     let mut stokes = pool.install(|| film.mean());
     if denoised {
-        stokes = pool.install(|| denoise::denoise_film(&film, &stokes, &denoise::guides(&scene)));
+        stokes = pool.install(|| denoise::Denoiser::default().view(&scene, &film, &stokes));
     }
     let mut metadata = png_metadata(&scene.desc, film.spp);
     metadata.push((

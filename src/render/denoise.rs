@@ -60,17 +60,26 @@ pub fn guides(scene: &Scene) -> Vec<Guide> {
         .collect()
 }
 
-/// The denoised view of `film`, whose [`Film::mean`] is `mean` (see [`denoise`]), with the
-/// scene's `guides`.
-pub fn denoise_film(film: &Film, mean: &[PixelStokes], guides: &[Guide]) -> Vec<PixelStokes> {
-    denoise(
-        film.width,
-        film.height,
-        mean,
-        &film.luminance_variance(),
-        guides,
-        film.spp,
-    )
+/// The denoised views of one scene's films: its guides are traced once, at the first view.
+#[derive(Debug, Default)]
+pub struct Denoiser {
+    guides: Option<Vec<Guide>>,
+}
+
+impl Denoiser {
+    /// The denoised view of `film` of `scene`, whose [`Film::mean`] is `mean` (see
+    /// [`denoise`]), on the current rayon pool.
+    pub fn view(&mut self, scene: &Scene, film: &Film, mean: &[PixelStokes]) -> Vec<PixelStokes> {
+        let guides = self.guides.get_or_insert_with(|| guides(scene));
+        denoise(
+            film.width,
+            film.height,
+            mean,
+            &film.luminance_variance(),
+            guides,
+            film.spp,
+        )
+    }
 }
 
 /// Whether the view after `spp` samples per pixel still differs from the raw image.

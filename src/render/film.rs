@@ -162,10 +162,10 @@ impl Film {
             .map_or(self.spp, |p| p.count(pixel, self.spp))
     }
 
-    /// Each pixel's sum times 1/(its sample count), row-major from the top-left. One band of tiles per task
-    /// on the current rayon pool: on one thread an 800×800 image took 10 ms, 27 ms with its
-    /// 38 MB freshly faulted in, after every wave the viewer shows (docs/performance.md,
-    /// "Film memory").
+    /// Each pixel's sum over its sample count, row-major from the top-left. One band of tiles
+    /// per task on the current rayon pool: on one thread an 800×800 image took 10 ms, 27 ms
+    /// with its 38 MB freshly faulted in, after every wave the viewer shows
+    /// (docs/performance.md, "Film memory").
     fn means<const N: usize>(
         &self,
         sums: impl Fn(&TileSums) -> &[[f64; N]] + Sync,

@@ -16,7 +16,6 @@ use super::denoise;
 use super::film::{self, Film};
 use super::progressive::{self, Budget};
 use crate::integrator::PathStats;
-use crate::integrator::guide::Guide;
 use crate::scene::Scene;
 
 /// What the viewer shows: mean linear radiance and how it was obtained.
@@ -227,20 +226,18 @@ impl Drop for RenderSession {
 }
 
 /// What a snapshot of `film` shows: its means, and its denoised view when `denoise` and the
-/// view still differs from the raw image (the scene's guides traced on first use).
+/// view still differs from the raw image.
 fn wave_image(
     film: &Film,
     scene: &Scene,
     denoise: bool,
-    guides: &mut Option<Vec<Guide>>,
+    denoiser: &mut denoise::Denoiser,
     pool: &rayon::ThreadPool,
 ) -> (film::Image, Option<Vec<film::PixelStokes>>) {
     pool.install(|| {
         let image = (film.mean(), film.mean_paths());
-        let denoised = (denoise && denoise::is_active(film.spp)).then(|| {
-            let g = guides.get_or_insert_with(|| denoise::guides(scene));
-            denoise::denoise_film(film, &image.0, g)
-        });
+        let denoised =
+            (denoise && denoise::is_active(film.spp)).then(|| denoiser.view(scene, film, &image.0));
         (image, denoised)
     })
 }
@@ -317,8 +314,8 @@ fn coordinate(shared: &Shared, pool: &rayon::ThreadPool, options: &SessionOption
             );
         };
         let target = scene.desc.render.spp;
-        // Traced once per scene, at the first wave that is denoised.
-        let mut guides = None;
+        // Its guides are traced once per scene, at the first wave that is denoised.
+        let mut denoiser = denoise::Denoiser::default();
         wait_while_paused();
         progressive::render(
             &scene,
@@ -331,7 +328,7 @@ fn coordinate(shared: &Shared, pool: &rayon::ThreadPool, options: &SessionOption
                 let mut stats = film.stats.paths;
                 stats += preview_stats;
                 let (image, denoised) =
-                    wave_image(film, &scene, options.denoise, &mut guides, pool);
+                    wave_image(film, &scene, options.denoise, &mut denoiser, pool);
                 publish(film.spp, 1, image, denoised, stats, film.stats.bad_samples);
                 // A paused session (a minimised window) waits between waves.
                 if film.spp < target {

@@ -23,8 +23,7 @@ pub fn render_view(toml: &str, spp: u32, denoised: bool) -> (Scene, Vec<[f32; 12
     assert_eq!(film.stats.bad_samples, 0, "NaN samples");
     let mean = film.mean();
     if denoised {
-        let guides = pool.install(|| denoise::guides(&scene));
-        let view = pool.install(|| denoise::denoise_film(&film, &mean, &guides));
+        let view = pool.install(|| denoise::Denoiser::default().view(&scene, &film, &mean));
         return (scene, view);
     }
     (scene, mean)

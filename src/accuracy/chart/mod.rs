@@ -271,7 +271,7 @@ fn measure(
     ];
     let mut seconds = 0.0;
     let mut points = Vec::new();
-    let mut guides = None;
+    let mut denoiser = denoise::Denoiser::default();
     let ref_noise2 = reference.noise_rms_delta_e.powi(2);
     let ref_rel2 = reference.noise_rel_rmse.powi(2);
     while 2 * films[0].spp < max_spp {
@@ -287,10 +287,9 @@ fn measure(
                 return (ma, mb);
             }
             // Both halves share the guides (they depend on the scene, not the seed).
-            let g = guides.get_or_insert_with(|| denoise::guides(&scene_a));
             (
-                denoise::denoise_film(&films[0], &ma, g),
-                denoise::denoise_film(&films[1], &mb, g),
+                denoiser.view(&scene_a, &films[0], &ma),
+                denoiser.view(&scene_a, &films[1], &mb),
             )
         });
         seconds += t.elapsed().as_secs_f64();
