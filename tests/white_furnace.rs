@@ -67,3 +67,59 @@ fn the_default_bounce_cap_leaves_a_clear_diamond_white() {
     }
     eprintln!("worst pixel {} at {:.2}σ", worst.1, worst.0);
 }
+
+/// A lossless stone in an unpolarized dome must return unpolarized light: S1, S2 and S3 of
+/// every pixel average to 0 over many seeds. (S0 alone cannot catch a wrong Mueller matrix in a
+/// crystal: the branch choice follows M00, so every path returns exactly 1 whatever the rest.)
+#[test]
+fn a_clear_crystal_in_an_unpolarized_dome_returns_unpolarized_light() {
+    const SEEDS: u64 = 48;
+    let toml = common::furnace_toml(
+        "style = \"emerald\"",
+        "n_o = 1.658\nn_e = 1.486\naxis_polar_deg = 40.0",
+        "on",
+    );
+    let base = gemscope::scene::parse(&toml, "furnace.toml", &[]).expect("scene");
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .expect("pool");
+    let n = (base.render.width * base.render.height) as usize;
+    // Per pixel and component S1..S3 (luminance-weighted over the channels): Σ and Σ².
+    let mut sums = vec![[[0.0f64; 2]; 3]; n];
+    let mut s0 = 0.0;
+    for seed in 0..SEEDS {
+        let mut desc = base.clone();
+        desc.render.seed = 1000 + seed;
+        let scene = gemscope::scene::Scene::build(&desc).expect("build");
+        assert!(scene.models.polarized);
+        let film = gemscope::render::render_film(&scene, 8, &pool);
+        for (acc, p) in sums.iter_mut().zip(film.mean()) {
+            let y = gemscope::render::views::stokes_luminance(&p);
+            s0 += y[0];
+            for (a, v) in acc.iter_mut().zip(&y[1..]) {
+                a[0] += v;
+                a[1] += v * v;
+            }
+        }
+    }
+    assert!((s0 / (SEEDS as f64 * n as f64) - 1.0).abs() < 1e-3);
+    let k = SEEDS as f64;
+    let mut polarized = 0.0f64;
+    for (i, acc) in sums.iter().enumerate() {
+        for (c, [s, s2]) in acc.iter().enumerate() {
+            let mean = s / k;
+            let sigma = ((s2 / k - mean * mean).max(0.0) / (k - 1.0)).sqrt();
+            polarized = polarized.max(mean.abs());
+            assert!(
+                mean.abs() < 5.0 * sigma + 1e-6,
+                "pixel {i}: S{} = {mean:.5} ± {sigma:.5}",
+                c + 1
+            );
+        }
+    }
+    assert!(
+        polarized > 0.0,
+        "no pixel ever carried polarization: the test sees nothing"
+    );
+}
