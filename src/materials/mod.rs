@@ -355,9 +355,16 @@ impl Material {
         let t = |a: DVec4| (-a * dist).exp();
         let pleochroic = models.absorption == AbsorptionModel::Pleochroic && self.pleochroic();
         let mean = || absorption::alpha_isotropic_mean(self.alpha_o, self.alpha_e);
-        let alpha_e_at = |cos_theta: f64| {
+        let crystal = self.uniaxial();
+        let alpha_e_at = |cos_theta: f64, cos_rho: f64| {
             if pleochroic {
-                absorption::alpha_extraordinary(self.alpha_o, self.alpha_e, cos_theta)
+                absorption::alpha_extraordinary(
+                    self.alpha_o,
+                    self.alpha_e,
+                    &crystal,
+                    cos_theta,
+                    cos_rho,
+                )
             } else {
                 mean()
             }
@@ -375,7 +382,7 @@ impl Material {
             Inside::Mode {
                 mode: CrystalMode::E,
                 k,
-            } => Absorption::Scalar(t(alpha_e_at(k.dot(self.axis)))),
+            } => Absorption::Scalar(t(alpha_e_at(k.dot(self.axis), k.dot(d)))),
             Inside::Iso => {
                 // Without double refraction, the wave's component with E ⟂ (k, c) travels as
                 // the o-wave and the other as the e-wave: a diattenuator (weak-absorption
@@ -384,7 +391,8 @@ impl Material {
                 let k_light = -d;
                 let e_o = k_light.cross(self.axis);
                 let cos_theta = d.dot(self.axis);
-                let (to, te) = (t(alpha_o), t(alpha_e_at(cos_theta)));
+                // One direction carries both waves here: no walk-off.
+                let (to, te) = (t(alpha_o), t(alpha_e_at(cos_theta, 1.0)));
                 if e_o.length_squared() < 1e-20 {
                     return Absorption::Scalar(to);
                 }

@@ -165,13 +165,18 @@ fn dichroic_absorption_averages_transmittances_not_absorbances() {
     // Along the axis both waves are o-waves.
     let b = stone.absorb(&models, Inside::Iso, DVec3::X, 2.0, &L);
     assert!((b.unpolarized().x - (-2.0f64).exp()).abs() < 1e-12);
-    // At 60° from the axis: α_e(θ) = α_o cos²θ + α_e sin²θ.
+    // At 60° from the axis, no walk-off (one direction for both waves):
+    // α_e = n³(α_o cos²θ / n_o³ + α_e sin²θ / n_e³), 1/n² = cos²θ/n_o² + sin²θ/n_e²
+    // (docs/physics.md §9), 2 % below α_o cos²θ + α_e sin²θ at this Δn.
     let d = DVec3::new(0.5, 3f64.sqrt() / 2.0, 0.0);
     let Absorption::Diattenuator { t_e, .. } = stone.absorb(&models, Inside::Iso, d, 1.0, &L)
     else {
         panic!("dichroic")
     };
-    assert!((t_e.x - (-(0.25 + 0.1 * 0.75f64)).exp()).abs() < 1e-12);
+    let n = 1.0 / (0.25 / 1.64f64.powi(2) + 0.75 / 1.62f64.powi(2)).sqrt();
+    let alpha = n.powi(3) * (0.25 / 1.64f64.powi(3) + 0.1 * 0.75 / 1.62f64.powi(3));
+    assert!((t_e.x - (-alpha).exp()).abs() < 1e-12);
+    assert!((alpha / (0.25 + 0.1 * 0.75) - 0.981).abs() < 0.002);
     // Full model, e-mode with wave normal along the axis sees α_o.
     let e = stone.absorb(
         &Models::FULL,

@@ -9,12 +9,15 @@
 //!   absorbance `A₁₀ = α·d / ln 10` must be converted on input ([`alpha_per_mm_from_per_cm`],
 //!   [`alpha_from_decadic_absorbance`]).
 //! * Pleochroism: absorption tensor `diag(α_o, α_o, α_e)` in the crystal frame (`c` = optic
-//!   axis). An o-wave sees `α_o`; an e-wave whose **wave normal** makes angle θ with `c` sees
-//!   `α(θ) = α_o cos²θ + α_e sin²θ` (docs/physics.md §2, after Guy & Soler 2004 citing Born & Wolf; the
-//!   Born & Wolf form could not be checked). At θ = 0 the e-wave is an o-wave (`α_o`), at 90° its
-//!   field is along `c` (`α_e`).
+//!   axis). An o-wave sees `α_o`; an e-wave whose **wave normal** makes angle θ with `c` and
+//!   whose ray walks off by ρ sees, per unit ray length, `α = cos ρ · n³ (α_o cos²θ / n_o³ +
+//!   α_e sin²θ / n_e³)` (docs/physics.md §9; [`alpha_extraordinary`]); for a small Δn that is
+//!   `α_o cos²θ + α_e sin²θ` (docs/physics.md §2). At θ = 0 the e-wave is an o-wave (`α_o`),
+//!   at 90° its field is along `c` (`α_e`).
 //! * For the colour of an unpolarized view, average the polarized *transmittances*, never the
 //!   absorption coefficients (docs/physics.md §2).
+
+use super::uniaxial::Uniaxial;
 
 /// Beer–Lambert transmittance `exp(−α·d)` for `alpha_per_mm` (1/mm) over `distance_mm` (mm).
 ///
@@ -48,20 +51,32 @@ pub fn alpha_from_decadic_absorbance(a10: f64, path_mm: f64) -> f64 {
     }
 }
 
-/// Absorption coefficient of an **extraordinary** wave whose wave normal makes angle θ with the
-/// optic axis, in the weak-absorption model with the tensor diag(α_o, α_o, α_e) in the crystal
-/// frame: `α(θ) = α_o cos²θ + α_e sin²θ` (docs/physics.md §2). The ordinary wave sees `α_o`.
+/// Absorption coefficient, per unit **ray** length, of an extraordinary wave in `crystal` whose
+/// wave normal makes angle θ with the optic axis and whose ray is ρ (the walk-off) from its
+/// wave normal, to first order in the absorption (a dielectric tensor with a small imaginary
+/// part, whose absorption coefficients are α_o for E ⊥ c and α_e for E ∥ c):
+/// `α = cos ρ · n³ · (α_o cos²θ / n_o³ + α_e sin²θ / n_e³)`, n = n(θ) (docs/physics.md §9,
+/// derived in docs/optics.md §5). It is α_o along the axis and α_e across it; for Δn → 0 it is
+/// α_o cos²θ + α_e sin²θ. The ordinary wave sees `α_o`.
 ///
 /// The one copy of this formula: generic so that the renderer applies it to all four channels
 /// at once (`DVec4`) and the tests to one (`f64`). Domain: `α_o, α_e ≥ 0`; the sign of
-/// `cos_theta` is irrelevant, and `cos²θ` is capped at 1, where rounding in a dot product of
-/// unit vectors can put it.
-pub fn alpha_extraordinary<T>(alpha_o: T, alpha_e: T, cos_theta: f64) -> T
+/// `cos_theta` and `cos_rho` is irrelevant, and both are capped at 1 in magnitude, where
+/// rounding in a dot product of unit vectors can put them.
+pub fn alpha_extraordinary<T>(
+    alpha_o: T,
+    alpha_e: T,
+    crystal: &Uniaxial,
+    cos_theta: f64,
+    cos_rho: f64,
+) -> T
 where
     T: std::ops::Mul<f64, Output = T> + std::ops::Add<Output = T>,
 {
     let c2 = (cos_theta * cos_theta).min(1.0);
-    alpha_o * c2 + alpha_e * (1.0 - c2)
+    let n3 = crystal.n_e_of_theta(cos_theta).powi(3);
+    let w = cos_rho.abs().min(1.0) * n3;
+    alpha_o * (w * c2 / crystal.n_o.powi(3)) + alpha_e * (w * (1.0 - c2) / crystal.n_e.powi(3))
 }
 
 /// The isotropic model's single coefficient, the mean of the absorption tensor's trace,
@@ -97,7 +112,7 @@ pub fn slab_incoherent(r: f64, t_internal: f64) -> f64 {
 mod tests {
     use super::*;
     use crate::optics::fresnel::reflectance_unpolarized;
-    use glam::DVec4;
+    use glam::{DVec3, DVec4};
 
     #[test]
     fn beer_lambert() {
@@ -145,23 +160,38 @@ mod tests {
     #[test]
     fn pleochroic_e_wave() {
         let (ao, ae) = (0.8, 0.1);
-        assert!((alpha_extraordinary(ao, ae, 1.0) - ao).abs() < 1e-15); // θ = 0°
-        assert!((alpha_extraordinary(ao, ae, 0.0) - ae).abs() < 1e-15); // θ = 90°
-        assert!((alpha_extraordinary(ao, ae, -1.0) - ao).abs() < 1e-15);
-        // θ = 60°: cos² = 1/4.
+        let calcite = Uniaxial::new(1.65836, 1.48641, DVec3::Z);
+        let a = |c: f64, rho: f64| alpha_extraordinary(ao, ae, &calcite, c, rho);
+        assert!((a(1.0, 1.0) - ao).abs() < 1e-15); // θ = 0°: the o index, E ⊥ c
+        assert!((a(0.0, 1.0) - ae).abs() < 1e-15); // θ = 90°: E ∥ c
+        assert!((a(-1.0, -1.0) - ao).abs() < 1e-15);
+        // cos θ and cos ρ capped at 1 (dot products of unit vectors rounded past 1).
+        assert!((a(1.5, 1.5) - ao).abs() < 1e-15);
+        // docs/physics.md §9: calcite, θ = 45°, α_o 0.9, α_e 0.25 per mm: 0.5244 per mm of
+        // plate crossed at normal incidence (the ray's length there is t / cos ρ).
+        let c45 = 45f64.to_radians().cos();
+        let per_thickness = alpha_extraordinary(0.9, 0.25, &calcite, c45, 1.0);
+        assert!((per_thickness - 0.52443).abs() < 5e-5, "{per_thickness}");
+        // Δn → 0: the first-order mixture α_o cos²θ + α_e sin²θ. θ = 60°: cos² = 1/4.
+        let iso = Uniaxial::new(1.6, 1.6, DVec3::Z);
         let c = 60f64.to_radians().cos();
-        assert!((alpha_extraordinary(ao, ae, c) - (0.25 * ao + 0.75 * ae)).abs() < 1e-15);
-        // cos²θ capped at 1 (a dot product of unit vectors rounded past 1).
-        assert!((alpha_extraordinary(ao, ae, 1.5) - ao).abs() < 1e-15);
+        let mix = alpha_extraordinary(ao, ae, &iso, c, 1.0);
+        assert!((mix - (0.25 * ao + 0.75 * ae)).abs() < 1e-15);
         // All four channels at once give what each gives alone.
-        let v = alpha_extraordinary(DVec4::new(0.8, 0.1, 0.3, 0.0), DVec4::splat(0.1), c);
-        assert_eq!(v.x, alpha_extraordinary(0.8, 0.1, c));
-        assert_eq!(v.z, alpha_extraordinary(0.3, 0.1, c));
+        let v = alpha_extraordinary(
+            DVec4::new(0.8, 0.1, 0.3, 0.0),
+            DVec4::splat(0.1),
+            &calcite,
+            c,
+            0.99,
+        );
+        assert_eq!(v.x, alpha_extraordinary(0.8, 0.1, &calcite, c, 0.99));
+        assert_eq!(v.z, alpha_extraordinary(0.3, 0.1, &calcite, c, 0.99));
         assert!((alpha_isotropic_mean(0.8, 0.2) - 0.6).abs() < 1e-15);
-        // Isotropic limit α_o = α_e: independent of direction (docs/physics.md §8.5).
+        // Isotropic limit α_o = α_e and n_o = n_e: independent of direction (§8.5).
         for i in 0..10 {
             let c = -1.0 + 0.2 * i as f64;
-            assert!((alpha_extraordinary(0.3, 0.3, c) - 0.3).abs() < 1e-15);
+            assert!((alpha_extraordinary(0.3, 0.3, &iso, c, 1.0) - 0.3).abs() < 1e-15);
         }
     }
 }

@@ -147,7 +147,9 @@
 //! let unpolarised = ev.flux_fractions_stokes([1.0, 0.0, 0.0, 0.0]); // [R_s, R_p, T_o, T_e]
 //! let jones = [Complex64::new(1.0, 0.0), Complex64::new(0.0, 1.0)]; // in the (ev.s, p) frame
 //! let t_e = e.flux_fraction(jones); // = |e.flux_row · J|² / |J|²
-//! let alpha_e = gemscope::optics::absorption::alpha_extraordinary(0.1, 0.3, e.k.dot(c));
+//! let alpha_e = gemscope::optics::absorption::alpha_extraordinary(
+//!     0.1, 0.3, &calcite, e.k.dot(c), e.k.dot(e.ray.normalize()),
+//! );
 //! assert!((unpolarised.iter().sum::<f64>() - 1.0).abs() < 1e-12);
 //! assert!(o.ray.z < 0.0 && e.ray.z < 0.0 && t_e > 0.0 && alpha_e > 0.1);
 //! ```
