@@ -90,8 +90,9 @@ pub enum Sampling {
     Uniform,
     /// After a uniform pilot, each pixel gets samples in proportion to its neighbours'
     /// estimated visible error (`render::adaptive`); unbiased, the same number in all. The
-    /// default: it is never slower to a clean image than uniform sampling and up to several
-    /// times faster on the chart's stones (docs/speed-vs-accuracy.md, docs/performance.md).
+    /// default: in the chart its time to ΔE < 1 is 0.9–1.3× uniform's on the tourmaline, the
+    /// tongs, the calcite rhomb and the polariscope, and far shorter on the diamond and the
+    /// sapphire, whose noise is concentrated (docs/speed-vs-accuracy.md, docs/performance.md).
     #[default]
     Adaptive,
 }
