@@ -90,9 +90,10 @@ pub enum Sampling {
     Uniform,
     /// After a uniform pilot, each pixel gets samples in proportion to its neighbours'
     /// estimated visible error (`render::adaptive`); unbiased, the same number in all. The
-    /// default: in the chart its time to ΔE < 1 is 0.9–1.3× uniform's on the tourmaline, the
-    /// tongs, the calcite rhomb and the polariscope, and far shorter on the diamond and the
-    /// sapphire, whose noise is concentrated (docs/speed-vs-accuracy.md, docs/performance.md).
+    /// default: in the chart it reaches ΔE < 1 0.86–1.26 times as fast as uniform sampling on
+    /// the tourmaline, the tongs, the calcite rhomb and the polariscope, and far faster on the
+    /// diamond and the sapphire, whose noise is concentrated (docs/speed-vs-accuracy.md,
+    /// docs/performance.md).
     #[default]
     Adaptive,
 }
