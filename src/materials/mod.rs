@@ -355,13 +355,12 @@ impl Material {
         let t = |a: DVec4| (-a * dist).exp();
         let pleochroic = models.absorption == AbsorptionModel::Pleochroic && self.pleochroic();
         let mean = || absorption::alpha_isotropic_mean(self.alpha_o, self.alpha_e);
-        let crystal = self.uniaxial();
         let alpha_e_at = |cos_theta: f64, cos_rho: f64| {
             if pleochroic {
                 absorption::alpha_extraordinary(
                     self.alpha_o,
                     self.alpha_e,
-                    &crystal,
+                    &self.uniaxial(),
                     cos_theta,
                     cos_rho,
                 )
