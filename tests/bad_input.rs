@@ -73,3 +73,30 @@ fn an_override_of_a_shorthand_key_is_an_error_naming_both() {
     let e = refused(&["scenes/diamond.toml", "--set", "gem.0.material.n_o=1.0"]);
     assert!(e.contains("gem.0.material.n_o") && e.contains("`n`"), "{e}");
 }
+
+/// The output path is checked before the render: a wrong extension or a missing folder fails
+/// at once (the sample count would take hours if the render ran first).
+#[test]
+fn the_output_path_is_checked_before_rendering() {
+    let dir = tempfile::tempdir().expect("tmp");
+    for (out, says) in [
+        (dir.path().join("x.jpg"), "unsupported output format"),
+        (
+            dir.path().join("no-such-folder").join("x.png"),
+            "cannot write",
+        ),
+    ] {
+        let o = gemscope()
+            .args(["render", "default", "--spp", "16777216", "--quiet", "--out"])
+            .arg(&out)
+            .output()
+            .expect("run");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            !o.status.success() && err.contains(says),
+            "{}: {err}",
+            out.display()
+        );
+    }
+    assert!(std::fs::read_dir(dir.path()).expect("dir").next().is_none());
+}

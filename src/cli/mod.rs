@@ -5,7 +5,7 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::{Parser, Subcommand};
 
 use crate::integrator::PathStats;
@@ -14,6 +14,8 @@ use crate::scene::{Scene, load_desc};
 
 mod clean;
 pub mod compare;
+mod limits;
+use limits::{FRAMES_RANGE, MAX_TIME_S, SPP_RANGE, pool};
 mod mesh_export;
 
 #[derive(Parser, Debug)]
@@ -295,31 +297,6 @@ fn scene_from_args(args: &SceneArgs) -> Result<Arc<Scene>> {
     Ok(Arc::new(scene))
 }
 
-/// Samples per pixel a command accepts: 2²⁴ is days of rendering at any size, and keeps
-/// every per-pixel count far inside 32 bits even at the adaptive sampler's highest rate.
-const SPP_RANGE: std::ops::RangeInclusive<i64> = 1..=(1 << 24);
-/// Frames of a sequence.
-const FRAMES_RANGE: std::ops::RangeInclusive<i64> = 1..=100_000;
-/// Render threads per core: more only adds switching (and 10⁵ threads never start).
-const THREADS_PER_CORE: usize = 4;
-/// The longest `--time`: about 11.6 days.
-const MAX_TIME_S: f64 = 1e6;
-
-fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
-    let mut b = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = threads {
-        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-        let max = THREADS_PER_CORE * cores;
-        if !(1..=max).contains(&t) {
-            anyhow::bail!(
-                "--threads must be 1 to {max} ({THREADS_PER_CORE} × this machine's {cores} cores)"
-            );
-        }
-        b = b.num_threads(t);
-    }
-    b.build().context("cannot start render threads")
-}
-
 pub use crate::render::output::png_metadata;
 
 fn sequence_cmd(
@@ -377,6 +354,7 @@ fn render_cmd(
     png16: bool,
     denoised: bool,
 ) -> Result<()> {
+    output::check_image_path(out)?;
     let scene = scene_from_args(args)?;
     let pool = pool(args.threads)?;
     let bar = if quiet {
@@ -500,6 +478,7 @@ fn design_cmd(args: &SceneArgs, out: &Path) -> Result<()> {
 
 fn reference_cmd(args: &SceneArgs, out: &Path, spp: u32) -> Result<()> {
     use crate::accuracy::reference;
+    output::check_image_path(out)?;
     let desc = load_desc(&args.scene, &args.set)?;
     let mut desc = desc;
     if let Some(w) = args.width {

@@ -240,6 +240,15 @@ pub fn extension(path: &Path) -> String {
         .unwrap_or_default()
 }
 
+/// Checks, before rendering, that [`save_image`] will take `path`: a `.png` or `.exr` in a
+/// folder that exists and takes a new file.
+pub fn check_image_path(path: &Path) -> Result<(), OutputError> {
+    match extension(path).as_str() {
+        "png" | "exr" => Ok(crate::io::check_writable(path)?),
+        other => Err(OutputError::Format(other.to_string())),
+    }
+}
+
 /// An image read back as linear pixels ([`read_image`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct LinearImage {
