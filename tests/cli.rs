@@ -385,3 +385,33 @@ fn compare_reports_the_error_of_one_render_against_another() {
     let e = err(compare(&a, &b, &["--map", "m.jpg"]));
     assert!(e.contains("m.jpg"), "{e}");
 }
+
+/// `render` and `bench` say what model `auto` resolved to, and why, as the viewer does.
+#[test]
+fn render_and_bench_print_the_resolved_model() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let o = gemscope()
+        .args([
+            "render", "default", "--width", "8", "--height", "8", "--spp", "1", "--out",
+        ])
+        .arg(dir.path().join("m.png"))
+        .output()
+        .expect("run");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.success() && err.contains("model: polarization: on"),
+        "{err}"
+    );
+    let o = gemscope()
+        .args([
+            "bench", "default", "--width", "8", "--height", "8", "--spp", "1", "--json",
+        ])
+        .output()
+        .expect("run");
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+    let model = json["model"].as_array().expect("model list");
+    assert!(model.iter().any(|m| {
+        m.as_str()
+            .is_some_and(|s| s.starts_with("crystal: full o/e"))
+    }));
+}

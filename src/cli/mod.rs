@@ -356,6 +356,11 @@ fn render_cmd(
 ) -> Result<()> {
     output::check_image_path(out)?;
     let scene = scene_from_args(args)?;
+    if !quiet {
+        for why in &scene.model_reasons {
+            eprintln!("model: {why}");
+        }
+    }
     let pool = pool(args.threads)?;
     let bar = if quiet {
         indicatif::ProgressBar::hidden()
@@ -596,6 +601,8 @@ pub struct BenchReport {
     pub width: u32,
     pub height: u32,
     pub threads: usize,
+    /// The model `auto` resolved to, and why (as the viewer lists it).
+    pub model: Vec<String>,
     pub preview_ms: f64,
     /// The first 1-spp pass of a fresh process: every film buffer newly faulted in.
     pub first_pass_ms: f64,
@@ -690,6 +697,7 @@ fn bench_report(
         width: scene.width,
         height: scene.height,
         threads,
+        model: scene.model_reasons.clone(),
         preview_ms: first.preview_ms,
         first_pass_ms: first.first_pass_ms,
         restart_pass_ms: first.restart_pass_ms,
@@ -714,6 +722,9 @@ fn print_bench(report: &BenchReport, p: &PathStats, bound: bool) {
         "image            {}×{}, {} threads",
         report.width, report.height, report.threads
     );
+    for why in &report.model {
+        println!("model            {why}");
+    }
     println!("preview (8×8)    {:.1} ms", report.preview_ms);
     println!(
         "first 1-spp pass {:.1} ms ({:.1} ms after a restart)",
