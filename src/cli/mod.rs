@@ -299,6 +299,13 @@ fn scene_from_args(args: &SceneArgs) -> Result<Arc<Scene>> {
 
 pub use crate::render::output::png_metadata;
 
+/// The model `auto` resolved to and why, one line each on stderr (the viewer lists the same).
+fn print_model(scene: &Scene) {
+    for why in &scene.model_reasons {
+        eprintln!("model: {why}");
+    }
+}
+
 fn sequence_cmd(
     args: &SceneArgs,
     dir: PathBuf,
@@ -309,6 +316,7 @@ fn sequence_cmd(
 ) -> Result<()> {
     use crate::render::offline::{Export, ExportJob, Outcome};
     let scene = scene_from_args(args)?;
+    print_model(&scene);
     let job = ExportJob::Sequence {
         desc: scene.desc.clone(),
         motion: if rock {
@@ -357,9 +365,7 @@ fn render_cmd(
     output::check_image_path(out)?;
     let scene = scene_from_args(args)?;
     if !quiet {
-        for why in &scene.model_reasons {
-            eprintln!("model: {why}");
-        }
+        print_model(&scene);
     }
     let pool = pool(args.threads)?;
     let bar = if quiet {
