@@ -84,12 +84,12 @@ pub fn parse_in(
     if let Some((key, message)) = shorthand_conflict(&root) {
         return Err(err(find_path_line(source, &key), Some(key), message));
     }
-    let desc: SceneDesc = if overrides.is_empty() {
-        // From the text, so that a type error carries its span.
-        toml::from_str(source).map_err(located)?
-    } else {
-        // Re-serialised values carry no spans: the key is found by name instead.
-        root.try_into().map_err(located)?
+    let desc: SceneDesc = match root.try_into() {
+        Ok(d) => d,
+        // The text again, where it is the user's own, so that the error carries its span; a
+        // value from an override carries none, and the key is found by name instead.
+        Err(_) if overrides.is_empty() => toml::from_str(source).map_err(located)?,
+        Err(e) => return Err(located(e)),
     };
     let mut desc = desc;
     for (i, g) in desc.gems.iter_mut().enumerate() {
