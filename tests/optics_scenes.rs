@@ -412,7 +412,12 @@ axis_azimuth_deg = 45.0
 #[test]
 fn thin_quartz_plate_between_crossed_polarizers() {
     let (scene, stokes) = render(&quartz_plate(0.030, "rgb"), 16);
-    assert!(scene.gems[0].material.coherent, "{:?}", scene.model_reasons);
+    assert_eq!(
+        scene.gems[0].material.coherence,
+        gemscope::materials::Coherence::Retarder,
+        "{:?}",
+        scene.model_reasons
+    );
     assert!(scene.model_reasons.iter().any(|r| r.contains("thin plate")));
     let (crossed, sc) = stats(&stokes, Some(90.0));
     let (parallel, sp) = stats(&stokes, Some(0.0));
@@ -430,7 +435,11 @@ fn thin_quartz_plate_between_crossed_polarizers() {
 #[test]
 fn michel_levy_first_order_red_violet() {
     let (scene, stokes) = render(&quartz_plate(550e-6 / 0.0091, "spectral"), 64);
-    assert!(scene.models.spectral && scene.gems[0].material.coherent);
+    assert!(scene.models.spectral);
+    assert_eq!(
+        scene.gems[0].material.coherence,
+        gemscope::materials::Coherence::Retarder
+    );
     let mean = |pol: f64| {
         let c = colour(&stokes, Some(pol));
         let n = c.len() as f64;

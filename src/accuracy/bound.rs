@@ -63,7 +63,9 @@ impl KernelCases {
             tries += 1;
             let x = rng.next_f64() * scene.width as f64;
             let y = rng.next_f64() * scene.height as f64;
-            let mut ray = scene.camera.ray(x, y);
+            let Some(mut ray) = scene.camera.ray(x, y) else {
+                continue;
+            };
             let hit = scene
                 .gems
                 .iter()

@@ -6,8 +6,8 @@ use crate::render::output;
 use crate::render::views::ViewMode;
 use crate::scene::SceneDesc;
 use crate::scene::description::{
-    AbsorptionSwitch, Coherence, ColourSwitch, CrystalSwitch, DomeModel, Instrument, MaterialDesc,
-    Switch,
+    AbsorptionSwitch, Coherence, ColourSwitch, Compensator, CrystalSwitch, DomeModel, Instrument,
+    MaterialDesc, Switch,
 };
 use crate::scene::library::Library;
 
@@ -257,6 +257,7 @@ fn instruments(ui: &mut egui::Ui, state: &mut ViewerState) -> bool {
         Instrument::None => 0,
         Instrument::Polariscope { .. } => 1,
         Instrument::Dichroscope => 2,
+        Instrument::Conoscope { .. } => 3,
     };
     if combo(
         ui,
@@ -266,22 +267,58 @@ fn instruments(ui: &mut egui::Ui, state: &mut ViewerState) -> bool {
             (0, "none"),
             (1, "polariscope (crossed polarizers)"),
             (2, "dichroscope (0° | 90°)"),
+            (3, "conoscope (optic figure)"),
         ],
     ) {
+        // The polariscope and the conoscope: the analyzer crossed with the light table's
+        // polarizer, and shown as such.
+        if matches!(kind, 1 | 3) && d.camera.polarizer_deg.is_none() {
+            let crossed = crate::scene::instruments::CROSSED_ANALYZER_DEG;
+            state.polarizer_angle = crossed;
+            d.camera.polarizer_deg = Some(crossed);
+        }
         d.instrument = match kind {
-            1 => {
-                // The analyzer crossed with the light table's polarizer, and shown as such.
-                if d.camera.polarizer_deg.is_none() {
-                    let crossed = crate::scene::instruments::CROSSED_ANALYZER_DEG;
-                    state.polarizer_angle = crossed;
-                    d.camera.polarizer_deg = Some(crossed);
-                }
-                Instrument::Polariscope { turn_deg: 0.0 }
-            }
+            1 => Instrument::Polariscope { turn_deg: 0.0 },
             2 => Instrument::Dichroscope,
+            3 => Instrument::Conoscope {
+                cone_deg: 60.0,
+                compensator: None,
+            },
             _ => Instrument::None,
         };
         changed = true;
+    }
+    if let Instrument::Conoscope {
+        cone_deg,
+        compensator,
+    } = &mut d.instrument
+    {
+        changed |= ui
+            .add(egui::Slider::new(cone_deg, 5.0..=80.0).text("Cone half-angle in air (°)"))
+            .on_hover_text("Each pixel is one direction; the edge of the disc is this angle")
+            .changed();
+        let mut c = match compensator {
+            None => 0,
+            Some(Compensator::FirstOrderRed) => 1,
+            Some(Compensator::QuarterWave) => 2,
+        };
+        if combo(
+            ui,
+            "Compensator",
+            &mut c,
+            &[
+                (0, "none"),
+                (1, "first-order red (550 nm)"),
+                (2, "quarter-wave mica"),
+            ],
+        ) {
+            *compensator = match c {
+                1 => Some(Compensator::FirstOrderRed),
+                2 => Some(Compensator::QuarterWave),
+                _ => None,
+            };
+            changed = true;
+        }
     }
     if let Instrument::Polariscope { turn_deg } = &mut d.instrument {
         changed |= ui

@@ -59,12 +59,21 @@ fn refract(d: DVec3, n: DVec3, eta: f64) -> Option<DVec3> {
 /// The guide of pixel (x, y): the signature and normal of the ray through its centre, the
 /// albedo over the pixel.
 pub fn guide(scene: &Scene, x: u32, y: u32) -> Guide {
-    let centre = scene.camera.ray(x as f64 + 0.5, y as f64 + 0.5);
+    // Outside a conoscope's field the camera sees nothing: one signature for all of it.
+    let Some(centre) = scene.camera.ray(x as f64 + 0.5, y as f64 + 0.5) else {
+        return Guide {
+            signature: fold(8, 0),
+            normal: [0.0; 3],
+            albedo: [1.0; 3],
+        };
+    };
     let (signature, normal, through) = chain(scene, &centre);
     let seen = |n: u32, i: u32| {
         let u = (f64::from(i % n) + 0.5) / f64::from(n);
         let v = (f64::from(i / n) + 0.5) / f64::from(n);
-        let ray = scene.camera.ray(x as f64 + u, y as f64 + v);
+        let Some(ray) = scene.camera.ray(x as f64 + u, y as f64 + v) else {
+            return through;
+        };
         match (nearest(scene, &ray, None), &scene.floor) {
             (Hit::Floor(t), Some(f)) => f.albedo_at(ray.at(t)),
             _ => through,

@@ -17,7 +17,7 @@ pub mod guide;
 pub mod transport;
 
 use crate::geometry::Ray;
-use crate::materials::{ChannelMatrices, Inside, SpectralMaterial};
+use crate::materials::{ChannelMatrices, Coherence, Inside, SpectralMaterial};
 use crate::optics::uniaxial::CrystalMode;
 use crate::sampling::Rng;
 use crate::scene::{RectLight, Scene};
@@ -268,6 +268,19 @@ fn trace<T: Transport>(
             .spectral
             .then(|| PathSpectrum::sample(samples.u_lambda)),
     );
+    // The compensator lies between the stones and the analyzer: the camera side of the path.
+    if let Some((nm, fast)) = scene.camera.compensator(ray.dir) {
+        let delta = channels
+            .wavelengths(scene)
+            .map(|l| std::f64::consts::TAU * nm / l);
+        let plate = crate::materials::Absorption::Retarder {
+            t_o: DVec4::ONE,
+            t_e: DVec4::ONE,
+            delta: DVec4::from(delta),
+            frame_x: fast,
+        };
+        beta.absorb(&plate, -ray.dir);
+    }
     let mut path = PathState {
         events: 0,
         spectral_stone: None,
@@ -389,13 +402,16 @@ fn stone_event<T: Transport>(
     if let Some((_, state)) = path.inside {
         let wavelengths = channels.wavelengths(scene);
         beta.absorb(
-            &stone.absorb(models, state, ray.dir, t, &wavelengths),
+            &stone.absorb(models, state, ray.dir, t, n, &wavelengths),
             -ray.dir,
         );
     }
     let u = event_sample(samples, &mut path.events, rng);
     let it = match path.inside {
         Some((_, state)) => stone.from_inside(models, state, ray.dir, n, u),
+        None if enters_as_one_wave(scene, g, stone, ray.dir, ray.at(t), n) => {
+            stone.from_outside_as_one_wave(models, ray.dir, n, u)
+        }
         None => stone.from_outside(models, ray.dir, n, u, beta.importance().as_ref()),
     }?;
     // A mirror reflection has the same direction at every wavelength.
@@ -426,6 +442,33 @@ fn stone_event<T: Transport>(
     path.inside = it.inside.map(|state| (g, state));
     path.count_emission = true;
     Some(it.dir)
+}
+
+/// Whether a camera ray along `d` meeting stone `g` at `p` (facet normal `n`) stays one
+/// coherent o+e wave on its first segment inside ([`Coherence::PerSegment`]): that segment,
+/// found by following the o direction to the stone's exit, is short of both the coherence
+/// retardation and the pixel footprint.
+fn enters_as_one_wave(
+    scene: &Scene,
+    g: usize,
+    stone: &crate::materials::Material,
+    d: DVec3,
+    p: DVec3,
+    n: DVec3,
+) -> bool {
+    let Coherence::PerSegment { footprint_mm } = stone.coherence else {
+        return false;
+    };
+    if !stone.splits(&scene.models) {
+        return false;
+    }
+    let Some(d_o) = crate::optics::fresnel::refract(-d, n, stone.n_o) else {
+        return false;
+    };
+    match scene.gems[g].solid.exit(&Ray::new(p, d_o)) {
+        Some(h) => stone.segment_is_coherent(d, d_o, n, h.t, h.normal, footprint_mm),
+        None => false,
+    }
 }
 
 /// A softbox's emission reaching the path along `dir`: unpolarized, or linearly polarized

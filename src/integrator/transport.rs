@@ -251,7 +251,9 @@ impl Transport for Polarized {
                 }
             }
             (
-                Absorption::Diattenuator { frame_x, .. } | Absorption::Retarder { frame_x, .. },
+                Absorption::Diattenuator { frame_x, .. }
+                | Absorption::Retarder { frame_x, .. }
+                | Absorption::Dephased { frame_x, .. },
                 _,
             ) => {
                 self.rotate_from(Frame::Basis(*frame_x), light_dir);

@@ -25,9 +25,11 @@
 //! [`crate::optics::polarization`] exp(+iωt): Jones matrices from the first are conjugated
 //! before they become Mueller matrices (tested against the isotropic Fresnel matrices).
 
+mod coherence;
 mod crystal;
 mod spectral;
 
+pub use coherence::{Coherence, MAX_COHERENT_RETARDATION_MM};
 pub use spectral::{ChannelMatrices, SpectralMaterial};
 
 use glam::{DVec3, DVec4};
@@ -94,8 +96,8 @@ pub struct Material {
     /// Dispersion shapes for the o and e indices: n(λ) = n + m(λ) − m(589.3 nm), so the
     /// indices above stay the values at the sodium D line. `None`: no dispersion.
     pub dispersion: Option<(IndexModel, IndexModel)>,
-    /// A thin plate: o and e are not split but recombine coherently (a retarder).
-    pub coherent: bool,
+    /// How its o and e waves combine ([`Coherence`]).
+    pub coherence: Coherence,
 }
 
 /// How much each polarization state arriving on the current segment would contribute at the
@@ -215,7 +217,7 @@ impl Material {
             alpha_o: alpha.extend(0.0),
             alpha_e: alpha.extend(0.0),
             dispersion: None,
-            coherent: false,
+            coherence: Coherence::Split,
         }
     }
 
@@ -239,8 +241,12 @@ impl Material {
         }
     }
 
-    fn full(&self, models: &Models) -> bool {
-        models.crystal == CrystalModel::Full && self.birefringent() && !self.coherent
+    /// Whether a camera ray entering this stone splits into o and e waves (before the
+    /// per-segment rule of [`Coherence::PerSegment`], which the path loop applies).
+    pub fn splits(&self, models: &Models) -> bool {
+        models.crystal == CrystalModel::Full
+            && self.birefringent()
+            && self.coherence != Coherence::Retarder
     }
 
     /// The camera ray, travelling along `d` in air, meets the facet with outward normal `n`.
@@ -255,7 +261,31 @@ impl Material {
         u: f64,
         importance: Option<&Importance>,
     ) -> Option<Interaction> {
-        if self.full(models) {
+        self.enter(models, d, n, u, importance, self.splits(models))
+    }
+
+    /// [`Self::from_outside`] for a ray whose o and e waves stay one coherent wave on the
+    /// segment ahead ([`Coherence::PerSegment`]): refracted with n_o, retarded inside.
+    pub fn from_outside_as_one_wave(
+        &self,
+        models: &Models,
+        d: DVec3,
+        n: DVec3,
+        u: f64,
+    ) -> Option<Interaction> {
+        self.enter(models, d, n, u, None, false)
+    }
+
+    fn enter(
+        &self,
+        models: &Models,
+        d: DVec3,
+        n: DVec3,
+        u: f64,
+        importance: Option<&Importance>,
+        split: bool,
+    ) -> Option<Interaction> {
+        if split {
             return self.crystal_from_outside(d, n, u, importance);
         }
         let eta = self.isotropic_index(models.crystal);
@@ -342,14 +372,17 @@ impl Material {
     }
 
     /// Absorption along `dist` mm of a segment the camera ray travels along `d` inside the
-    /// stone. Returns per-channel scalar transmittances, or — for a dichroic stone refracted
-    /// isotropically — a diattenuator per channel with its frame (x = the o-wave's E direction).
+    /// stone, ending on the facet of normal `normal`. Returns per-channel scalar
+    /// transmittances, or — for a wave refracted isotropically in a dichroic or coherent
+    /// birefringent stone — a diattenuator, retarder or o/e intensity sum per channel with
+    /// its frame (x = the o-wave's E direction).
     pub fn absorb(
         &self,
         models: &Models,
         inside: Inside,
         d: DVec3,
         dist: f64,
+        normal: DVec3,
         lambda_nm: &[f64; 4],
     ) -> Absorption {
         let t = |a: DVec4| (-a * dist).exp();
@@ -369,7 +402,15 @@ impl Material {
             }
         };
         let alpha_o = if pleochroic { self.alpha_o } else { mean() };
-        let coherent = self.coherent && self.birefringent() && inside == Inside::Iso;
+        // One wave carrying both o and e: a thin plate, or a segment the per-segment rule
+        // kept whole (under `full`, the only way a camera ray is inside as `Iso`).
+        let coherent = self.birefringent()
+            && inside == Inside::Iso
+            && match self.coherence {
+                Coherence::Split => false,
+                Coherence::Retarder => true,
+                Coherence::PerSegment { .. } => models.crystal == CrystalModel::Full,
+            };
         if !pleochroic && !coherent {
             return Absorption::Scalar(t(alpha_o));
         }
@@ -385,8 +426,9 @@ impl Material {
             Inside::Iso => {
                 // Without double refraction, the wave's component with E ⟂ (k, c) travels as
                 // the o-wave and the other as the e-wave: a diattenuator (weak-absorption
-                // dichroism) and, for a thin plate whose o and e waves recombine coherently, a
-                // retarder with δ = 2π·L·(n(θ) − n_o)/λ (docs/physics.md §4; Born & Wolf §15.4.3).
+                // dichroism) and, where o and e recombine coherently, a retarder with the
+                // plate phase δ = k₀·t·(q_e − q_o) ([`Self::plate_path_difference`],
+                // docs/optics.md §7).
                 let k_light = -d;
                 let e_o = k_light.cross(self.axis);
                 let cos_theta = d.dot(self.axis);
@@ -397,9 +439,18 @@ impl Material {
                 }
                 let frame_x = e_o.normalize();
                 if coherent {
-                    let dn = self.uniaxial().n_e_of_theta(cos_theta) - self.n_o;
+                    let opd = self.plate_path_difference(d, dist, normal);
+                    if opd.abs() >= MAX_COHERENT_RETARDATION_MM
+                        && self.coherence != Coherence::Retarder
+                    {
+                        return Absorption::Dephased {
+                            t_o: to,
+                            t_e: te,
+                            frame_x,
+                        };
+                    }
                     let delta =
-                        DVec4::from(lambda_nm.map(|l| std::f64::consts::TAU * dist * 1e6 * dn / l));
+                        DVec4::from(lambda_nm.map(|l| std::f64::consts::TAU * opd * 1e6 / l));
                     return Absorption::Retarder {
                         t_o: to,
                         t_e: te,
@@ -435,6 +486,13 @@ pub enum Absorption {
         delta: DVec4,
         frame_x: DVec3,
     },
+    /// o and e on one path but past the coherence of white light: their intensities add
+    /// (the retarder averaged over its phase), so S2 and S3 in the o/e frame are lost.
+    Dephased {
+        t_o: DVec4,
+        t_e: DVec4,
+        frame_x: DVec3,
+    },
 }
 
 impl Absorption {
@@ -447,6 +505,12 @@ impl Absorption {
             Absorption::Retarder {
                 t_o, t_e, delta, ..
             } => diattenuator(t_o[c], t_e[c]) * linear_retarder(0.0, delta[c]),
+            Absorption::Dephased { t_o, t_e, .. } => {
+                let mut m = diattenuator(t_o[c], t_e[c]);
+                m.0[2][2] = 0.0;
+                m.0[3][3] = 0.0;
+                m
+            }
         }
     }
 
@@ -455,9 +519,9 @@ impl Absorption {
     pub fn unpolarized(&self) -> DVec4 {
         match self {
             Absorption::Scalar(t) => *t,
-            Absorption::Diattenuator { t_o, t_e, .. } | Absorption::Retarder { t_o, t_e, .. } => {
-                (*t_o + *t_e) * 0.5
-            }
+            Absorption::Diattenuator { t_o, t_e, .. }
+            | Absorption::Retarder { t_o, t_e, .. }
+            | Absorption::Dephased { t_o, t_e, .. } => (*t_o + *t_e) * 0.5,
         }
     }
 }

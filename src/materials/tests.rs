@@ -152,24 +152,24 @@ fn dichroic_absorption_averages_transmittances_not_absorbances() {
         alpha_o: glam::DVec4::splat(1.0),
         alpha_e: glam::DVec4::splat(0.1),
         dispersion: None,
-        coherent: false,
+        coherence: crate::materials::Coherence::Split,
     };
     let models = Models {
         crystal: CrystalModel::OrdinaryOnly,
         ..Models::FULL
     };
     // A ray across the axis (θ = 90°): e sees α_e.
-    let a = stone.absorb(&models, Inside::Iso, DVec3::Y, 2.0, &L);
+    let a = stone.absorb(&models, Inside::Iso, DVec3::Y, 2.0, DVec3::Y, &L);
     let want = 0.5 * ((-2.0f64).exp() + (-0.2f64).exp());
     assert!((a.unpolarized().x - want).abs() < 1e-12);
     // Along the axis both waves are o-waves.
-    let b = stone.absorb(&models, Inside::Iso, DVec3::X, 2.0, &L);
+    let b = stone.absorb(&models, Inside::Iso, DVec3::X, 2.0, DVec3::X, &L);
     assert!((b.unpolarized().x - (-2.0f64).exp()).abs() < 1e-12);
     // At 60° from the axis, no walk-off (one direction for both waves):
     // α_e = n³(α_o cos²θ / n_o³ + α_e sin²θ / n_e³), 1/n² = cos²θ/n_o² + sin²θ/n_e²
     // (docs/physics.md §9), 2 % below α_o cos²θ + α_e sin²θ at this Δn.
     let d = DVec3::new(0.5, 3f64.sqrt() / 2.0, 0.0);
-    let Absorption::Diattenuator { t_e, .. } = stone.absorb(&models, Inside::Iso, d, 1.0, &L)
+    let Absorption::Diattenuator { t_e, .. } = stone.absorb(&models, Inside::Iso, d, 1.0, d, &L)
     else {
         panic!("dichroic")
     };
@@ -186,6 +186,7 @@ fn dichroic_absorption_averages_transmittances_not_absorbances() {
         },
         DVec3::X,
         1.0,
+        DVec3::X,
         &L,
     );
     assert_eq!(e, Absorption::Scalar(glam::DVec4::splat((-1.0f64).exp())));
@@ -193,7 +194,7 @@ fn dichroic_absorption_averages_transmittances_not_absorbances() {
         absorption: AbsorptionModel::Isotropic,
         ..Models::FULL
     };
-    let Absorption::Scalar(t) = stone.absorb(&iso, Inside::Iso, DVec3::Y, 1.0, &L) else {
+    let Absorption::Scalar(t) = stone.absorb(&iso, Inside::Iso, DVec3::Y, 1.0, DVec3::Y, &L) else {
         panic!("scalar")
     };
     assert!((t.x - (-0.7f64).exp()).abs() < 1e-15);
@@ -206,11 +207,18 @@ fn thin_quartz_plate_is_a_retarder_with_the_textbook_phase() {
         n_o: 1.54421,
         n_e: 1.55331,
         axis: DVec3::X,
-        coherent: true,
+        coherence: crate::materials::Coherence::Retarder,
         ..Material::isotropic(1.0, DVec3::ZERO)
     };
     let lambda = [589.3; 4];
-    let a = stone.absorb(&Models::FULL, Inside::Iso, DVec3::NEG_Z, 0.03, &lambda);
+    let a = stone.absorb(
+        &Models::FULL,
+        Inside::Iso,
+        DVec3::NEG_Z,
+        0.03,
+        DVec3::Z,
+        &lambda,
+    );
     let Absorption::Retarder { delta, t_o, .. } = a else {
         panic!("retarder expected: {a:?}")
     };
@@ -224,6 +232,46 @@ fn thin_quartz_plate_is_a_retarder_with_the_textbook_phase() {
         * linear_polarizer(std::f64::consts::FRAC_PI_4);
     let out = m * Stokes::unpolarized(2.0);
     assert!((out.0[0] - 0.98674).abs() < 2e-5, "{}", out.0[0]);
+}
+
+/// Decided per segment, a wave whose segment retards by more than the coherence limit adds
+/// o and e as intensities: between crossed polarizers at 45° it passes the phase average ½,
+/// whatever the thickness; below the limit it is the retarder.
+#[test]
+fn a_segment_past_the_coherence_limit_adds_o_and_e_as_intensities() {
+    use crate::optics::polarization::{Stokes, linear_polarizer};
+    let stone = Material {
+        n_o: 1.54421,
+        n_e: 1.55331,
+        axis: DVec3::X,
+        coherence: crate::materials::Coherence::PerSegment { footprint_mm: 0.01 },
+        ..Material::isotropic(1.0, DVec3::ZERO)
+    };
+    let crossed = |a: &Absorption| {
+        let m = linear_polarizer(3.0 * std::f64::consts::FRAC_PI_4)
+            * a.mueller(0)
+            * linear_polarizer(std::f64::consts::FRAC_PI_4);
+        (m * Stokes::unpolarized(2.0)).0[0]
+    };
+    let lambda = [589.3; 4];
+    for (mm, dephased) in [(0.03, false), (0.5, true), (5.0, true)] {
+        let a = stone.absorb(
+            &Models::FULL,
+            Inside::Iso,
+            DVec3::NEG_Z,
+            mm,
+            DVec3::Z,
+            &lambda,
+        );
+        assert_eq!(
+            matches!(a, Absorption::Dephased { .. }),
+            dephased,
+            "{mm} mm: {a:?}"
+        );
+        if dephased {
+            assert!((crossed(&a) - 0.5).abs() < 1e-12);
+        }
+    }
 }
 
 #[test]

@@ -416,7 +416,10 @@ pub fn sample_pixel(
     let pixel = y as u64 * scene.width as u64 + x as u64;
     let mut rng = Rng::for_sample(scene.seed, pixel, sample as u64);
     let (u, v) = (rng.next_f64(), rng.next_f64());
-    let ray = scene.camera.ray(x as f64 + u, y as f64 + v);
+    let Some(ray) = scene.camera.ray(x as f64 + u, y as f64 + v) else {
+        stats.paths += 1;
+        return [[0.0; 4]; 3];
+    };
     let [lambda, events @ ..] = sobol_owen(sample, pixel_seed(scene.seed, pixel));
     let samples = PathSamples {
         u_lambda: if scene.models.spectral {

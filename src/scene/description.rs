@@ -45,6 +45,20 @@ pub enum Instrument {
     /// stone shows its two colours. The scene is unchanged, but the transport must carry
     /// polarization.
     Dichroscope,
+    /// A conoscope: the polariscope with a strongly converging lens (or a conoscopic sphere)
+    /// on the stone. Polarized light crosses the stones in every direction up to `cone_deg`
+    /// in air, and the image is seen at infinity: each pixel is one direction, where the o
+    /// and e waves of that direction meet and interfere. A uniaxial stone seen along its
+    /// axis shows the optic figure, a black cross of isogyres along the polarizers and
+    /// colour rings; a tilted axis moves it off centre; a `compensator` tells the optic sign
+    /// (Hurlbut & Kammerling, *Gemology*, ch. 8; Bloss, *An Introduction to the Methods of
+    /// Optical Crystallography*, ch. 9).
+    Conoscope {
+        #[serde(default = "default_cone")]
+        cone_deg: f64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        compensator: Option<Compensator>,
+    },
 }
 
 impl Instrument {
@@ -160,6 +174,35 @@ pub enum Projection {
     #[default]
     Perspective,
     Orthographic,
+    /// Each pixel one direction of propagation, as the back focal plane of a conoscope's
+    /// objective shows it (observed at infinity): image height ∝ sin θ (the Abbe sine
+    /// condition), out to `cone_deg` at the edge of the largest centred disc; light
+    /// travelling towards the image's right appears on the right. Every ray of the image
+    /// passes through `look_at_mm` (the field stop); outside the disc the image is black.
+    Conoscopic,
+}
+
+/// A retarder plate between the stones and the analyzer, slow axis at 45° (from the image's
+/// right towards its top), for reading a crystal's optic sign in the conoscope: opposite
+/// quadrants of a uniaxial figure turn blue and yellow, swapped between a positive and a
+/// negative crystal (Hurlbut & Kammerling, *Gemology*, ch. 8).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Compensator {
+    /// The first-order red (gypsum) plate: 550 nm retardation.
+    FirstOrderRed,
+    /// A quarter-wave mica plate: 137.5 nm (λ/4 at 550 nm).
+    QuarterWave,
+}
+
+impl Compensator {
+    /// Retardation, nm (taken as the same at every wavelength).
+    pub fn retardation_nm(self) -> f64 {
+        match self {
+            Compensator::FirstOrderRed => 550.0,
+            Compensator::QuarterWave => 137.5,
+        }
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -178,6 +221,9 @@ pub struct CameraDesc {
     /// Width of the view (orthographic).
     #[serde(default = "default_view_width")]
     pub view_width_mm: f64,
+    /// Half-angle in air of the cone of directions the image spans (conoscopic).
+    #[serde(default = "default_cone")]
+    pub cone_deg: f64,
     /// Tilts every stone about the camera's horizontal axis through its own centre, as a cutter
     /// rocks a stone to judge it (±30° in the viewer).
     #[serde(default)]
@@ -186,6 +232,9 @@ pub struct CameraDesc {
     /// top. Absent: no filter. Display-only in the viewer (the film keeps full Stokes vectors).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub polarizer_deg: Option<f64>,
+    /// A retarder plate in front of the polarizer ([`Compensator`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub compensator: Option<Compensator>,
     /// Render only a window of the image, magnified (the viewer's loupe; pbrt's crop window).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub crop: Option<Crop>,
@@ -214,6 +263,9 @@ fn default_fov() -> f64 {
 }
 fn default_view_width() -> f64 {
     20.0
+}
+fn default_cone() -> f64 {
+    60.0
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -7,7 +7,9 @@ use std::borrow::Cow;
 
 use glam::{DQuat, DVec3, EulerRot};
 
-use super::description::{Crop, GemDesc, Instrument, SceneDesc, SoftboxDesc};
+use super::description::{
+    Compensator, Crop, GemDesc, Instrument, Projection, SceneDesc, SoftboxDesc,
+};
 
 /// The polariscope's analyzer angle when the camera has none: crossed with the light table's
 /// polarizing sheet at 0°.
@@ -21,6 +23,10 @@ impl SceneDesc {
     pub fn effective(&self) -> Cow<'_, SceneDesc> {
         match self.instrument {
             Instrument::Polariscope { turn_deg } => Cow::Owned(polariscope(self, turn_deg)),
+            Instrument::Conoscope {
+                cone_deg,
+                compensator,
+            } => Cow::Owned(conoscope(self, cone_deg, compensator)),
             Instrument::None | Instrument::Dichroscope => Cow::Borrowed(self),
         }
     }
@@ -70,6 +76,25 @@ fn polariscope(desc: &SceneDesc, turn_deg: f64) -> SceneDesc {
         radiance: [4.0; 3],
         polarizer_deg: Some(0.0),
     }];
+    d
+}
+
+/// A conoscope (see [`Instrument::Conoscope`]): the polariscope's stones, light table and
+/// crossed analyzer, seen through a conoscopic lens. The lens is the camera's conoscopic
+/// projection through the stones' centre; the light table grows to fill the cone at its
+/// depth.
+fn conoscope(desc: &SceneDesc, cone_deg: f64, compensator: Option<Compensator>) -> SceneDesc {
+    let mut d = polariscope(desc, 0.0);
+    let cam = &mut d.camera;
+    cam.projection = Projection::Conoscopic;
+    cam.cone_deg = cone_deg;
+    cam.compensator = compensator;
+    let largest = d.gems.iter().map(|g| g.size_mm).fold(1.0, f64::max);
+    let table = &mut d.lighting.softbox[0];
+    let depth = table.distance_mm + largest;
+    let side = 2.0 * depth * cone_deg.clamp(1.0, 85.0).to_radians().tan() + 4.0 * largest;
+    table.width_mm = table.width_mm.max(side);
+    table.height_mm = table.height_mm.max(side);
     d
 }
 
@@ -155,15 +180,18 @@ mod tests {
             let lens = Scene::build(&l).expect("loupe");
             assert_eq!((lens.width, lens.height), (32, 32));
             for (x, y) in [(0.0, 0.0), (16.0, 16.0), (31.5, 3.25)] {
-                let a = lens.camera.ray(x, y);
-                let b = full.camera.ray(66.0 + x / 4.0, 36.0 + y / 4.0);
+                let a = lens.camera.ray(x, y).expect("ray");
+                let b = full
+                    .camera
+                    .ray(66.0 + x / 4.0, 36.0 + y / 4.0)
+                    .expect("ray");
                 assert!((a.origin - b.origin).length() < 1e-12, "{projection:?}");
                 assert!((a.dir - b.dir).length() < 1e-12, "{projection:?}");
             }
             // A loupe of the loupe: ×4 again around its own centre.
             let ll = Scene::build(&loupe(&l, 16.0, 16.0, 4.0, 32)).expect("nested");
-            let a = ll.camera.ray(16.0, 16.0);
-            let b = full.camera.ray(70.0, 40.0);
+            let a = ll.camera.ray(16.0, 16.0).expect("ray");
+            let b = full.camera.ray(70.0, 40.0).expect("ray");
             assert!((a.dir - b.dir).length() < 1e-12);
         }
     }

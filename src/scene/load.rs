@@ -274,6 +274,13 @@ pub fn validate(desc: &SceneDesc) -> Vec<(String, String)> {
             "must be finite",
         );
     }
+    if let Instrument::Conoscope { cone_deg, .. } = desc.instrument {
+        p.need(
+            (1.0..=85.0).contains(&cone_deg),
+            "instrument.cone_deg".into(),
+            "must be between 1° and 85°",
+        );
+    }
     lighting(&mut p, &desc.lighting);
     p.0
 }
@@ -377,6 +384,11 @@ fn camera_view(p: &mut Problems, c: &CameraDesc) {
         c.view_width_mm > 0.0 && c.view_width_mm.is_finite(),
         "camera.view_width_mm".into(),
         "must be positive",
+    );
+    p.need(
+        c.cone_deg >= 1.0 && c.cone_deg <= 85.0,
+        "camera.cone_deg".into(),
+        "must be between 1° and 85°",
     );
 }
 

@@ -11,7 +11,9 @@ pub mod presets;
 use glam::{DQuat, DVec3, EulerRot};
 
 use crate::geometry::{Ray, Shape};
-use crate::materials::{AbsorptionModel, CrystalModel, Material, Models};
+use crate::materials::{
+    AbsorptionModel, Coherence, CrystalModel, MAX_COHERENT_RETARDATION_MM, Material, Models,
+};
 pub use description::SceneDesc;
 use description::{AbsorptionSwitch, ColourSwitch, CrystalSwitch, Switch};
 pub use formats::load_desc;
@@ -37,7 +39,13 @@ pub struct Camera {
     /// Half extents of the image plane at unit distance (perspective) or in mm (orthographic).
     half_w: f64,
     half_h: f64,
-    orthographic: bool,
+    projection: description::Projection,
+    /// Conoscopic: sin of the cone's half-angle, and the distance of the ray origins before
+    /// the look-at point they all pass through.
+    sin_cone: f64,
+    field_distance: f64,
+    /// The compensator's retardation, nm.
+    compensator_nm: Option<f64>,
     /// The full image's size; with a crop window the rendered image is a magnified part of it.
     width: u32,
     height: u32,
@@ -58,15 +66,17 @@ impl Camera {
         let right = forward.cross(DVec3::from(desc.up)).normalize();
         let up = right.cross(forward);
         let aspect = width as f64 / height as f64;
-        let (half_w, half_h, orthographic) = match desc.projection {
+        let (half_w, half_h) = match desc.projection {
             description::Projection::Perspective => {
                 let h = (0.5 * desc.fov_deg.to_radians()).tan();
-                (h * aspect, h, false)
+                (h * aspect, h)
             }
             description::Projection::Orthographic => {
                 let w = 0.5 * desc.view_width_mm;
-                (w, w / aspect, true)
+                (w, w / aspect)
             }
+            // The unit disc fits the shorter side.
+            description::Projection::Conoscopic => (aspect.max(1.0), (1.0 / aspect).max(1.0)),
         };
         Self {
             origin,
@@ -75,7 +85,12 @@ impl Camera {
             up,
             half_w,
             half_h,
-            orthographic,
+            projection: desc.projection,
+            sin_cone: desc.cone_deg.to_radians().sin(),
+            field_distance: (DVec3::from(desc.look_at_mm) - origin).length(),
+            compensator_nm: desc
+                .compensator
+                .map(description::Compensator::retardation_nm),
             width,
             height,
             x0,
@@ -84,19 +99,34 @@ impl Camera {
         }
     }
 
-    /// The ray through film position (x, y) in pixels, (0, 0) the top-left corner.
-    pub fn ray(&self, x: f64, y: f64) -> Ray {
+    /// The ray through film position (x, y) in pixels, (0, 0) the top-left corner; `None`
+    /// outside a conoscopic image's disc, where the camera sees nothing.
+    pub fn ray(&self, x: f64, y: f64) -> Option<Ray> {
         let (x, y) = (self.x0 + x * self.inv_zoom, self.y0 + y * self.inv_zoom);
         let sx = (2.0 * x / self.width as f64 - 1.0) * self.half_w;
         let sy = (1.0 - 2.0 * y / self.height as f64) * self.half_h;
-        if self.orthographic {
-            Ray::new(self.origin + self.right * sx + self.up * sy, self.forward)
-        } else {
-            Ray::new(
+        Some(match self.projection {
+            description::Projection::Orthographic => {
+                Ray::new(self.origin + self.right * sx + self.up * sy, self.forward)
+            }
+            description::Projection::Perspective => Ray::new(
                 self.origin,
                 (self.forward + self.right * sx + self.up * sy).normalize(),
-            )
-        }
+            ),
+            description::Projection::Conoscopic => {
+                let r2 = sx * sx + sy * sy;
+                if r2 > 1.0 {
+                    return None;
+                }
+                // The light arrives travelling along (sin θ · (sx, sy)/r, cos θ) in the
+                // image's (right, up, towards the camera) axes; the camera ray goes against it.
+                let (tx, ty) = (sx * self.sin_cone, sy * self.sin_cone);
+                let cos = (1.0 - (tx * tx + ty * ty)).max(0.0).sqrt();
+                let dir = (self.forward * cos - self.right * tx - self.up * ty).normalize();
+                let field = self.origin + self.forward * self.field_distance;
+                Ray::new(field - dir * self.field_distance, dir)
+            }
+        })
     }
 
     pub fn forward(&self) -> DVec3 {
@@ -112,6 +142,14 @@ impl Camera {
     /// right, made perpendicular to the ray (y is then the image's up).
     pub fn frame_x(&self, dir: DVec3) -> DVec3 {
         (self.right - dir * self.right.dot(dir)).normalize()
+    }
+
+    /// The compensator seen by a camera ray along `dir`: its retardation (nm) and its fast
+    /// axis, at 135° (the slow axis at 45°), made perpendicular to the ray.
+    pub fn compensator(&self, dir: DVec3) -> Option<(f64, DVec3)> {
+        let fast = self.up - self.right;
+        let axis = (fast - dir * fast.dot(dir)).try_normalize()?;
+        self.compensator_nm.map(|nm| (nm, axis))
     }
 }
 
@@ -389,7 +427,7 @@ fn place_gems(desc: &SceneDesc) -> Result<Vec<Gem>, String> {
                 alpha_o: DVec3::from(m.alpha_o_per_mm).extend(0.0),
                 alpha_e: DVec3::from(m.alpha_e_per_mm).extend(0.0),
                 dispersion: m.dispersion_models(),
-                coherent: false,
+                coherence: Coherence::Split,
             },
         });
     }
@@ -407,8 +445,8 @@ fn set_coherence(gems: &mut [Gem], desc: &SceneDesc) -> Vec<String> {
             .camera
             .crop
             .map_or(r.height, |c| (c.full_height as f64 * c.zoom).round() as u32);
-        let (coherent, why) = coherence(gem, g.coherence, &desc.camera, height.max(1));
-        gem.material.coherent = coherent;
+        let (coherence, why) = coherence(gem, g.coherence, &desc.camera, height.max(1));
+        gem.material.coherence = coherence;
         if let Some(why) = why {
             coherence_reasons.push(format!("gem {i}: {why}"));
         }
@@ -519,6 +557,7 @@ pub fn resolve_models(
         AbsorptionSwitch::Pleochroic => AbsorptionModel::Pleochroic,
     };
     let polarizer = desc.camera.polarizer_deg.is_some()
+        || desc.camera.compensator.is_some()
         || lights.iter().any(|l| l.polarizer.is_some())
         || desc.instrument == description::Instrument::Dichroscope;
     let polarized = match r.polarization {
@@ -546,10 +585,16 @@ pub fn resolve_models(
     let dispersive = gems.iter().any(|g| g.material.dispersive());
     let thin_plate = gems
         .iter()
-        .any(|g| g.material.coherent && g.material.birefringent());
+        .any(|g| g.material.coherence == Coherence::Retarder && g.material.birefringent());
     let spectral = match r.colour {
         ColourSwitch::Auto if dispersive => {
             why.push("colour: spectral (a stone disperses)".into());
+            true
+        }
+        ColourSwitch::Auto
+            if birefringent && desc.camera.projection == description::Projection::Conoscopic =>
+        {
+            why.push("colour: spectral (an optic figure's colour rings need the spectrum)".into());
             true
         }
         ColourSwitch::Auto if thin_plate => {
@@ -576,29 +621,44 @@ pub fn resolve_models(
     )
 }
 
-/// Largest retardation t·|Δn| treated as coherent by the auto rule: 3 µm, past the fourth
-/// order of the Michel-Lévy interference-colour chart.
-pub const MAX_COHERENT_RETARDATION_MM: f64 = 3.0e-3;
-
-/// Whether a birefringent stone is a thin plate whose o and e waves recombine coherently: the
-/// auto rule asks that the largest o/e exit separation, thickness × tan ρ_max (docs/physics.md §3),
-/// be below the pixel footprint at the stone and the retardation below
-/// [`MAX_COHERENT_RETARDATION_MM`].
+/// How a birefringent stone's o and e waves combine ([`Coherence`]). Under `auto` a stone is
+/// a thin plate, one retarder throughout, when its largest o/e exit separation, thickness ×
+/// tan ρ_max (docs/physics.md §3), is below the pixel footprint at the stone and its
+/// retardation below [`MAX_COHERENT_RETARDATION_MM`]; any other stone is decided per segment,
+/// with that footprint.
 fn coherence(
     gem: &Gem,
     switch: description::Coherence,
     camera: &description::CameraDesc,
     height: u32,
-) -> (bool, Option<String>) {
-    use description::Coherence;
+) -> (Coherence, Option<String>) {
+    use description::Coherence as Set;
     let s = &gem.material;
     if !s.birefringent() {
-        return (false, None);
+        return (Coherence::Split, None);
     }
     match switch {
-        Coherence::Thin => return (true, Some("thin plate (set): coherent retarder".into())),
-        Coherence::Thick => return (false, Some("thick (set): separate o and e rays".into())),
-        Coherence::Auto => {}
+        Set::Thin => {
+            return (
+                Coherence::Retarder,
+                Some("thin plate (set): coherent retarder".into()),
+            );
+        }
+        Set::Thick => {
+            return (
+                Coherence::Split,
+                Some("thick (set): separate o and e rays".into()),
+            );
+        }
+        Set::Auto => {}
+    }
+    if camera.projection == description::Projection::Conoscopic {
+        // Each pixel is one direction, where the o and e waves of that direction meet
+        // wherever they left the stone; white light's high orders wash out in the spectrum.
+        return (
+            Coherence::Retarder,
+            Some("conoscope: o and e of each direction interfere (coherent retarder)".into()),
+        );
     }
     let verts = gem.solid.vertices();
     let thickness = gem
@@ -625,19 +685,25 @@ fn coherence(
                 * (0.5 * camera.fov_deg.to_radians()).tan()
                 / height as f64
         }
+        description::Projection::Conoscopic => f64::INFINITY,
     };
     // Beyond a retardation of a few µm (past the 4th order of the Michel-Lévy chart) white
     // light's interference colours have washed out to "higher-order white": separate o and e
     // rays then give the same picture, and the double image once it is resolved.
     let retardation = thickness * (s.n_o - s.n_e).abs();
     let thin = separation < footprint && retardation < MAX_COHERENT_RETARDATION_MM;
-    let what = if thin {
-        "thin plate: coherent retarder"
+    let (what, coherence) = if thin {
+        ("thin plate: coherent retarder", Coherence::Retarder)
     } else {
-        "thick: separate o and e rays"
+        (
+            "thick: separate o and e rays, one coherent wave near the optic axis (per segment)",
+            Coherence::PerSegment {
+                footprint_mm: footprint,
+            },
+        )
     };
     (
-        thin,
+        coherence,
         Some(format!(
             "{what} (o/e separation {:.2} µm vs pixel {:.2} µm; retardation {:.0} nm)",
             separation * 1e3,
