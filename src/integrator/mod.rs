@@ -456,7 +456,11 @@ fn enters_as_one_wave(
     p: DVec3,
     n: DVec3,
 ) -> bool {
-    let Coherence::PerSegment { footprint_mm } = stone.coherence else {
+    let Coherence::PerSegment {
+        footprint_mm,
+        min_cos_axis,
+    } = stone.coherence
+    else {
         return false;
     };
     if !stone.splits(&scene.models) {
@@ -465,6 +469,9 @@ fn enters_as_one_wave(
     let Some(d_o) = crate::optics::fresnel::refract(-d, n, stone.n_o) else {
         return false;
     };
+    if d_o.dot(stone.axis).abs() <= min_cos_axis {
+        return false;
+    }
     match scene.gems[g].solid.exit(&Ray::new(p, d_o)) {
         Some(h) => stone.segment_is_coherent(d, d_o, n, h.t, h.normal, footprint_mm),
         None => false,

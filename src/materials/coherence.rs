@@ -36,7 +36,16 @@ pub enum Coherence {
     /// at the stone (infinite in the conoscope, where each pixel is one direction); inside,
     /// each segment of such a wave retards by its own phase, or, past the same retardation,
     /// adds o and e as intensities.
-    PerSegment { footprint_mm: f64 },
+    ///
+    /// `min_cos_axis` screens without geometry: an o direction farther from the axis than
+    /// its arccos retards by more than twice the limit over half the stone's smallest width
+    /// ([`Material::coherence_cone`]), so its own segment is not looked up. That spares the
+    /// exit query on all entries but those near the axis, and misjudges only segments that
+    /// clip a corner.
+    PerSegment {
+        footprint_mm: f64,
+        min_cos_axis: f64,
+    },
 }
 
 /// The e wave that shares the tangential wave vector of an o wave travelling along unit `d`
@@ -71,6 +80,29 @@ impl Material {
             Some((dq, _)) => dist * d.dot(normal).abs() * dq,
             None => dist * (u.n_e_of_theta(d.dot(self.axis)) - self.n_o),
         }
+    }
+
+    /// The cosine of the widest angle from the axis at which an o direction may still be
+    /// coherent over a segment of `length` mm: where the first-order retardation
+    /// length·|n(θ) − n_o|, which grows with θ, reaches twice [`MAX_COHERENT_RETARDATION_MM`]
+    /// (found by bisection once per stone); 0 when even θ = 90° stays below.
+    pub fn coherence_cone(&self, length: f64) -> f64 {
+        let u = self.uniaxial();
+        let retardation = |c: f64| length * (u.n_e_of_theta(c) - self.n_o).abs();
+        let limit = 2.0 * MAX_COHERENT_RETARDATION_MM;
+        if retardation(0.0) < limit {
+            return 0.0;
+        }
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if retardation(mid) < limit {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        lo
     }
 
     /// The per-segment rule of [`Coherence::PerSegment`] for a camera ray that enters the
@@ -150,9 +182,17 @@ mod tests {
     }
 
     /// Along the axis nothing separates and nothing retards: coherent at any thickness; far
-    /// from it, a 5 mm calcite segment is neither thin nor sub-pixel.
+    /// from it, a 5 mm calcite segment is neither thin nor sub-pixel. The cheap screen agrees.
     #[test]
     fn the_segment_rule_is_coherent_near_the_axis_only() {
+        let m0 = calcite(DVec3::Z);
+        let cone = m0.coherence_cone(2.5);
+        assert!(o_direction(m0.n_o, 2.0).z.abs() > cone);
+        assert!(o_direction(m0.n_o, 30.0).z.abs() < cone);
+        // Where 2.5 mm retard by 6 µm: near the axis n_o − n(θ) ≈ n_o(n_o²/n_e² − 1)·sin²θ/2
+        // = 0.2029·sin²θ = 2.4e-3, sin²θ ≈ 0.0118.
+        let s2 = 1.0 - cone * cone;
+        assert!((s2 - 0.01183).abs() < 3e-4, "{s2}");
         let m = calcite(DVec3::Z);
         let down = DVec3::NEG_Z;
         assert!(m.segment_is_coherent(down, down, DVec3::Z, 5.0, DVec3::NEG_Z, 0.01));

@@ -244,7 +244,10 @@ fn a_segment_past_the_coherence_limit_adds_o_and_e_as_intensities() {
         n_o: 1.54421,
         n_e: 1.55331,
         axis: DVec3::X,
-        coherence: crate::materials::Coherence::PerSegment { footprint_mm: 0.01 },
+        coherence: crate::materials::Coherence::PerSegment {
+            footprint_mm: 0.01,
+            min_cos_axis: 0.0,
+        },
         ..Material::isotropic(1.0, DVec3::ZERO)
     };
     let crossed = |a: &Absorption| {

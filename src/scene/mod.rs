@@ -699,6 +699,7 @@ fn coherence(
             "thick: separate o and e rays, one coherent wave near the optic axis (per segment)",
             Coherence::PerSegment {
                 footprint_mm: footprint,
+                min_cos_axis: s.coherence_cone(0.5 * thickness),
             },
         )
     };
