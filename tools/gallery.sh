@@ -15,5 +15,12 @@ for scene in calcite-plate calcite-rhomb; do
             --height 360 --quiet --set camera.polarizer_deg=$p
     done
 done
+# The optic figures: a tilted axis, and the compensator on a negative and a positive crystal.
+"$g" render scenes/conoscope-calcite.toml --out "$out/conoscope-calcite-tilted.png" --spp 128 \
+    --width 480 --height 360 --quiet --set gem.0.material.axis_polar_deg=6
+for scene in conoscope-calcite conoscope-quartz; do
+    "$g" render "scenes/$scene.toml" --out "$out/$scene-red.png" --spp 128 --width 480 \
+        --height 360 --quiet --set instrument.compensator=first-order-red
+done
 "$g" render assets/meshes/star-prism.obj --out "$out/star-prism-mesh.png" --spp 128 --width 480 \
     --height 360 --quiet

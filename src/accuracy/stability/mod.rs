@@ -1,11 +1,14 @@
 //! The stability sweep: the places where renderers break (grazing and critical angles, an optic
 //! axis exactly along or across a ray, n_o = n_e, n → 1, extreme indices, birefringences,
-//! absorptions, bounce limits and sizes, a camera inside the stone, degenerate facets), each
+//! absorptions, bounce limits and sizes, a camera inside the stone, degenerate facets, the
+//! conoscope along the axis and at grazing directions), each
 //! checked for NaN/Inf, for energy (never more light out than came in: the white furnace, a clear
 //! stone in a uniform environment, must render uniform) and for continuity across the threshold.
 //!
 //! Interface cases call the optics directly (exact numbers); scene cases render small images
 //! through the whole renderer.
+
+mod conoscope;
 
 use std::time::Instant;
 
@@ -403,6 +406,7 @@ pub fn run(effort: Effort, pool: &rayon::ThreadPool) -> Vec<Case> {
     index_cases(&mut cases, effort, pool);
     extreme_parameter_cases(&mut cases, effort, pool);
     geometry_cases(&mut cases, effort, pool);
+    conoscope::cases(&mut cases, effort, pool);
     cases
 }
 
