@@ -12,9 +12,10 @@ use crate::scene::description::{AbsorptionSwitch, ColourSwitch, CrystalSwitch, S
 
 use super::metrics::{self, MetricError};
 
-/// The bounce limit of a reference: deep enough that nothing visible is cut off in our scenes
-/// (the depth sweep of the chart shows how little changes from 32 on).
-pub const REFERENCE_DEPTH: u32 = 64;
+/// The bounce limit of a reference: the renderer's default safety net, so that a reference
+/// cuts no path that Russian roulette would let live (the chart's depth sweep shows what a
+/// lower limit cuts, and what it saves).
+pub const REFERENCE_DEPTH: u32 = 1000;
 
 /// The scene with every physical model switched to its most complete form.
 pub fn full_model(desc: &SceneDesc) -> SceneDesc {

@@ -45,6 +45,10 @@ pub struct CompareReport {
     pub rel_rmse: f64,
     /// [`metrics::stokes_rmse`] (S1, S2, S3), when both images have Stokes channels.
     pub stokes_rmse: Option<[f64; 3]>,
+    /// The 99th percentile and the largest of the 8×8 blocks' relative luminance difference
+    /// ([`metrics::block_errors`]): a difference on a few facets that the means hide.
+    pub block_p99: f64,
+    pub block_max: f64,
     pub width: u32,
     pub height: u32,
 }
@@ -70,7 +74,10 @@ pub fn compare(
         (Some(t), Some(r)) => Some(metrics::stokes_rmse(t, r)?),
         _ => None,
     };
+    let blocks = metrics::block_errors(&test.linear, &reference.linear, reference.width)?;
     Ok(CompareReport {
+        block_p99: metrics::quantile(&blocks, 0.99),
+        block_max: blocks.last().copied().unwrap_or(0.0),
         rms_delta_e,
         mean_delta_e: metrics::mean_delta_e2000(&shown, &ref_display)?,
         rel_rmse: metrics::rel_rmse(&test.linear, &reference.linear)?,
@@ -208,4 +215,9 @@ fn print_report(args: &CompareArgs, r: &CompareReport) {
         }
         None => println!("Stokes RMSE           n/a (needs two EXRs with Stokes channels)"),
     }
+    println!(
+        "8×8 blocks            {:.2} % at the 99th percentile, {:.2} % at most  (relative luminance)",
+        100.0 * r.block_p99,
+        100.0 * r.block_max
+    );
 }

@@ -80,7 +80,7 @@ pub enum Command {
         denoised: bool,
     },
     /// Render a converged full-model reference (spectral, polarized, full o/e, pleochroic,
-    /// bounce limit 64) to EXR with S0–S3, as two halves that state its noise.
+    /// bounce limit 1000) to EXR with S0–S3, as two halves that state its noise.
     Reference {
         #[command(flatten)]
         scene: SceneArgs,

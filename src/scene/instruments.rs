@@ -230,9 +230,18 @@ mod tests {
         let mut desc = default_desc();
         desc.gems[0].material.n_e = desc.gems[0].material.n_o;
         desc.gems[0].material.alpha_e_per_mm = desc.gems[0].material.alpha_o_per_mm;
-        assert!(!Scene::build(&desc).expect("plain").models.polarized);
+        let plain = Scene::build(&desc).expect("plain");
+        assert!(!plain.model_reasons.iter().any(|r| r.contains("polarizer")));
         desc.instrument = Instrument::Dichroscope;
         assert_eq!(*desc.effective(), desc);
-        assert!(Scene::build(&desc).expect("dichroscope").models.polarized);
+        let seen = Scene::build(&desc).expect("dichroscope");
+        assert!(seen.models.polarized);
+        assert!(
+            seen.model_reasons
+                .iter()
+                .any(|r| r.contains("a polarizer is in the scene")),
+            "{:?}",
+            seen.model_reasons
+        );
     }
 }

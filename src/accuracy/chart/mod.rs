@@ -216,6 +216,13 @@ pub struct Curve {
     pub excess_delta_e: f64,
     /// Seconds to reach an RMS ΔE below 1, and whether that was extrapolated from the fit.
     pub time_to_delta_e_1: Option<(f64, bool)>,
+    /// What the choice changes on a few facets: the 99th percentile of the 4×4 blocks'
+    /// relative bias at the last point against the full model at the reference's bounce
+    /// limit in the same colour mode ([`metrics::block_bias`]; both from the same seeds, so
+    /// where the choice follows the same paths their noise cancels). `None` where the choice
+    /// changes the paths (crystal model, sampler) and the noise cannot be told from a bias.
+    #[serde(default)]
+    pub excess_block_p99: Option<f64>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -255,7 +262,7 @@ fn measure(
     reference: &Reference,
     max_spp: u32,
     pool: &rayon::ThreadPool,
-) -> Result<Vec<Point>, String> {
+) -> Result<(Vec<Point>, Halves), String> {
     let scene_a = Scene::build(desc)?;
     let mut other = desc.clone();
     other.render.seed = desc.render.seed ^ 0x5EED_0F0B;
@@ -271,6 +278,7 @@ fn measure(
     ];
     let mut seconds = 0.0;
     let mut points = Vec::new();
+    let mut halves = Halves::default();
     let mut denoiser = denoise::Denoiser::default();
     let ref_noise2 = reference.noise_rms_delta_e.powi(2);
     let ref_rel2 = reference.noise_rel_rmse.powi(2);
@@ -323,9 +331,13 @@ fn measure(
                 None
             },
         });
+        halves = [ca, cb];
     }
-    Ok(points)
+    Ok((points, halves))
 }
+
+/// The two halves' displayed linear colour at a curve's last point.
+type Halves = [Vec<[f32; 3]>; 2];
 
 /// The choices charted for a scene: the factorial of the four switches (or each switch turned
 /// down from the full model alone) at the scene's bounce limit, the full model at each bounce
@@ -429,6 +441,7 @@ pub fn chart_scene(
     let reference = reference::render_reference(&desc, cfg.reference_spp, pool)?;
     let (list, auto, auto_reasons) = choices(&desc, cfg)?;
     let mut curves = Vec::new();
+    let mut halves = Vec::new();
     for (i, choice) in list.iter().enumerate() {
         progress(&format!(
             "{name}: {}/{} {}",
@@ -436,7 +449,7 @@ pub fn chart_scene(
             list.len(),
             choice.label()
         ));
-        let points = measure(
+        let (points, last_halves) = measure(
             &choice.apply(&desc),
             choice.denoised,
             &reference,
@@ -464,7 +477,9 @@ pub fn chart_scene(
             floor_rel_rmse,
             excess_delta_e: 0.0,
             time_to_delta_e_1,
+            excess_block_p99: None,
         });
+        halves.push(last_halves);
     }
     let control = effective(
         &Scene::build(&desc)?,
@@ -474,7 +489,33 @@ pub fn chart_scene(
         .iter()
         .find(|c| c.choice == control)
         .map_or(0.0, |c| c.floor_delta_e);
-    for c in &mut curves {
+    // Blocks against the full model in the choice's own colour mode, from the same seeds:
+    // where the choice follows the same paths (polarization, absorption, bounce limit, the
+    // view's filter) their noise cancels and a bias of a per cent on a few facets shows;
+    // a choice that changes the paths (the crystal model, the sampler) is not resolved.
+    let scene = Scene::build(&desc)?;
+    let mut blocks = Vec::with_capacity(curves.len());
+    for (c, h) in curves.iter().zip(&halves) {
+        let same = effective(
+            &scene,
+            Choice {
+                spectral: c.choice.spectral,
+                ..Choice::of(Models::FULL, REFERENCE_DEPTH)
+            },
+        );
+        let comparable = c.choice.crystal == same.crystal && c.choice.sampling == same.sampling;
+        blocks.push(match curves.iter().position(|k| k.choice == same) {
+            Some(i) if comparable => {
+                let [fa, fb] = &halves[i];
+                let b = metrics::block_bias([&h[0], &h[1]], [fa, fb], desc.render.width)
+                    .map_err(|e| e.to_string())?;
+                Some(metrics::quantile(&b, 0.99))
+            }
+            _ => None,
+        });
+    }
+    for (c, b) in curves.iter_mut().zip(blocks) {
+        c.excess_block_p99 = b;
         c.excess_delta_e = (c.floor_delta_e.powi(2) - control_floor.powi(2))
             .max(0.0)
             .sqrt();
@@ -546,15 +587,21 @@ pub fn delta_n_sweep(
     Ok(out)
 }
 
-/// The scenes of the chart, by file stem under `scenes/`.
-pub const CHART_SCENES: [&str; 6] = [
+/// The scenes of the chart, by file stem under `scenes/`. `brilliant-lights` is the one
+/// whose bias sits on a few facets: a round brilliant lit by two small lights.
+pub const CHART_SCENES: [&str; 7] = [
     "tourmaline",
     "diamond",
     "calcite-rhomb",
     "tourmaline-tongs",
     "polariscope",
     "sapphire-oval",
+    "brilliant-lights",
 ];
+
+/// A block error the chart calls visible: 2 % of an 8×8 block's luminance, about the Weber
+/// fraction ([`metrics::block_errors`]).
+pub const VISIBLE_BLOCK_ERROR: f64 = 0.02;
 
 /// Everything one `gemscope chart` run produced.
 #[derive(Debug, Serialize, Deserialize)]

@@ -78,7 +78,13 @@ fn write_method(md: &mut String, run: &ChartRun) -> anyhow::Result<()> {
          (the diamond). The full model at the reference's bounce limit is unbiased by \
          construction, so its estimated floor is the **resolution** of the estimate; the \
          column *excess over full* (√(floor² − resolution²)) is what a choice costs beyond it, \
-         and is what the auto check uses. \
+         and is what the auto check uses. A bias on a few facets hides in that image-wide \
+         figure, so the column *4×4 blocks off full* gives the 99th percentile of the blocks' \
+         relative luminance bias against the full model at the reference's bounce limit in the \
+         same colour mode, rendered from the same seeds (the noise of the difference taken out \
+         by the halves; — where the choice changes the paths, the crystal model or the \
+         sampler, and noise cannot be told from bias); the auto check also asks it to stay \
+         below 2 %, about the luminance Weber fraction (docs/optics.md §6). \
          The auto mode's choice is drawn thick and marked (auto). A choice that the scene's \
          stones cannot tell apart from another (e.g. o-only on an isotropic diamond) is \
          rendered once. Model labels: colour (RGB/spectral), polarization (unpol/pol), crystal \
@@ -136,17 +142,19 @@ fn write_scene(
     let Some(a) = s.auto() else {
         return Ok(true);
     };
-    let ok = a.excess_delta_e < 1.0;
+    let block = a.excess_block_p99.unwrap_or(0.0);
+    let ok = a.excess_delta_e < 1.0 && block < super::VISIBLE_BLOCK_ERROR;
     writeln!(
         md,
-        "\nAuto chose **{}**: bias floor ΔE {:.3}, {:.3} beyond the full model's — {}.\n",
+        "\nAuto chose **{}**: bias floor ΔE {:.3}, {:.3} beyond the full model's; 4×4 blocks {:.1} % off it at the 99th percentile — {}.\n",
         a.label,
         a.floor_delta_e,
         a.excess_delta_e,
+        100.0 * block,
         if ok {
-            "below 1, invisible"
+            "invisible (ΔE below 1, blocks below 2 %)"
         } else {
-            "VISIBLE (≥ 1): auto picks too simple a model here"
+            "VISIBLE (ΔE ≥ 1 or blocks ≥ 2 %): auto picks too simple a model here"
         }
     )?;
     Ok(ok)
@@ -160,7 +168,7 @@ fn write_scene_table(md: &mut String, cfg: &ChartConfig, s: &SceneChart) -> anyh
         .any(|c| c.points.iter().any(|p| p.stokes.is_some()));
     write!(
         md,
-        "| model | ms/spp | mean / RMS ΔE at {} spp | time to ΔE < 1 | ΔE floor | excess over full | rel. RMSE floor |",
+        "| model | ms/spp | mean / RMS ΔE at {} spp | time to ΔE < 1 | ΔE floor | excess over full | rel. RMSE floor | 4×4 blocks off full (p99) |",
         cfg.max_spp
     )?;
     if polarized {
@@ -169,7 +177,7 @@ fn write_scene_table(md: &mut String, cfg: &ChartConfig, s: &SceneChart) -> anyh
     writeln!(md)?;
     writeln!(
         md,
-        "|---|---|---|---|---|---|---|{}",
+        "|---|---|---|---|---|---|---|---|{}",
         if polarized { "---|" } else { "" }
     )?;
     let mut sorted: Vec<&Curve> = s.curves.iter().collect();
@@ -178,7 +186,7 @@ fn write_scene_table(md: &mut String, cfg: &ChartConfig, s: &SceneChart) -> anyh
         let last = c.points.last();
         write!(
             md,
-            "| {}{} | {:.2} | {:.3} / {:.3} | {} | {:.3} | {:.3} | {:.4} |",
+            "| {}{} | {:.2} | {:.3} / {:.3} | {} | {:.3} | {:.3} | {:.4} | {} |",
             c.label,
             if c.auto { " **(auto)**" } else { "" },
             c.seconds_per_spp * 1e3,
@@ -187,7 +195,9 @@ fn write_scene_table(md: &mut String, cfg: &ChartConfig, s: &SceneChart) -> anyh
             fmt_time(c.time_to_delta_e_1),
             c.floor_delta_e,
             c.excess_delta_e,
-            c.floor_rel_rmse
+            c.floor_rel_rmse,
+            c.excess_block_p99
+                .map_or("—".into(), |b| format!("{:.1} %", 100.0 * b))
         )?;
         if polarized {
             match last.and_then(|p| p.stokes) {

@@ -633,3 +633,102 @@ impl DeltaEField {
 
 #[cfg(test)]
 mod tests;
+
+/// Side of the blocks of [`block_errors`], pixels.
+pub const BLOCK: u32 = 4;
+
+/// Mean luminance (Rec. 709 weights of linear sRGB) of each `BLOCK`×`BLOCK` block of a
+/// `width`-pixel-wide image, row by row (a partial block at the right or bottom edge is left
+/// out).
+fn block_luminance(image: &[[f32; 3]], width: usize) -> Vec<f64> {
+    let y = |p: &[f32; 3]| {
+        0.2126 * f64::from(p[0]) + 0.7152 * f64::from(p[1]) + 0.0722 * f64::from(p[2])
+    };
+    let (w, h, b) = (width, image.len() / width, BLOCK as usize);
+    let mut out = Vec::with_capacity((w / b) * (h / b));
+    for by in 0..h / b {
+        for bx in 0..w / b {
+            let sum: f64 = (by * b..(by + 1) * b)
+                .flat_map(|yy| (bx * b..(bx + 1) * b).map(move |xx| yy * w + xx))
+                .map(|i| y(&image[i]))
+                .sum();
+            out.push(sum / (b * b) as f64);
+        }
+    }
+    out
+}
+
+fn check_blocks(a: &[[f32; 3]], b: &[[f32; 3]], width: u32) -> Result<(), MetricError> {
+    if a.len() != b.len() || width == 0 || !a.len().is_multiple_of(width as usize) {
+        return Err(MetricError::LengthMismatch {
+            test: a.len(),
+            reference: b.len(),
+        });
+    }
+    Ok(())
+}
+
+/// What a viewer sees of a difference that the image-wide error averages away: per
+/// `BLOCK`×`BLOCK` block, |T − R| / max(R, 5 % of the reference image's mean luminance), so
+/// that black blocks do not divide by zero; sorted, ascending. A difference of a few per cent
+/// over a facet is visible: the Weber fraction of luminance is about 1–2 % (Wyszecki & Stiles,
+/// *Color Science* 2nd ed., §7.10).
+pub fn block_errors(
+    test: &[[f32; 3]],
+    reference: &[[f32; 3]],
+    width: u32,
+) -> Result<Vec<f64>, MetricError> {
+    check_blocks(test, reference, width)?;
+    let (t, r) = (
+        block_luminance(test, width as usize),
+        block_luminance(reference, width as usize),
+    );
+    let floor = 0.05 * r.iter().sum::<f64>() / r.len().max(1) as f64;
+    let mut out: Vec<f64> = t
+        .iter()
+        .zip(&r)
+        .map(|(t, r)| (t - r).abs() / r.max(floor).max(f64::MIN_POSITIVE))
+        .collect();
+    out.sort_by(f64::total_cmp);
+    Ok(out)
+}
+
+/// [`block_errors`] with the noise taken out, from two independent halves of each image: per
+/// block, d = ½(d_A + d_B) with d_X = T_X − R_X, whose noise is estimated by ¼(d_A − d_B)²,
+/// and the bias √max(0, d² − ¼(d_A − d_B)²) (squared errors add; the halves' difference
+/// carries exactly the noise of their mean, correlations between T and R included, so where
+/// both follow the same paths the noise cancels). Relative as in [`block_errors`].
+pub fn block_bias(
+    test: [&[[f32; 3]]; 2],
+    reference: [&[[f32; 3]]; 2],
+    width: u32,
+) -> Result<Vec<f64>, MetricError> {
+    for (t, r) in test.iter().zip(&reference) {
+        check_blocks(t, r, width)?;
+    }
+    check_blocks(test[0], test[1], width)?;
+    let w = width as usize;
+    let [ta, tb, ra, rb] =
+        [test[0], test[1], reference[0], reference[1]].map(|i| block_luminance(i, w));
+    let r: Vec<f64> = ra.iter().zip(&rb).map(|(a, b)| 0.5 * (a + b)).collect();
+    let floor = 0.05 * r.iter().sum::<f64>() / r.len().max(1) as f64;
+    let mut out: Vec<f64> = (0..r.len())
+        .map(|i| {
+            let (da, db) = (ta[i] - ra[i], tb[i] - rb[i]);
+            let d = 0.5 * (da + db);
+            let bias = (d * d - 0.25 * (da - db).powi(2)).max(0.0).sqrt();
+            bias / r[i].max(floor).max(f64::MIN_POSITIVE)
+        })
+        .collect();
+    out.sort_by(f64::total_cmp);
+    Ok(out)
+}
+
+/// The `q`-quantile (0…1) of sorted values (nearest rank); 0 for none.
+pub fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    let i = ((q * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len()) - 1;
+    sorted[i]
+}
