@@ -43,7 +43,11 @@ impl GemscopeApp {
             .map_err(|e| e.to_string())
             .and_then(|d| Scene::build(&d).map(|_| d))
         {
-            Ok(desc) => {
+            Ok(mut desc) => {
+                crate::scene::instruments::explicit_analyzer(&mut desc);
+                if let Some(a) = desc.camera.polarizer_deg {
+                    self.state.polarizer_angle = a;
+                }
                 self.state.original = desc.clone();
                 self.state.desc = desc;
                 self.state.source = Some(path.to_path_buf());

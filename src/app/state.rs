@@ -55,7 +55,8 @@ pub struct ViewerState {
 
 impl ViewerState {
     /// The state of a viewer that has just opened `desc` (loaded from `source`, if from a file).
-    pub(super) fn new(desc: SceneDesc, source: Option<PathBuf>) -> Self {
+    pub(super) fn new(mut desc: SceneDesc, source: Option<PathBuf>) -> Self {
+        crate::scene::instruments::explicit_analyzer(&mut desc);
         let polarizer_angle = desc.camera.polarizer_deg.unwrap_or(0.0);
         Self {
             original: desc.clone(),

@@ -21,6 +21,13 @@ impl GemscopeApp {
                     format!("preview {}×{}", s.block, s.block)
                 } else if s.has_denoised() && self.state.denoised_view {
                     format!("{} spp, denoised", s.spp)
+                } else if self.state.denoised_view
+                    && matches!(
+                        self.state.desc.instrument,
+                        crate::scene::description::Instrument::Conoscope { .. }
+                    )
+                {
+                    format!("{} spp, raw (the conoscope is never denoised)", s.spp)
                 } else {
                     format!("{} spp, raw", s.spp)
                 };

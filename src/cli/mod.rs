@@ -413,6 +413,11 @@ fn render_cmd(
     bar.finish_and_clear();
     let elapsed = start.elapsed().as_secs_f64();
     let mut stokes = pool.install(|| film.mean());
+    // As the viewer shows it: never for the conoscope, whose rings the filter would blur.
+    if denoised && !denoise::applies(&scene) {
+        eprintln!("note: a conoscopic image is never denoised; writing the raw image");
+    }
+    let denoised = denoised && denoise::applies(&scene);
     if denoised {
         stokes = pool.install(|| denoise::Denoiser::default().view(&scene, &film, &stokes));
     }

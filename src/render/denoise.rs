@@ -42,6 +42,13 @@ pub const VARIANCE_RADIUS: i64 = 2;
 /// denoised image falls as FADE_SPP / spp.
 pub const FADE_SPP: u32 = 64;
 
+/// Whether the denoised view is made for `scene`: not for a conoscopic image, whose optic
+/// figure (isogyres, colour rings) is all in the radiance of pixels that see the same facets
+/// along the same route, so no guide tells its rings apart and the filter would blur them.
+pub fn applies(scene: &Scene) -> bool {
+    scene.desc.effective().camera.projection != crate::scene::description::Projection::Conoscopic
+}
+
 /// Weight of the denoised image in the view after `spp` samples per pixel (the rest is raw).
 pub fn blend_weight(spp: u32) -> f64 {
     if spp <= FADE_SPP {

@@ -236,8 +236,8 @@ fn wave_image(
 ) -> (film::Image, Option<Vec<film::PixelStokes>>) {
     pool.install(|| {
         let image = (film.mean(), film.mean_paths());
-        let denoised =
-            (denoise && denoise::is_active(film.spp)).then(|| denoiser.view(scene, film, &image.0));
+        let denoised = (denoise && denoise::applies(scene) && denoise::is_active(film.spp))
+            .then(|| denoiser.view(scene, film, &image.0));
         (image, denoised)
     })
 }

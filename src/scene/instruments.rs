@@ -15,6 +15,20 @@ use super::description::{
 /// polarizing sheet at 0°.
 pub const CROSSED_ANALYZER_DEG: f64 = 90.0;
 
+/// The analyzer the polariscope and the conoscope add, written into the description itself
+/// (`camera.polarizer_deg`), so that a viewer that shows the camera's filter shows the one
+/// the render uses.
+pub fn explicit_analyzer(desc: &mut SceneDesc) {
+    if matches!(
+        desc.instrument,
+        Instrument::Polariscope { .. } | Instrument::Conoscope { .. }
+    ) {
+        desc.camera
+            .polarizer_deg
+            .get_or_insert(CROSSED_ANALYZER_DEG);
+    }
+}
+
 /// Gap between the lowest stone and the polariscope's light table (mm).
 const TABLE_GAP_MM: f64 = 60.0;
 
@@ -223,6 +237,28 @@ mod tests {
         // The user's own analyzer angle is kept.
         desc.camera.polarizer_deg = Some(45.0);
         assert_eq!(desc.effective().camera.polarizer_deg, Some(45.0));
+    }
+
+    /// A viewer shows the camera's filter: an instrument's crossed analyzer is written into
+    /// the description it opens, a filter of the user's own kept, none added without one.
+    #[test]
+    fn the_instruments_analyzer_is_made_explicit() {
+        let mut desc = default_desc();
+        explicit_analyzer(&mut desc);
+        assert_eq!(desc.camera.polarizer_deg, None);
+        desc.instrument = Instrument::Conoscope {
+            cone_deg: 30.0,
+            compensator: None,
+        };
+        explicit_analyzer(&mut desc);
+        assert_eq!(desc.camera.polarizer_deg, Some(CROSSED_ANALYZER_DEG));
+        assert_eq!(
+            desc.effective().camera.polarizer_deg,
+            Some(CROSSED_ANALYZER_DEG)
+        );
+        desc.camera.polarizer_deg = Some(45.0);
+        explicit_analyzer(&mut desc);
+        assert_eq!(desc.camera.polarizer_deg, Some(45.0));
     }
 
     #[test]
