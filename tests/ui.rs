@@ -603,6 +603,45 @@ fn instrument_controls_drive_the_scene() {
     assert_eq!(h.state().state.desc.instrument, Instrument::None);
 }
 
+/// The conoscope from the menu: crossed analyzer shown, each pixel a direction, the cone
+/// slider and the compensator menu restart with what they set.
+#[test]
+fn conoscope_controls_drive_the_scene() {
+    use gemscope::scene::description::{Compensator, Projection};
+    let mut h = harness();
+    h.run();
+    pick(&mut h, "Instrument", "conoscope (optic figure)");
+    assert!(matches!(
+        h.state().state.desc.instrument,
+        Instrument::Conoscope {
+            compensator: None,
+            ..
+        }
+    ));
+    assert_eq!(h.state().state.desc.camera.polarizer_deg, Some(90.0));
+    let restarts = h.state().restarts;
+    let effective = h.state().state.desc.effective().into_owned();
+    assert_eq!(effective.camera.projection, Projection::Conoscopic);
+    h.get_by_role_and_label(Role::Slider, "Cone half-angle in air (°)")
+        .set_value_accesskit(30.0);
+    h.run();
+    assert!(matches!(
+        h.state().state.desc.instrument,
+        Instrument::Conoscope { cone_deg, .. } if cone_deg == 30.0
+    ));
+    assert_eq!(h.state().restarts, restarts + 1);
+    pick(&mut h, "Compensator", "first-order red (550 nm)");
+    assert!(matches!(
+        h.state().state.desc.instrument,
+        Instrument::Conoscope {
+            compensator: Some(Compensator::FirstOrderRed),
+            ..
+        }
+    ));
+    assert_eq!(h.state().restarts, restarts + 2);
+    assert!(h.state().scene().models.polarized && h.state().scene().models.spectral);
+}
+
 #[test]
 fn loupe_renders_a_magnified_window_where_the_cursor_is() {
     let mut h = harness();
