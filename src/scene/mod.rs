@@ -146,9 +146,10 @@ impl Camera {
     /// The compensator seen by a camera ray along `dir`: its retardation (nm) and its fast
     /// axis, at 135° (the slow axis at 45°), made perpendicular to the ray.
     pub fn compensator(&self, dir: DVec3) -> Option<(f64, DVec3)> {
+        let nm = self.compensator_nm?;
         let fast = self.up - self.right;
         let axis = (fast - dir * fast.dot(dir)).try_normalize()?;
-        self.compensator_nm.map(|nm| (nm, axis))
+        Some((nm, axis))
     }
 }
 
