@@ -100,3 +100,44 @@ fn the_output_path_is_checked_before_rendering() {
     }
     assert!(std::fs::read_dir(dir.path()).expect("dir").next().is_none());
 }
+
+/// Any u64 is a seed: TOML integers stop at 2⁶³ − 1, so larger seeds are strings (decimal or
+/// 0x hex), in files, in `--set`, from `--seed`, and they survive being written back as TOML;
+/// a negative or too large one is refused naming the seed.
+#[test]
+fn seeds_cover_the_whole_u64_range() {
+    let dir = tempfile::tempdir().expect("tmp");
+    for args in [
+        ["--seed", "18446744073709551615"],
+        ["--set", "render.seed=9223372036854775808"],
+        ["--set", "render.seed=0xFFFFFFFFFFFFFFFF"],
+    ] {
+        let out = dir.path().join("s.png");
+        let o = gemscope()
+            .args([
+                "render", "default", "--width", "8", "--height", "8", "--spp", "1",
+            ])
+            .args(["--quiet", "--out"])
+            .arg(&out)
+            .args(args)
+            .output()
+            .expect("run");
+        assert!(
+            o.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    let mut desc = gemscope::scene::default_desc();
+    desc.render.seed = u64::MAX;
+    let text = toml::to_string(&desc).expect("toml");
+    assert!(text.contains("seed = \"18446744073709551615\""), "{text}");
+    let back = gemscope::scene::parse(&text, "round-trip.toml", &[]).expect("parse");
+    assert_eq!(back.render.seed, u64::MAX);
+    desc.render.seed = 7;
+    assert!(toml::to_string(&desc).expect("toml").contains("seed = 7"));
+    let e = refused(&["default", "--set", "render.seed=-3"]);
+    assert!(e.contains("seed -3 is negative"), "{e}");
+    let e = refused(&["default", "--set", "render.seed=18446744073709551616"]);
+    assert!(e.contains("is not a u64"), "{e}");
+}

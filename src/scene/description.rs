@@ -79,6 +79,9 @@ pub struct RenderDesc {
     /// darkens it (16 left pixels of a clear diamond at 0.36; 1000 costs the diamond scene
     /// 2.5 % more segments per path and the tourmaline none, docs/performance.md).
     pub max_depth: u32,
+    /// Any u64. TOML integers stop at 2⁶³ − 1, so larger seeds are written as a string
+    /// (`seed = "18446744073709551615"`, or hex `"0x…"`), and saved that way.
+    #[serde(with = "seed_u64")]
     pub seed: u64,
     /// Display exposure in stops; it never changes the rendered radiance.
     pub exposure_ev: f64,
@@ -110,6 +113,51 @@ pub enum Sampling {
     /// docs/performance.md).
     #[default]
     Adaptive,
+}
+
+/// A seed over the whole u64 range in TOML, whose integers are 64-bit signed: an integer up
+/// to 2⁶³ − 1, or a string of a decimal or `0x` hexadecimal u64.
+mod seed_u64 {
+    use serde::{Deserializer, Serializer, de};
+
+    pub fn serialize<S: Serializer>(seed: &u64, s: S) -> Result<S::Ok, S::Error> {
+        match i64::try_from(*seed) {
+            Ok(v) => s.serialize_i64(v),
+            Err(_) => s.serialize_str(&seed.to_string()),
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
+        struct Seed;
+        impl de::Visitor<'_> for Seed {
+            type Value = u64;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a seed: an integer 0 … 2⁶³ − 1, or a string of a u64 up to 18446744073709551615 (decimal or 0x hex)")
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<u64, E> {
+                u64::try_from(v).map_err(|_| {
+                    E::custom(format!(
+                        "seed {v} is negative: it must be 0 … 18446744073709551615"
+                    ))
+                })
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<u64, E> {
+                Ok(v)
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<u64, E> {
+                let t = v.trim();
+                let parsed = match t.strip_prefix("0x").or_else(|| t.strip_prefix("0X")) {
+                    Some(hex) => u64::from_str_radix(hex, 16),
+                    None => t.parse(),
+                };
+                parsed.map_err(|_| {
+                    let shown: String = v.chars().take(40).collect();
+                    E::custom(format!("seed \"{shown}\" is not a u64 (0 … 18446744073709551615, decimal or 0x hex)"))
+                })
+            }
+        }
+        d.deserialize_any(Seed)
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
