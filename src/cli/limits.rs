@@ -27,3 +27,66 @@ pub(super) fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     }
     b.build().context("cannot start render threads")
 }
+
+/// Samples that came out NaN or infinite are zeroed and counted; past this fraction of all
+/// samples a render fails instead of writing (pbrt-v4 stops at the first): a stray one is a
+/// rounding corner, more is a bug that would darken the image without a word.
+pub const MAX_BAD_FRACTION: f64 = 1e-6;
+
+/// The verdict on a render's NaN/Inf samples out of `samples`: nothing to say, a warning, or
+/// (past [`MAX_BAD_FRACTION`]) an error; both name the pixel and sample of the first, which
+/// the same scene and seed reproduce.
+pub fn bad_samples(
+    stats: &crate::render::film::WaveStats,
+    samples: u64,
+) -> Result<Option<String>, String> {
+    if stats.bad_samples == 0 {
+        return Ok(None);
+    }
+    let at = stats.first_bad.map_or(String::new(), |b| {
+        format!(
+            "; the first at pixel ({}, {}), sample {} (the same scene and seed reproduce it)",
+            b.x, b.y, b.sample
+        )
+    });
+    let what = format!(
+        "{} of {samples} samples were NaN or infinite{at}",
+        stats.bad_samples
+    );
+    if stats.bad_samples as f64 > MAX_BAD_FRACTION * samples as f64 {
+        Err(format!(
+            "{what}: more than one in {:.0}, so nothing was written",
+            1.0 / MAX_BAD_FRACTION
+        ))
+    } else {
+        Ok(Some(format!("warning: {what}; they were zeroed")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::film::{BadSample, WaveStats};
+
+    /// None is silent, one in a million warns, more fails; both name where to look.
+    #[test]
+    fn bad_samples_warn_then_fail_naming_the_first() {
+        let mut stats = WaveStats::default();
+        assert_eq!(bad_samples(&stats, 1000), Ok(None));
+        stats.bad_samples = 1;
+        stats.first_bad = Some(BadSample {
+            x: 3,
+            y: 4,
+            sample: 5,
+        });
+        let w = bad_samples(&stats, 2_000_000)
+            .expect("a warning")
+            .expect("said");
+        assert!(w.contains("pixel (3, 4), sample 5"), "{w}");
+        let e = bad_samples(&stats, 1000).expect_err("too many");
+        assert!(
+            e.contains("pixel (3, 4), sample 5") && e.contains("nothing was written"),
+            "{e}"
+        );
+    }
+}

@@ -421,6 +421,11 @@ fn render_cmd(
     if denoised {
         stokes = pool.install(|| denoise::Denoiser::default().view(&scene, &film, &stokes));
     }
+    if let Some(w) = limits::bad_samples(&film.stats, film.stats.paths.paths)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", out.display()))?
+    {
+        eprintln!("gemscope: {w}");
+    }
     let mut metadata = png_metadata(&scene.desc, film.spp);
     metadata.push((
         "gemscope:image",
@@ -440,12 +445,6 @@ fn render_cmd(
         },
         &metadata,
     )?;
-    if film.stats.bad_samples > 0 {
-        eprintln!(
-            "gemscope: warning: {} samples were NaN/infinite and were zeroed; first at {:?}",
-            film.stats.bad_samples, film.stats.first_bad
-        );
-    }
     if !quiet {
         eprintln!(
             "wrote {} ({}×{}, {} spp, {:.2} s, {:.2} Mpaths/s)",
