@@ -59,11 +59,14 @@ fn the_reproducers_are_refused_with_their_key() {
         ("tiny-stone.toml", "gem.0.size_mm", "0.01 mm"),
         ("crop-far-away.toml", "camera.crop.x0", "within"),
         ("index-twice.toml", "gem.0.material.n_o", "`n`"),
+        ("long-value.toml", "render.exposure_ev", "(5000 characters)"),
     ] {
         let path = format!("tests/data/bad-input/{file}");
         let e = refused(&[path.as_str()]);
         assert!(e.contains(key) && e.contains(says), "{file}: {e}");
         assert!(e.contains(file), "{file}: the error names the file: {e}");
+        assert!(e.len() < 600, "{file}: {} bytes of error", e.len());
+        assert_eq!(e.matches(key).count(), 1, "{file}: printed once: {e}");
     }
 }
 
@@ -140,4 +143,24 @@ fn seeds_cover_the_whole_u64_range() {
     assert!(e.contains("seed -3 is negative"), "{e}");
     let e = refused(&["default", "--set", "render.seed=18446744073709551616"]);
     assert!(e.contains("is not a u64"), "{e}");
+}
+
+/// A bad value given by `--set` is named by its key (the merged scene carries no line), and
+/// one in the file keeps its line and key though other keys are overridden.
+#[test]
+fn an_override_with_a_bad_value_is_named_by_its_key() {
+    let e = refused(&["default", "--set", "render.exposure_ev=abc"]);
+    assert!(
+        e.contains("key `render.exposure_ev`") && e.contains("\"abc\""),
+        "{e}"
+    );
+    let e = refused(&[
+        "tests/data/bad-input/long-value.toml",
+        "--set",
+        "render.seed=3",
+    ]);
+    assert!(
+        e.contains("long-value.toml:3: key `render.exposure_ev`"),
+        "{e}"
+    );
 }

@@ -1,36 +1,43 @@
 //! Reading scene files: TOML parsing, `--set key=value` overrides, validation, and errors that
 //! name the file, the line and the key.
 
-use std::fmt;
 use std::path::Path;
 
 use super::description::{
     CameraDesc, FloorDesc, GemDesc, Instrument, LightingDesc, MaterialDesc, RenderDesc, SceneDesc,
 };
 
-/// Anything wrong with a scene file, located as precisely as we can.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SceneError {
-    pub file: String,
-    pub line: Option<usize>,
-    pub key: Option<String>,
-    pub message: String,
-}
+pub use super::error::SceneError;
 
-impl fmt::Display for SceneError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.file)?;
-        if let Some(line) = self.line {
-            write!(f, ":{line}")?;
-        }
-        if let Some(key) = &self.key {
-            write!(f, ": key `{key}`")?;
-        }
-        write!(f, ": {}", self.message)
+/// An error of the scene with its overrides applied, which carries no span: where the user's
+/// own text makes the same error, its line and key; else the first override that makes it,
+/// named as the key.
+fn locate_with_overrides(
+    source: &str,
+    overrides: &[String],
+    e: toml::de::Error,
+    located: impl Fn(toml::de::Error) -> SceneError,
+) -> SceneError {
+    if let Err(own) = toml::from_str::<SceneDesc>(source)
+        && own.message() == e.message()
+    {
+        return located(own);
     }
+    let mut root = toml::from_str::<toml::Table>(source).map(toml::Value::Table);
+    for o in overrides {
+        if let Ok(r) = &mut root {
+            let _ = apply_override(r, o);
+            override_shorthand(r, o);
+            let fails = r.clone().try_into::<SceneDesc>().err();
+            if fails.is_some_and(|f| f.message() == e.message()) {
+                let mut err = located(e);
+                err.key = o.split('=').next().map(|k| k.trim().to_string());
+                return err;
+            }
+        }
+    }
+    located(e)
 }
-
-impl std::error::Error for SceneError {}
 
 /// Reads and validates a scene file.
 pub fn load_file(path: &Path, overrides: &[String]) -> Result<SceneDesc, SceneError> {
@@ -89,7 +96,7 @@ pub fn parse_in(
         // The text again, where it is the user's own, so that the error carries its span; a
         // value from an override carries none, and the key is found by name instead.
         Err(_) if overrides.is_empty() => toml::from_str(source).map_err(located)?,
-        Err(e) => return Err(located(e)),
+        Err(e) => return Err(locate_with_overrides(source, overrides, e, located)),
     };
     let mut desc = desc;
     for (i, g) in desc.gems.iter_mut().enumerate() {

@@ -3,6 +3,7 @@
 
 mod coherence;
 pub mod description;
+mod error;
 pub mod formats;
 pub mod instruments;
 pub mod library;
