@@ -4,6 +4,7 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 /// A file could not be written.
 #[derive(Debug, thiserror::Error)]
@@ -26,8 +27,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
         source,
     };
     let dir = folder_of(path);
+    sweep_stale(dir);
     let mut builder = tempfile::Builder::new();
-    builder.prefix(".gemscope-").suffix(".part");
+    let prefix = part_prefix();
+    builder.prefix(&prefix).suffix(PART_SUFFIX);
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;
@@ -35,6 +38,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
         builder.permissions(std::fs::Permissions::from_mode(0o666));
     }
     let mut tmp = builder.tempfile_in(dir).map_err(err)?;
+    let _in_flight = InFlight::new(tmp.path());
     if let Ok(meta) = std::fs::metadata(path) {
         tmp.as_file()
             .set_permissions(meta.permissions())
@@ -44,6 +48,116 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
     tmp.as_file().sync_all().map_err(err)?;
     tmp.persist(path).map_err(|e| err(e.error))?;
     Ok(())
+}
+
+/// Temporary files end in this, and start with `.gemscope-<pid>-`, so that a sweep can tell
+/// whose they are.
+const PART_SUFFIX: &str = ".part";
+
+fn part_prefix() -> String {
+    format!(".gemscope-{}-", std::process::id())
+}
+
+/// Temporary files being written, by path.
+struct Registry(Mutex<Vec<PathBuf>>);
+
+impl Registry {
+    const fn new() -> Self {
+        Registry(Mutex::new(Vec::new()))
+    }
+
+    fn add(&self, path: &Path) {
+        if let Ok(mut v) = self.0.lock() {
+            v.push(path.to_path_buf());
+        }
+    }
+
+    fn forget(&self, path: &Path) {
+        if let Ok(mut v) = self.0.lock() {
+            v.retain(|p| p != path);
+        }
+    }
+
+    fn remove_files(&self) {
+        if let Ok(v) = self.0.lock() {
+            for p in v.iter() {
+                let _ = std::fs::remove_file(p);
+            }
+        }
+    }
+}
+
+/// The temporary files this process is writing now, removed by [`remove_in_flight`] if it is
+/// interrupted before it renames them.
+static IN_FLIGHT: Registry = Registry::new();
+
+/// Registers a temporary file for as long as it lives.
+struct InFlight(PathBuf);
+
+impl InFlight {
+    fn new(path: &Path) -> Self {
+        IN_FLIGHT.add(path);
+        InFlight(path.to_path_buf())
+    }
+}
+
+impl Drop for InFlight {
+    fn drop(&mut self) {
+        IN_FLIGHT.forget(&self.0);
+    }
+}
+
+/// Removes every temporary file being written (an interrupt's last act).
+pub fn remove_in_flight() {
+    IN_FLIGHT.remove_files();
+}
+
+/// On SIGINT or SIGTERM: remove the temporary files being written, then exit with status 130
+/// (the shell's code for an interrupt). Without this, a kill during a final write left its
+/// hidden `.part` file beside the target.
+pub fn remove_partial_files_on_interrupt() {
+    // Fails only if a handler is already set, which then stays in charge.
+    let _ = ctrlc::set_handler(|| {
+        remove_in_flight();
+        std::process::exit(130);
+    });
+}
+
+/// Removes, from `dir`, the temporary files of writers that are gone: `.gemscope-<pid>-….part`
+/// of a process that no longer runs (Linux: no `/proc/<pid>`), and any other
+/// `.gemscope-….part` a day old. Returns how many it removed.
+pub fn sweep_stale(dir: &Path) -> usize {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return 0;
+    };
+    let mut removed = 0;
+    for e in entries.flatten() {
+        let name = e.file_name();
+        let Some(name) = name.to_str() else { continue };
+        let Some(rest) = name
+            .strip_prefix(".gemscope-")
+            .and_then(|r| r.strip_suffix(PART_SUFFIX))
+        else {
+            continue;
+        };
+        let pid = rest.split('-').next().and_then(|p| p.parse::<u32>().ok());
+        let gone = match pid {
+            Some(p) if p == std::process::id() => false,
+            Some(p) if Path::new("/proc/self").exists() => {
+                !Path::new(&format!("/proc/{p}")).exists()
+            }
+            _ => e
+                .metadata()
+                .and_then(|m| m.modified())
+                .ok()
+                .and_then(|t| t.elapsed().ok())
+                .is_some_and(|age| age.as_secs() > 86_400),
+        };
+        if gone && std::fs::remove_file(e.path()).is_ok() {
+            removed += 1;
+        }
+    }
+    removed
 }
 
 /// The folder a file at `path` goes in (`.` for a bare name).
@@ -76,6 +190,34 @@ mod tests {
     fn mode(p: &Path) -> u32 {
         use std::os::unix::fs::PermissionsExt;
         std::fs::metadata(p).expect("metadata").permissions().mode() & 0o777
+    }
+
+    /// A sweep removes the temporary files of a process that is gone, keeps this process's
+    /// own and everything else; an interrupt removes the files being written.
+    #[test]
+    fn stale_and_interrupted_part_files_are_removed() {
+        let dir = tempfile::tempdir().expect("tmp");
+        let touch = |name: &str| {
+            let p = dir.path().join(name);
+            std::fs::write(&p, b"x").expect("write");
+            p
+        };
+        // Linux reserves no pid this large (pid_max is at most 2²²).
+        let dead = touch(".gemscope-4000000000-abc.part");
+        let ours = touch(&format!("{}abc{PART_SUFFIX}", part_prefix()));
+        let other = touch("gemscope-image.png");
+        if Path::new("/proc/self").exists() {
+            assert_eq!(sweep_stale(dir.path()), 1);
+            assert!(!dead.exists());
+        }
+        assert!(ours.exists() && other.exists());
+        // A registry of its own: the process's one holds other tests' files in flight.
+        let registry = Registry::new();
+        registry.add(&ours);
+        registry.remove_files();
+        assert!(!ours.exists() && other.exists());
+        registry.forget(&ours);
+        assert!(registry.0.lock().expect("lock").is_empty());
     }
 
     #[test]

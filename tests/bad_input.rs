@@ -164,3 +164,29 @@ fn an_override_with_a_bad_value_is_named_by_its_key() {
         "{e}"
     );
 }
+
+/// SIGINT during a render: the process ends with the interrupt's status 130 and leaves
+/// nothing in the output folder (no image, no hidden `.part`).
+#[cfg(unix)]
+#[test]
+fn an_interrupted_render_leaves_nothing_behind() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let mut child = gemscope()
+        .args([
+            "render", "default", "--width", "64", "--height", "64", "--time", "30",
+        ])
+        .args(["--quiet", "--out"])
+        .arg(dir.path().join("x.png"))
+        .spawn()
+        .expect("spawn");
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(killed.success());
+    let status = child.wait().expect("wait");
+    assert_eq!(status.code(), Some(130), "{status:?}");
+    let left: Vec<_> = std::fs::read_dir(dir.path()).expect("dir").collect();
+    assert!(left.is_empty(), "{left:?}");
+}

@@ -194,6 +194,7 @@ pub enum Command {
 }
 
 pub fn main() -> ExitCode {
+    crate::io::remove_partial_files_on_interrupt();
     let cli = Cli::parse();
     let result = match cli.command {
         None => run_viewer(cli.scene),
