@@ -43,6 +43,9 @@ pub fn colour(stokes: &[[f32; 12]], polarizer_deg: Option<f64>) -> Vec<[f32; 3]>
     }
 }
 
+/// Text chunks longer than this many bytes are written deflated.
+pub const COMPRESS_TEXT_ABOVE: usize = 1024;
+
 /// Display pixels: linear radiance × 2^exposure, clipped, sRGB-encoded, 8 bits per channel.
 /// NaN shows as black rather than poisoning the image.
 pub fn to_srgb8(pixels: &[[f32; 3]], exposure_ev: f64) -> Vec<u8> {
@@ -130,10 +133,14 @@ pub fn encode_png_depth(
             PngDepth::Sixteen => png::BitDepth::Sixteen,
         });
         enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
-        for (key, value) in text {
-            enc.add_itxt_chunk(key.to_string(), value.clone())?;
-        }
         let mut w = enc.write_header()?;
+        for (key, value) in text {
+            // The embedded scene of a mesh is megabytes of numbers: deflated, it is a
+            // fraction of that, and every PNG reader inflates it (iTXt, ISO/IEC 15948 §11.3.4.5).
+            let mut chunk = png::text_metadata::ITXtChunk::new(*key, value.clone());
+            chunk.compressed = value.len() > COMPRESS_TEXT_ABOVE;
+            w.write_text_chunk(&chunk)?;
+        }
         w.write_image_data(rgb8)?;
         w.finish()?;
     }
@@ -512,9 +519,15 @@ mod tests {
             None,
             0.0,
             PngDepth::Eight,
-            &[("gemscope:scene", "n = 1.62".into())],
+            &[
+                ("gemscope:scene", "n = 1.62".into()),
+                ("gemscope:long", "vertices = [0.125, 0.25]\n".repeat(20_000)),
+            ],
         )
         .expect("png");
+        // 500 kB of text, deflated.
+        let size = std::fs::metadata(&png_path).expect("size").len();
+        assert!(size < 20_000, "{size} bytes");
         let img = image::open(&png_path).expect("decode png").to_rgb8();
         assert_eq!(img.dimensions(), (4, 3));
         assert_eq!(img.get_pixel(0, 0).0, [0, 137, 255]);
@@ -527,6 +540,12 @@ mod tests {
             text.iter().any(|t| t.keyword == "gemscope:scene"
                 && t.get_text().ok().as_deref() == Some("n = 1.62"))
         );
+        let long = text
+            .iter()
+            .find(|t| t.keyword == "gemscope:long")
+            .expect("long");
+        assert!(long.compressed);
+        assert_eq!(long.get_text().expect("inflate").len(), 20_000 * 25);
         let exr_path = dir.path().join("a.exr");
         save_image(&exr_path, 4, 3, &px, None, 0.0, PngDepth::Eight, &[]).expect("exr");
         let read = exr::prelude::read_first_rgba_layer_from_file(
