@@ -22,6 +22,7 @@ mod cut_panel;
 mod export;
 mod loupe;
 mod smoke;
+mod soak;
 mod state;
 mod status;
 mod viewport;
@@ -35,6 +36,7 @@ pub use viewport::{orbit, reset_view, zoom};
 
 use loupe::Loupe;
 use smoke::{FrameProbe, Smoke};
+use soak::Soak;
 use state::STORAGE_KEY;
 use viewport::TextureKey;
 
@@ -57,6 +59,7 @@ pub struct GemscopeApp {
     texture_key: Option<TextureKey>,
     smoke: Option<Smoke>,
     frame_probe: Option<FrameProbe>,
+    soak: Option<Soak>,
     scene: Arc<Scene>,
     /// How background renderers ask for a repaint (None: inline rendering).
     repaint: Option<Arc<dyn Fn() + Send + Sync>>,
@@ -139,6 +142,7 @@ impl GemscopeApp {
             texture_key: None,
             smoke: None,
             frame_probe: None,
+            soak: None,
             scene,
             repaint: None,
             loupe: None,
@@ -267,6 +271,7 @@ impl eframe::App for GemscopeApp {
         self.frame(ui);
         self.frame_times.record(start, start.elapsed());
         self.frame_probe(ui.ctx());
+        self.soak_step(ui.ctx(), start.elapsed().as_secs_f64() * 1e3);
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
@@ -319,6 +324,11 @@ pub fn run(desc: SceneDesc, source: Option<PathBuf>) -> anyhow::Result<()> {
                 .ok()
                 .and_then(|v| v.parse().ok())
                 .map(|frames| FrameProbe { frames, seen: 0 });
+            app.soak = std::env::var("SMOKE_SOAK")
+                .ok()
+                .and_then(|v| v.parse::<f64>().ok())
+                .filter(|s| s.is_finite() && *s > 0.0)
+                .map(Soak::new);
             // SMOKE_LOUPE=1 turns the loupe on (docs screenshots move the cursor with xdotool).
             if std::env::var_os("SMOKE_LOUPE").is_some() {
                 app.state.loupe = true;
