@@ -88,6 +88,19 @@ fn seen(stokes: &[[f32; 12]], deg: f64) -> (f64, f64) {
     mean_and_sigma(&v)
 }
 
+/// The render through the analyzer crossed (135°) and parallel (45°) to the sheet at 45°
+/// against the closed form at incidence `deg` and phase `delta`, within 4σ + 1e-3.
+fn matches_between_polarizers(stokes: &[[f32; 12]], deg: f64, delta: f64) {
+    for (analyzer, crossed) in [(135.0, true), (45.0, false)] {
+        let want = between_polarizers(deg, delta, crossed);
+        let (got, sigma) = seen(stokes, analyzer);
+        assert!(
+            (got - want).abs() < 1e-3 + 4.0 * sigma,
+            "analyzer {analyzer}°: {got} ± {sigma}, want {want}"
+        );
+    }
+}
+
 /// 15 µm of calcite, axis in the plate and in the plane of incidence, light at 60°:
 /// δ = k₀·t·(q_e − q_o) = −23.453 rad, sin²(δ/2) = 0.5546 (the first-order k₀·L·(n(θ) − n_o)
 /// gives −24.46 and about 0.11), polarizers crossed at ±45° to the axis.
@@ -107,14 +120,7 @@ fn a_thin_plate_retards_by_the_exact_plate_phase() {
         "{:?}",
         scene.model_reasons
     );
-    for (analyzer, crossed) in [(135.0, true), (45.0, false)] {
-        let want = between_polarizers(60.0, delta, crossed);
-        let (got, sigma) = seen(&stokes, analyzer);
-        assert!(
-            (got - want).abs() < 1e-3 + 4.0 * sigma,
-            "analyzer {analyzer}°: {got} ± {sigma}, want {want}"
-        );
-    }
+    matches_between_polarizers(&stokes, 60.0, delta);
 }
 
 /// A c-cut calcite plate 5 mm thick seen 2° off its axis: the stone is thick (its
@@ -140,14 +146,7 @@ fn near_the_optic_axis_a_thick_plate_interferes() {
         "{:?}",
         scene.model_reasons
     );
-    for (analyzer, crossed) in [(135.0, true), (45.0, false)] {
-        let want = between_polarizers(2.0, delta, crossed);
-        let (got, sigma) = seen(&at45, analyzer);
-        assert!(
-            (got - want).abs() < 1e-3 + 4.0 * sigma,
-            "analyzer {analyzer}°: {got} ± {sigma}, want {want}"
-        );
-    }
+    matches_between_polarizers(&at45, 2.0, delta);
     for sheet in [0.0, 90.0] {
         let (_, along) = render(&slab(5.0, 2.0, 0.0, 0.0, sheet), 16);
         let (crossed, _) = seen(&along, sheet + 90.0);
