@@ -1,15 +1,16 @@
 //! Kernel benchmarks: ray–gem intersection (entering from outside and leaving from inside) for
 //! the two built-in cuts, one interface event of the default scene with its full model
 //! (polarized, full o/e, pleochroic), one sample of the default scene, and the kernel bound
-//! derived from the first two ([`gemscope::accuracy::bound`]).
+//! derived from the first two ([`gemscope::accuracy::bound`]), and building the solid of a
+//! dense design (the cost that bounds the facet limit, docs/reliability.md).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::DVec3;
 use std::hint::black_box;
 
 use gemscope::accuracy::bound::{self, KernelCases};
-use gemscope::geometry::Ray;
 use gemscope::geometry::cuts::{EmeraldCut, RoundBrilliant};
+use gemscope::geometry::{ConvexSolid, FacetPlane, Ray};
 use gemscope::integrator::PathStats;
 use gemscope::render::film::sample_pixel;
 use gemscope::sampling::Rng;
@@ -102,6 +103,40 @@ fn events(c: &mut Criterion) {
 
 /// The derived figure (median of timed rounds, not criterion's estimate): segments/s if a
 /// segment inside the stone cost only its exit query and its interface event.
+/// Builds the 9 602-facet design of `tests/data/bad-input` and its first 1 154 and 2 402
+/// facets' worth of tiers, each iteration with the planes moved by a hair so that the solid
+/// memo never answers.
+fn solid_build(c: &mut Criterion) {
+    let text = std::fs::read_to_string("tests/data/bad-input/dense-9602.asc").expect("design");
+    let design = gemscope::geometry::gemcad::parse(&text).expect("parses");
+    let all = design.planes();
+    let mut g = c.benchmark_group("solid");
+    g.sample_size(10);
+    for count in [1154, 2402, all.len()] {
+        let mut planes = all[..count].to_vec();
+        // Close the truncated designs with the culet of the whole one.
+        if let Some(last) = all.last() {
+            planes.push(last.clone());
+        }
+        let mut k = 0u64;
+        g.bench_function(format!("build/{} facets", planes.len()), |b| {
+            b.iter_batched(
+                || {
+                    k += 1;
+                    let s = 1.0 + 1e-9 * k as f64;
+                    planes
+                        .iter()
+                        .map(|p| FacetPlane::new(p.normal, p.d * s, p.name.clone()))
+                        .collect::<Vec<_>>()
+                },
+                |p| black_box(ConvexSolid::new(p).expect("closes")),
+                criterion::BatchSize::LargeInput,
+            )
+        });
+    }
+    g.finish();
+}
+
 fn kernel_bound(_: &mut Criterion) {
     let scene = Scene::build(&default_desc()).expect("scene");
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -121,5 +156,12 @@ fn kernel_bound(_: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, intersection, events, path, kernel_bound);
+criterion_group!(
+    benches,
+    intersection,
+    events,
+    path,
+    solid_build,
+    kernel_bound
+);
 criterion_main!(benches);

@@ -190,3 +190,37 @@ fn an_interrupted_render_leaves_nothing_behind() {
     let left: Vec<_> = std::fs::read_dir(dir.path()).expect("dir").collect();
     assert!(left.is_empty(), "{left:?}");
 }
+
+/// A 9 602-facet design (38 KB) used to take minutes to load (the solid's outlines cost the
+/// cube of the facet count); it now loads and renders, and a design past the facet limit is
+/// refused before any work.
+#[test]
+fn a_dense_design_loads_and_one_past_the_facet_limit_is_refused() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let dense = "tests/data/bad-input/dense-9602.asc";
+    let out = dir.path().join("dense.png");
+    let o = gemscope()
+        .args([
+            "render", dense, "--width", "8", "--height", "8", "--spp", "1",
+        ])
+        .args(["--quiet", "--out"])
+        .arg(&out)
+        .output()
+        .expect("run");
+    assert!(
+        o.status.success() && out.exists(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let text = std::fs::read_to_string(dense).expect("design");
+    let tiers: String = text
+        .lines()
+        .filter(|l| l.starts_with("a "))
+        .take(12)
+        .collect::<Vec<_>>()
+        .join("\n");
+    let over = dir.path().join("over.asc");
+    std::fs::write(&over, format!("{text}{tiers}\n")).expect("write");
+    let e = refused(&[over.to_str().expect("utf-8")]);
+    assert!(e.contains("10000") && e.contains("over.asc"), "{e}");
+}

@@ -50,10 +50,7 @@ pub fn scene_for_design(path: &Path, overrides: &[String]) -> Result<SceneDesc, 
     let text = std::fs::read_to_string(path)
         .map_err(|e| file_error(path, format!("cannot read the file: {e}")))?;
     let design = crate::geometry::gemcad::parse(&text).map_err(|e| file_error(path, e))?;
-    let solid = design
-        .solid()
-        .map_err(|e| file_error(path, format!("the design is not a closed stone: {e}")))?;
-    let planes: Vec<[f64; 4]> = solid
+    let planes: Vec<[f64; 4]> = design
         .planes()
         .iter()
         .map(|p| [p.normal.x, p.normal.y, p.normal.z, p.d])
@@ -62,6 +59,9 @@ pub fn scene_for_design(path: &Path, overrides: &[String]) -> Result<SceneDesc, 
         source: path.display().to_string(),
         planes,
     });
+    // Built here for the message; every later build of these planes is remembered.
+    cut.solid(1.0)
+        .map_err(|e| file_error(path, format!("the design is not a closed stone: {e}")))?;
     stone_scene(
         path,
         cut,

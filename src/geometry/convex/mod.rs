@@ -10,7 +10,13 @@
 //! processed [`LANES`] at a time with branch-free selects so the loop vectorises.
 //!
 //! The facet outlines (for display, OBJ export, volume and area) come from clipping a large
-//! square in each plane against all other half-spaces (Sutherland–Hodgman).
+//! square in each plane against all other half-spaces (Sutherland–Hodgman), nearest planes
+//! first so that building a solid of n facets costs O(n²) plane tests (see [`facet_polygons`]).
+//! A half-space intersection by duality (a 3-D convex hull of the dual points) would be
+//! O(n log n), but it needs an interior point found by linear programming and exact
+//! predicates to survive the many coplanar dual points of a ring of facets; at the facet
+//! limit [`MAX_FACETS`] the clipping takes about a second, so the simpler exact-enough method
+//! stays.
 
 use glam::{DQuat, DVec3};
 
@@ -53,7 +59,17 @@ pub enum SolidError {
     Unbounded(DVec3),
     #[error("the facet half-spaces have an empty (or flat) intersection")]
     Empty,
+    #[error(
+        "{count} facet planes is more than the {MAX_FACETS} a stone may have \
+         (real designs have a few hundred; each ray tests every facet)"
+    )]
+    TooManyPlanes { count: usize },
 }
+
+/// The most facet planes a solid may have. The most elaborate published designs have a few
+/// hundred facets; this is far above them, and a solid this size still builds in about a
+/// second on two cores (docs/reliability.md), while every ray's cost grows with the count.
+pub const MAX_FACETS: usize = 10_000;
 
 /// Where a ray meets the surface: distance along the ray and the facet index.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -88,16 +104,51 @@ pub struct ConvexSolid {
     radius: f64,
 }
 
+/// Below this many planes a solid builds in a few milliseconds and is not remembered.
+const MEMO_MIN_PLANES: usize = 256;
+/// How many large solids are remembered (a few MB each at the facet limit).
+const MEMO_SOLIDS: usize = 4;
+static MEMO: std::sync::Mutex<Vec<(Vec<FacetPlane>, ConvexSolid)>> =
+    std::sync::Mutex::new(Vec::new());
+
 /// Relative size of the clipping square against the solid's scale; a vertex this far out means
 /// the half-spaces leave the solid open.
 const FAR: f64 = 1.0e6;
 
 impl ConvexSolid {
     /// Builds the solid, dropping facets that do not touch it (redundant planes).
+    ///
+    /// A scene's stone is built from the same planes several times (checking the file,
+    /// placing the stone, each edit in the viewer rebuilding the scene), so solids of
+    /// [`MEMO_MIN_PLANES`] planes or more are remembered: the last [`MEMO_SOLIDS`] are
+    /// returned for equal planes without clipping again.
     pub fn new(planes: Vec<FacetPlane>) -> Result<Self, SolidError> {
         if planes.len() < 4 {
             return Err(SolidError::TooFewPlanes(planes.len()));
         }
+        if planes.len() > MAX_FACETS {
+            return Err(SolidError::TooManyPlanes {
+                count: planes.len(),
+            });
+        }
+        if planes.len() < MEMO_MIN_PLANES {
+            return Self::build(planes);
+        }
+        let memo = || {
+            MEMO.lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+        };
+        if let Some((_, solid)) = memo().iter().find(|(p, _)| *p == planes) {
+            return Ok(solid.clone());
+        }
+        let solid = Self::build(planes.clone())?;
+        let mut memo = memo();
+        memo.insert(0, (planes, solid.clone()));
+        memo.truncate(MEMO_SOLIDS);
+        Ok(solid)
+    }
+
+    fn build(planes: Vec<FacetPlane>) -> Result<Self, SolidError> {
         let mut clean = Vec::with_capacity(planes.len());
         for (index, p) in planes.into_iter().enumerate() {
             let len = p.normal.length();
@@ -234,22 +285,41 @@ impl ConvexSolid {
         self.exit_planes(ray)
     }
 
-    /// The same solid scaled about the origin, rotated, then translated.
+    /// The same solid scaled about the origin, rotated, then translated. Planes, outlines and
+    /// the bounding sphere are mapped, not rebuilt: a similarity keeps every facet and its
+    /// order, and this costs O(n) where rebuilding costs O(n²).
     pub fn transformed(
         &self,
         scale: f64,
         rotation: DQuat,
         translation: DVec3,
     ) -> Result<Self, SolidError> {
-        let planes = self
-            .planes()
-            .into_iter()
-            .map(|p| {
-                let n = rotation * p.normal;
-                FacetPlane::new(n, p.d * scale + n.dot(translation), p.name)
-            })
-            .collect();
-        Self::new(planes)
+        if !(scale.is_finite() && scale > 0.0) {
+            return Err(SolidError::Empty);
+        }
+        let rotation = rotation.normalize();
+        let point = |v: DVec3| rotation * (v * scale) + translation;
+        let mut out = self.clone();
+        for slot in 0..self.n {
+            let n = rotation * DVec3::new(self.nx[slot], self.ny[slot], self.nz[slot]);
+            let d = self.d[slot] * scale + n.dot(translation);
+            if !(n.is_finite() && d.is_finite()) {
+                let facet = self.facet_of[slot];
+                return Err(SolidError::BadPlane {
+                    index: facet,
+                    name: self.names[facet].clone(),
+                });
+            }
+            (out.nx[slot], out.ny[slot], out.nz[slot], out.d[slot]) = (n.x, n.y, n.z, d);
+        }
+        for poly in &mut out.polygons {
+            for v in poly.iter_mut() {
+                *v = point(*v);
+            }
+        }
+        out.center = point(self.center);
+        out.radius = self.radius * scale;
+        Ok(out)
     }
 
     /// Fan triangulation of every facet (outward winding).
@@ -501,64 +571,8 @@ fn pad(values: impl Iterator<Item = f64>, fill: f64) -> Vec<f64> {
     v
 }
 
-fn facet_polygons(planes: &[FacetPlane], half: f64) -> Vec<Vec<DVec3>> {
-    planes
-        .iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let mut poly = square_in_plane(p, half);
-            for (j, q) in planes.iter().enumerate() {
-                if i != j {
-                    poly = clip(&poly, q);
-                    if poly.is_empty() {
-                        break;
-                    }
-                }
-            }
-            poly
-        })
-        .collect()
-}
-
-fn square_in_plane(p: &FacetPlane, half: f64) -> Vec<DVec3> {
-    let (u, v) = p.normal.any_orthonormal_pair();
-    // any_orthonormal_pair gives u × v = n, so this order is counter-clockwise about n.
-    let c = p.normal * p.d;
-    vec![
-        c - u * half - v * half,
-        c + u * half - v * half,
-        c + u * half + v * half,
-        c - u * half + v * half,
-    ]
-}
-
-/// Sutherland–Hodgman: keep the part of `poly` inside `q` (n·x <= d).
-fn clip(poly: &[DVec3], q: &FacetPlane) -> Vec<DVec3> {
-    let mut out = Vec::with_capacity(poly.len() + 1);
-    for (k, &a) in poly.iter().enumerate() {
-        let b = poly[(k + 1) % poly.len()];
-        let da = q.normal.dot(a) - q.d;
-        let db = q.normal.dot(b) - q.d;
-        if da <= 0.0 {
-            out.push(a);
-        }
-        if (da < 0.0 && db > 0.0) || (da > 0.0 && db < 0.0) {
-            out.push(a + (b - a) * (da / (da - db)));
-        }
-    }
-    out
-}
-
-fn polygon_area(poly: &[DVec3]) -> f64 {
-    if poly.len() < 3 {
-        return 0.0;
-    }
-    let mut sum = DVec3::ZERO;
-    for k in 1..poly.len() - 1 {
-        sum += (poly[k] - poly[0]).cross(poly[k + 1] - poly[0]);
-    }
-    0.5 * sum.length()
-}
+mod outline;
+use outline::{facet_polygons, polygon_area};
 
 #[cfg(test)]
 pub(crate) mod tests;

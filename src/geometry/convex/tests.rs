@@ -1,5 +1,6 @@
 //! Tests of `geometry::convex`: exact facet solids, their rays and the two plane loops.
 
+use super::outline::{clip, square_in_plane};
 use super::*;
 
 fn cube() -> ConvexSolid {
@@ -256,4 +257,100 @@ fn redundant_planes_are_dropped() {
     ));
     let c = ConvexSolid::new(planes).expect("solid");
     assert_eq!(c.facet_count(), 6);
+}
+
+/// Random planes tangent to spheres of random radius: facets of every size, many of them
+/// redundant, with normals in no order a design would give.
+fn random_planes(count: usize, seed: u64) -> Vec<FacetPlane> {
+    let mut rng = Mix(seed);
+    (0..count)
+        .map(|k| FacetPlane::new(rng.dir(), 1.0 + 0.3 * rng.f(), format!("f{k}")))
+        .collect()
+}
+
+#[test]
+fn nearest_first_clipping_gives_the_outlines_of_clipping_in_order() {
+    for seed in 1..4 {
+        let planes = random_planes(300, seed);
+        let fast = facet_polygons(&planes, 10.0);
+        for (i, p) in planes.iter().enumerate() {
+            let mut slow = square_in_plane(p, 10.0);
+            for (j, q) in planes.iter().enumerate() {
+                if i != j && !slow.is_empty() {
+                    slow = clip(&slow, q);
+                }
+            }
+            assert!(
+                (polygon_area(&fast[i]) - polygon_area(&slow)).abs() < 1e-9,
+                "facet {i}: {} vs {}",
+                polygon_area(&fast[i]),
+                polygon_area(&slow)
+            );
+            // Every vertex of one outline lies on the other (within rounding).
+            for v in &fast[i] {
+                let nearest = slow.iter().map(|w| w.distance(*v)).fold(f64::MAX, f64::min);
+                assert!(nearest < 1e-9, "facet {i}: vertex {v} is {nearest} off");
+            }
+        }
+    }
+}
+
+#[test]
+fn more_facets_than_the_limit_are_refused_before_building() {
+    let err = ConvexSolid::new(random_planes(MAX_FACETS + 1, 7)).expect_err("too many");
+    assert_eq!(
+        err,
+        SolidError::TooManyPlanes {
+            count: MAX_FACETS + 1
+        }
+    );
+    assert!(err.to_string().contains("10000"), "{err}");
+}
+
+#[test]
+fn a_transformed_solid_equals_the_solid_of_its_transformed_planes() {
+    let solid = ConvexSolid::new(random_planes(200, 11)).expect("solid");
+    let (scale, rot, shift) = (
+        2.5,
+        DQuat::from_euler(glam::EulerRot::XYZ, 0.3, -1.1, 2.0),
+        DVec3::new(1.0, -2.0, 0.5),
+    );
+    let fast = solid.transformed(scale, rot, shift).expect("moved");
+    let planes = solid
+        .planes()
+        .into_iter()
+        .map(|p| {
+            let n = rot * p.normal;
+            FacetPlane::new(n, p.d * scale + n.dot(shift), p.name)
+        })
+        .collect();
+    let slow = ConvexSolid::new(planes).expect("rebuilt");
+    assert_eq!(fast.facet_count(), slow.facet_count());
+    assert!((fast.volume() - slow.volume()).abs() < 1e-9 * slow.volume());
+    let mut rng = Mix(5);
+    for _ in 0..2000 {
+        let o = shift + rng.dir() * 6.0;
+        let ray = Ray::new(o, (shift - o + rng.dir()).normalize());
+        let (a, b) = (fast.enter(&ray, f64::MAX), slow.enter(&ray, f64::MAX));
+        assert_eq!(a.map(|h| h.facet), b.map(|h| h.facet));
+        if let (Some(a), Some(b)) = (a, b) {
+            assert!((a.t - b.t).abs() < 1e-9, "{} vs {}", a.t, b.t);
+        }
+    }
+    assert!(solid.transformed(0.0, rot, shift).is_err());
+}
+
+#[test]
+fn a_facet_listed_twice_is_kept_once() {
+    let solid = ConvexSolid::new(random_planes(300, 3)).expect("solid");
+    let mut planes = solid.planes();
+    planes.extend(solid.planes().into_iter().step_by(3));
+    // And once more, one ulp further out.
+    planes.extend(solid.planes().into_iter().step_by(5).map(|mut p| {
+        p.d = f64::from_bits(p.d.to_bits() + 1);
+        p
+    }));
+    let twice = ConvexSolid::new(planes).expect("solid");
+    assert_eq!(twice.facet_count(), solid.facet_count());
+    assert!((twice.volume() - solid.volume()).abs() < 1e-12 * solid.volume());
 }
