@@ -4,6 +4,9 @@
 use std::path::Path;
 use std::process::Command;
 
+mod common;
+use common::sphere_obj;
+
 fn gemscope() -> Command {
     Command::new(env!("CARGO_BIN_EXE_gemscope"))
 }
@@ -141,4 +144,73 @@ fn a_scene_without_a_stone_is_refused() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("no stone"));
     assert!(!dir.path().join("x.obj").exists());
+}
+
+fn png_scene(png: &Path) -> String {
+    let decoder = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(png).expect("open"),
+    ));
+    let reader = decoder.read_info().expect("png");
+    reader
+        .info()
+        .utf8_text
+        .iter()
+        .find(|t| t.keyword == "gemscope:scene")
+        .and_then(|t| t.get_text().ok())
+        .expect("scene text chunk")
+}
+
+/// An image of a mesh from a file carries the file's path and SHA-256, not the mesh: the
+/// scene it carries renders the same stone while the file is unchanged, and is refused, naming
+/// the key, once the file changes.
+#[test]
+fn an_image_refers_to_its_mesh_file_by_path_and_hash() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let obj = dir.path().join("ball.obj");
+    std::fs::write(&obj, sphere_obj(48, 96)).expect("write");
+    let obj_bytes = std::fs::metadata(&obj).expect("obj").len();
+    let render = |scene: &Path, png: &Path| {
+        gemscope()
+            .arg("render")
+            .arg(scene)
+            .args([
+                "--width", "16", "--height", "16", "--spp", "1", "--quiet", "--out",
+            ])
+            .arg(png)
+            .output()
+            .expect("run")
+    };
+    let a = dir.path().join("a.png");
+    let o = render(&obj, &a);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let png_bytes = std::fs::metadata(&a).expect("png").len();
+    assert!(
+        png_bytes * 20 < obj_bytes,
+        "{png_bytes}-byte image of a {obj_bytes}-byte mesh"
+    );
+    let scene = png_scene(&a);
+    assert!(
+        scene.contains("sha256 = ") && !scene.contains("vertices"),
+        "{scene}"
+    );
+    let toml = dir.path().join("again.toml");
+    std::fs::write(&toml, &scene).expect("write");
+    let b = dir.path().join("b.png");
+    let o = render(&toml, &b);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        image::open(&a).expect("a").to_rgb8(),
+        image::open(&b).expect("b").to_rgb8()
+    );
+    // The same file, one vertex moved.
+    let moved = sphere_obj(48, 96).replacen("v 0 0 1\n", "v 0 0 1.01\n", 1);
+    std::fs::write(&obj, moved).expect("write");
+    let c = dir.path().join("c.png");
+    let o = render(&toml, &c);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && !c.exists(), "{err}");
+    assert!(
+        err.contains("gem.0.cut.sha256") && err.contains("has changed"),
+        "{err}"
+    );
 }

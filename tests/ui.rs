@@ -204,6 +204,14 @@ fn drop_file(h: &mut Harness<'static, GemscopeApp>, path: &str) {
     h.input_mut()
         .dropped_files
         .push(std::sync::Arc::new(Dropped(path.into())));
+    h.run_steps(2);
+    finish_loading(h);
+}
+
+/// Waits for the file being opened in the background and shows the result.
+fn finish_loading(h: &mut Harness<'static, GemscopeApp>) {
+    let ctx = h.ctx.clone();
+    h.state_mut().finish_loading(&ctx);
     h.run();
 }
 
@@ -566,7 +574,8 @@ fn pick(h: &mut Harness<'static, GemscopeApp>, combo: &str, item: &str) {
     h.get_by_role_and_label(Role::ComboBox, combo).click();
     h.run();
     h.get_by_label(item).click();
-    h.run();
+    // A scene picked may still be loading (the status line's spinner keeps repainting).
+    h.run_steps(4);
 }
 
 #[test]
@@ -747,6 +756,7 @@ fn scene_picker_opens_a_shipped_scene() {
         h.state().state.scene_files
     );
     pick(&mut h, "Scene", "diamond");
+    finish_loading(&mut h);
     let src = h.state().state.source.clone().expect("opened");
     assert!(src.ends_with("scenes/diamond.toml"), "{}", src.display());
     assert!((h.state().state.desc.gems[0].material.n_o - 2.417).abs() < 0.01);
@@ -795,4 +805,52 @@ fn frame_time_percentiles_use_the_nearest_rank() {
     assert_eq!(percentile(v.iter().copied(), 100.0), Some(100.0));
     assert_eq!(percentile([f64::NAN, 3.0], 0.0), Some(3.0));
     assert_eq!(percentile([], 99.0), None);
+}
+
+/// A file opens on its own thread: until it is ready the current scene keeps rendering and the
+/// status line says what is being opened, with Cancel; a cancelled load changes nothing. The
+/// slow file is a named pipe, whose reader waits until the test writes the scene into it.
+#[test]
+fn files_open_in_the_background_and_can_be_cancelled() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let pipe = dir.path().join("slow.toml");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&pipe)
+        .status()
+        .expect("mkfifo");
+    assert!(made.success());
+    let pipe_source = std::path::PathBuf::from("scenes/diamond.toml");
+    let scene = std::fs::read_to_string(&pipe_source).expect("scene");
+    let feed = |pipe: std::path::PathBuf, scene: String| {
+        std::thread::spawn(move || std::fs::write(pipe, scene).expect("feed"))
+    };
+    let mut h = harness();
+    h.run();
+    // Opened and fed: the new scene replaces the old one only once it is built.
+    h.state_mut().open(&pipe);
+    h.run_steps(2);
+    assert_eq!(h.state().restarts, 0, "the current scene keeps rendering");
+    h.get_by_label_contains("slow.toml: reading");
+    feed(pipe.clone(), scene.clone()).join().expect("fed");
+    finish_loading(&mut h);
+    // Drawing the controls leaves the file's values as they are (n = 2.41726 has more
+    // decimals than its slider shows; the 1 000-bounce cap is beyond the slider's old range).
+    h.run();
+    let mut want = gemscope::scene::load_desc(&pipe_source, &[]).expect("scene");
+    gemscope::scene::instruments::explicit_analyzer(&mut want);
+    assert_eq!(h.state().state.desc, want);
+    assert_eq!(h.state().restarts, 1);
+    assert!((h.state().scene().gems[0].material.n_o - 2.417).abs() < 0.01);
+    // Opened, cancelled from the status line, then fed: nothing changes.
+    h.state_mut().open(&pipe);
+    h.run_steps(2);
+    h.get_by_label("Cancel").click();
+    h.run_steps(2);
+    let other = scene.replace("2.417", "1.9");
+    feed(pipe.clone(), other).join().expect("fed");
+    finish_loading(&mut h);
+    assert_eq!(h.state().restarts, 1);
+    assert!((h.state().scene().gems[0].material.n_o - 2.417).abs() < 0.01);
+    let msg = h.state().state.message.clone().unwrap_or_default();
+    assert!(msg.contains("cancelled"), "{msg}");
 }

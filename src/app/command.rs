@@ -20,6 +20,8 @@ pub enum Command {
     /// Load a scene, a GemCad design or a mesh (a dropped file, the scene picker, the Open
     /// window).
     Open(PathBuf),
+    /// Stop opening the file being loaded (the status line's "Cancel").
+    CancelLoad,
     /// Back to the built-in scene and display settings ("Defaults").
     ResetToDefaults,
     /// The camera and the stones' orientation back as loaded (R, "Reset view", double-click).
@@ -94,6 +96,11 @@ impl GemscopeApp {
                 self.open(&path);
                 // The opened scene is rendered afresh (or the previous one stays as it was).
                 *changed = false;
+            }
+            Command::CancelLoad => {
+                if let Some(l) = &self.loading {
+                    l.cancel();
+                }
             }
             Command::ResetToDefaults => {
                 self.reset_to_defaults();

@@ -101,11 +101,7 @@ fn stone(ui: &mut egui::Ui, state: &mut ViewerState, commands: &mut Vec<Command>
     changed |= indices_and_absorption(ui, &mut gem.material);
     changed |= optic_axis(ui, &mut gem.material);
     changed |= ui
-        .add(
-            egui::Slider::new(&mut gem.size_mm, 1.0..=40.0)
-                .logarithmic(true)
-                .text("Size (mm)"),
-        )
+        .add(slider(&mut gem.size_mm, 1.0..=40.0, "Size (mm)").logarithmic(true))
         .changed();
     changed |= cut_panel::show(ui, gem, &mut state.cut_edit);
     changed
@@ -173,18 +169,10 @@ fn saved_materials(
 fn indices_and_absorption(ui: &mut egui::Ui, m: &mut MaterialDesc) -> bool {
     let mut changed = false;
     changed |= ui
-        .add(
-            egui::Slider::new(&mut m.n_o, 1.0..=3.0)
-                .text("n_o")
-                .max_decimals(4),
-        )
+        .add(slider(&mut m.n_o, 1.0..=3.0, "n_o").max_decimals(4))
         .changed();
     changed |= ui
-        .add(
-            egui::Slider::new(&mut m.n_e, 1.0..=3.0)
-                .text("n_e")
-                .max_decimals(4),
-        )
+        .add(slider(&mut m.n_e, 1.0..=3.0, "n_e").max_decimals(4))
         .changed();
     for (label, alpha) in [
         ("α_o", &mut m.alpha_o_per_mm),
@@ -193,10 +181,9 @@ fn indices_and_absorption(ui: &mut egui::Ui, m: &mut MaterialDesc) -> bool {
         for (i, ch) in ["R", "G", "B"].iter().enumerate() {
             changed |= ui
                 .add(
-                    egui::Slider::new(&mut alpha[i], 0.0..=20.0)
+                    slider(&mut alpha[i], 0.0..=20.0, &format!("{label} {ch} (1/mm)"))
                         .logarithmic(true)
-                        .smallest_positive(1e-3)
-                        .text(format!("{label} {ch} (1/mm)")),
+                        .smallest_positive(1e-3),
                 )
                 .changed();
         }
@@ -209,10 +196,14 @@ fn indices_and_absorption(ui: &mut egui::Ui, m: &mut MaterialDesc) -> bool {
 fn optic_axis(ui: &mut egui::Ui, m: &mut MaterialDesc) -> bool {
     let mut changed = false;
     changed |= ui
-        .add(egui::Slider::new(&mut m.axis_polar_deg, 0.0..=180.0).text("Axis polar (°)"))
+        .add(slider(&mut m.axis_polar_deg, 0.0..=180.0, "Axis polar (°)"))
         .changed();
     changed |= ui
-        .add(egui::Slider::new(&mut m.axis_azimuth_deg, -180.0..=180.0).text("Axis azimuth (°)"))
+        .add(slider(
+            &mut m.axis_azimuth_deg,
+            -180.0..=180.0,
+            "Axis azimuth (°)",
+        ))
         .changed();
     changed
 }
@@ -231,9 +222,11 @@ fn polarizer_and_view(ui: &mut egui::Ui, state: &mut ViewerState) -> bool {
         // Switching the filter on may switch the auto model to polarized transport.
         changed = true;
     }
-    let angle = ui.add(
-        egui::Slider::new(&mut state.polarizer_angle, 0.0..=180.0).text("Polarizer angle (°)"),
-    );
+    let angle = ui.add(slider(
+        &mut state.polarizer_angle,
+        0.0..=180.0,
+        "Polarizer angle (°)",
+    ));
     if angle.changed() && d.camera.polarizer_deg.is_some() {
         d.camera.polarizer_deg = Some(state.polarizer_angle);
     }
@@ -294,7 +287,7 @@ fn instruments(ui: &mut egui::Ui, state: &mut ViewerState) -> bool {
     } = &mut d.instrument
     {
         changed |= ui
-            .add(egui::Slider::new(cone_deg, 5.0..=80.0).text("Cone half-angle in air (°)"))
+            .add(slider(cone_deg, 5.0..=80.0, "Cone half-angle in air (°)"))
             .on_hover_text("Each pixel is one direction; the edge of the disc is this angle")
             .changed();
         let mut c = match compensator {
@@ -322,7 +315,11 @@ fn instruments(ui: &mut egui::Ui, state: &mut ViewerState) -> bool {
     }
     if let Instrument::Polariscope { turn_deg } = &mut d.instrument {
         changed |= ui
-            .add(egui::Slider::new(turn_deg, -180.0..=180.0).text("Turn on the polariscope (°)"))
+            .add(slider(
+                turn_deg,
+                -180.0..=180.0,
+                "Turn on the polariscope (°)",
+            ))
             .on_hover_text(
                 "Or drag the image sideways; a doubly refracting stone goes dark every 90°",
             )
@@ -331,11 +328,7 @@ fn instruments(ui: &mut egui::Ui, state: &mut ViewerState) -> bool {
     ui.checkbox(&mut state.loupe, "Loupe (follows the cursor)")
         .on_hover_text("A magnified inset; the main image pauses while it refines");
     if state.loupe {
-        ui.add(
-            egui::Slider::new(&mut state.loupe_zoom, 2.0..=16.0)
-                .logarithmic(true)
-                .text("Loupe zoom (×)"),
-        );
+        ui.add(slider(&mut state.loupe_zoom, 2.0..=16.0, "Loupe zoom (×)").logarithmic(true));
     }
     changed
 }
@@ -409,13 +402,14 @@ fn light_and_render(ui: &mut egui::Ui, d: &mut SceneDesc) -> bool {
     let mut changed = false;
     ui.label("Light and render");
     changed |= ui
-        .add(
-            egui::Slider::new(&mut d.lighting.rotation_deg, -180.0..=180.0)
-                .text("Light rotation (°)"),
-        )
+        .add(slider(
+            &mut d.lighting.rotation_deg,
+            -180.0..=180.0,
+            "Light rotation (°)",
+        ))
         .changed();
     changed |= ui
-        .add(egui::Slider::new(&mut d.render.max_depth, 1..=64).text("Max bounces"))
+        .add(slider(&mut d.render.max_depth, 1..=100_000, "Max bounces").logarithmic(true))
         .changed();
     changed |= combo(
         ui,
@@ -428,17 +422,35 @@ fn light_and_render(ui: &mut egui::Ui, d: &mut SceneDesc) -> bool {
         ],
     );
     changed |= ui
-        .add(
-            egui::Slider::new(&mut d.lighting.dome.head_shadow_deg, 0.0..=45.0)
-                .text("Head shadow (°)"),
-        )
+        .add(slider(
+            &mut d.lighting.dome.head_shadow_deg,
+            0.0..=45.0,
+            "Head shadow (°)",
+        ))
         .changed();
     changed |= ui
-        .add(egui::Slider::new(&mut d.camera.rock_deg, -30.0..=30.0).text("Rock (°)"))
+        .add(slider(&mut d.camera.rock_deg, -30.0..=30.0, "Rock (°)"))
         .changed();
     // Exposure is display-only: it never restarts the render.
-    ui.add(egui::Slider::new(&mut d.render.exposure_ev, -8.0..=8.0).text("Exposure (EV)"));
+    ui.add(slider(
+        &mut d.render.exposure_ev,
+        -8.0..=8.0,
+        "Exposure (EV)",
+    ));
     changed
+}
+
+/// A slider over the range a control allows: edits stay inside it, and a value already
+/// outside it or finer than its decimals (from a file) is shown as it is, never silently
+/// rewritten by being drawn (egui's default clamps and rounds on every frame).
+pub(super) fn slider<'a, T: egui::emath::Numeric>(
+    value: &'a mut T,
+    range: std::ops::RangeInclusive<T>,
+    label: &str,
+) -> egui::Slider<'a> {
+    egui::Slider::new(value, range)
+        .text(label)
+        .clamping(egui::SliderClamping::Edits)
 }
 
 pub(super) fn combo<T: PartialEq + Copy>(

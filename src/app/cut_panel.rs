@@ -9,6 +9,7 @@
 
 use eframe::egui;
 
+use super::controls::slider;
 use crate::geometry::cuts::{Cut, EmeraldCut, Facets, MeshCut, Rhombohedron, RoundBrilliant, Slab};
 use crate::geometry::shaped_brilliants::{FancyBrilliant, Outline};
 use crate::scene::description::GemDesc;
@@ -251,18 +252,6 @@ fn critical_angle_line(ui: &mut egui::Ui, cut: &Cut, n: f64) {
             );
         }
     });
-}
-
-/// A slider over the range a generator accepts: edits stay inside it, and a value already
-/// outside it (from a file) is shown as it is, never silently rewritten.
-fn slider<'a, T: egui::emath::Numeric>(
-    value: &'a mut T,
-    range: std::ops::RangeInclusive<T>,
-    label: &str,
-) -> egui::Slider<'a> {
-    egui::Slider::new(value, range)
-        .text(label)
-        .clamping(egui::SliderClamping::Edits)
 }
 
 fn plain(ui: &mut egui::Ui, label: &str, value: &mut f64, lo: f64, hi: f64) {

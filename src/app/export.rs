@@ -7,10 +7,10 @@ use eframe::egui;
 
 use crate::render::offline::{Export, ExportJob, Outcome};
 use crate::render::output;
-use crate::scene::Scene;
 use crate::scene::instruments::Motion;
 
 use super::controls::combo;
+use super::loading::Loading;
 use super::{Command, CutEdit, GemscopeApp};
 
 impl GemscopeApp {
@@ -36,27 +36,53 @@ impl GemscopeApp {
         Ok(path)
     }
 
-    /// Loads a scene (`.toml`), a GemCad design (`.asc`) or a mesh (`.obj`); on failure the
-    /// previous scene stays and the error is shown.
+    /// Starts loading a scene (`.toml`), a GemCad design (`.asc`) or a mesh (`.obj`) in the
+    /// background (see [`super::loading`]); a load already under way is cancelled.
     pub fn open(&mut self, path: &std::path::Path) {
-        match crate::scene::load_desc(path, &[])
-            .map_err(|e| e.to_string())
-            .and_then(|d| Scene::build(&d).map(|_| d))
-        {
-            Ok(mut desc) => {
-                crate::scene::instruments::explicit_analyzer(&mut desc);
+        if let Some(old) = &self.loading {
+            old.cancel();
+        }
+        self.loading = Some(Loading::start(path, self.repaint.clone()));
+    }
+
+    /// Takes a finished load: the new scene replaces the current one, or, on failure, the
+    /// current one stays and the error is shown.
+    pub(super) fn poll_loading(&mut self, ctx: &egui::Context) {
+        let Some(loading) = &self.loading else {
+            return;
+        };
+        let Some(result) = loading.take() else {
+            // The status line counts the seconds.
+            ctx.request_repaint_after(std::time::Duration::from_millis(100));
+            return;
+        };
+        let path = loading.path.clone();
+        self.loading = None;
+        match result {
+            Ok((desc, scene)) => {
                 if let Some(a) = desc.camera.polarizer_deg {
                     self.state.polarizer_angle = a;
                 }
                 self.state.original = desc.clone();
                 self.state.desc = desc;
-                self.state.source = Some(path.to_path_buf());
+                self.state.source = Some(path.clone());
                 self.state.cut_edit = CutEdit::default();
-                self.restart();
+                self.adopt(scene);
                 self.state.message = Some(format!("opened {}", path.display()));
+            }
+            Err(e) if e == super::loading::CANCELLED => {
+                self.state.message = Some(format!("{} not opened (cancelled)", path.display()));
             }
             Err(e) => self.state.message = Some(format!("cannot open {}: {e:#}", path.display())),
         }
+    }
+
+    /// Waits for the file being opened and takes it (tests; the real viewer polls each frame).
+    pub fn finish_loading(&mut self, ctx: &egui::Context) {
+        if let Some(l) = &mut self.loading {
+            l.wait();
+        }
+        self.poll_loading(ctx);
     }
 
     pub(super) fn open_window(&mut self, ctx: &egui::Context) {

@@ -20,7 +20,9 @@ mod command;
 mod controls;
 mod cut_panel;
 mod export;
+mod loading;
 mod loupe;
+pub mod persist;
 mod smoke;
 mod soak;
 mod state;
@@ -30,14 +32,14 @@ mod viewport;
 pub use command::Command;
 pub use cut_panel::CutEdit;
 pub use loupe::LOUPE_SIZE;
+pub use persist::{Persisted, restore_scene};
 pub use smoke::{FrameTimes, percentile};
-pub use state::{OfflineSettings, Persisted, ViewerState, restore_scene};
+pub use state::{OfflineSettings, ViewerState};
 pub use viewport::{orbit, reset_view, zoom};
 
 use loupe::Loupe;
 use smoke::{FrameProbe, Smoke};
 use soak::Soak;
-use state::STORAGE_KEY;
 use viewport::TextureKey;
 
 /// How the viewer gets its pixels.
@@ -75,6 +77,17 @@ pub struct GemscopeApp {
     pub frame_times: FrameTimes,
     /// Commands queued by the parts of the frame drawn so far (see [`GemscopeApp::frame`]).
     commands: Vec<Command>,
+    /// Where [`GemscopeApp::save_state`] writes (None: nowhere, as in tests).
+    pub state_file: Option<PathBuf>,
+    /// The state text last written, and when the state was last looked at.
+    saved_state: Option<String>,
+    last_save: std::time::Instant,
+    /// The window's inner size in points, as last seen.
+    window_size: Option<[f32; 2]>,
+    /// The window title last sent.
+    title: String,
+    /// A file being opened in the background.
+    pub loading: Option<loading::Loading>,
 }
 
 impl GemscopeApp {
@@ -152,6 +165,12 @@ impl GemscopeApp {
             converted: Arc::default(),
             frame_times: FrameTimes::default(),
             commands: Vec::new(),
+            state_file: None,
+            saved_state: None,
+            last_save: std::time::Instant::now(),
+            window_size: None,
+            title: String::new(),
+            loading: None,
         }
     }
 
@@ -178,17 +197,22 @@ impl GemscopeApp {
     pub fn restart(&mut self) {
         match Scene::build(&self.state.desc) {
             Ok(scene) => {
-                self.scene = Arc::new(scene);
-                self.restarts += 1;
+                self.adopt(scene);
                 self.state.message = None;
-                match &self.renderer {
-                    Renderer::Live(s) => {
-                        s.restart(Arc::clone(&self.scene));
-                    }
-                    Renderer::Inline { .. } => self.render_inline(),
-                }
             }
             Err(e) => self.state.message = Some(format!("not rendered: {e}")),
+        }
+    }
+
+    /// Renders `scene` (built from the description as edited) from scratch.
+    fn adopt(&mut self, scene: Scene) {
+        self.scene = Arc::new(scene);
+        self.restarts += 1;
+        match &self.renderer {
+            Renderer::Live(s) => {
+                s.restart(Arc::clone(&self.scene));
+            }
+            Renderer::Inline { .. } => self.render_inline(),
         }
     }
 
@@ -235,7 +259,26 @@ impl GemscopeApp {
         if changed {
             self.restart();
         }
+        self.poll_loading(&ctx);
         self.smoke_step(&ctx);
+        self.window_chrome(&ctx);
+    }
+
+    /// Keeps the title naming the opened file, notes the window's size, and saves the state
+    /// every [`persist::SAVE_EVERY`] when it changed.
+    fn window_chrome(&mut self, ctx: &egui::Context) {
+        let title = window_title(self.state.source.as_deref());
+        if title != self.title {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
+            self.title = title;
+        }
+        if let Some(r) = ctx.input(|i| i.viewport().inner_rect) {
+            self.window_size = Some([r.width(), r.height()]);
+        }
+        if self.last_save.elapsed() >= persist::SAVE_EVERY {
+            self.last_save = std::time::Instant::now();
+            self.save_state();
+        }
     }
 }
 
@@ -274,44 +317,65 @@ impl eframe::App for GemscopeApp {
         self.soak_step(ui.ctx(), start.elapsed().as_secs_f64() * 1e3);
     }
 
-    fn save(&mut self, storage: &mut dyn eframe::Storage) {
-        eframe::set_value(storage, STORAGE_KEY, &self.persisted());
+    fn on_exit(&mut self) {
+        self.save_state();
     }
 }
+
+/// "gemscope — FILE" for a scene opened from a file, else "gemscope".
+pub fn window_title(source: Option<&std::path::Path>) -> String {
+    match source {
+        Some(p) => format!("gemscope — {}", p.display()),
+        None => "gemscope".to_string(),
+    }
+}
+
+/// The smallest and largest window a saved size restores (points).
+const WINDOW_SIZES: std::ops::RangeInclusive<f32> = 320.0..=16384.0;
 
 /// Opens the window and runs until it is closed.
 pub fn run(desc: SceneDesc, source: Option<PathBuf>) -> anyhow::Result<()> {
     let smoke_path = std::env::var_os("SMOKE_SCREENSHOT").map(PathBuf::from);
+    // A smoke run shows the built-in scene and leaves the user's state alone.
+    let state_file = persist::state_path().filter(|_| smoke_path.is_none());
+    let (saved, state_error) = match state_file.as_deref().map(persist::read) {
+        Some(Ok(p)) => (p, None),
+        Some(Err(e)) => (None, Some(format!("saved state ignored: {e}"))),
+        None => (None, None),
+    };
+    let size = saved
+        .as_ref()
+        .and_then(|p| p.window_size)
+        .filter(|s| s.iter().all(|v| WINDOW_SIZES.contains(v)))
+        .unwrap_or([1130.0, 860.0]);
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
-            .with_title("gemscope")
-            .with_inner_size([1130.0, 860.0]),
+            .with_app_id("gemscope")
+            .with_title(window_title(source.as_deref()))
+            .with_inner_size(size),
         ..Default::default()
-    };
-    let title = match &source {
-        Some(p) => format!("gemscope — {}", p.display()),
-        None => "gemscope".to_string(),
     };
     let smoke_status = Arc::new(AtomicI32::new(2));
     let status_for_app = Arc::clone(&smoke_status);
     eframe::run_native(
-        &title,
+        "gemscope",
         options,
         Box::new(move |cc| {
             let ctx = cc.egui_ctx.clone();
-            // The last session's scene, unless a file was named on the command line (or this
-            // is a smoke run, which must show the built-in scene).
-            let saved: Option<Persisted> =
-                cc.storage.and_then(|s| eframe::get_value(s, STORAGE_KEY));
-            let restored = match (&source, &saved, smoke_path.is_some()) {
-                (None, Some(p), false) => restore_scene(p).map(|d| (d, p.source.clone())),
+            // The last session's scene, unless a file was named on the command line.
+            let restored = match (&source, &saved) {
+                (None, Some(p)) => restore_scene(p).map(|d| (d, p.source.clone())),
                 _ => None,
             };
             let (desc, source) = restored.unwrap_or((desc, source));
             let mut app =
                 GemscopeApp::new_live(desc, source, Box::new(move || ctx.request_repaint()))?;
-            if let (Some(p), None) = (&saved, &smoke_path) {
+            if let Some(p) = &saved {
                 app.restore_display(p);
+            }
+            app.state_file = state_file;
+            if state_error.is_some() {
+                app.state.message = state_error;
             }
             // SMOKE_VIEW picks the view mode of the capture (docs screenshots).
             if let Ok(v) = std::env::var("SMOKE_VIEW") {

@@ -1,13 +1,13 @@
-//! What the panels edit and what survives a restart of the viewer.
+//! What the panels edit.
 
 use std::path::PathBuf;
 
 use crate::render::views::ViewMode;
+use crate::scene::SceneDesc;
 use crate::scene::instruments::Motion;
 use crate::scene::library::Library;
-use crate::scene::{Scene, SceneDesc};
 
-use super::{CutEdit, GemscopeApp};
+use super::CutEdit;
 
 /// Everything the panels edit or show, apart from the renderer.
 pub struct ViewerState {
@@ -110,68 +110,4 @@ impl Default for OfflineSettings {
             dir: "gemscope-frames".into(),
         }
     }
-}
-
-/// What survives a restart of the viewer (eframe storage): the scene as edited, where it came
-/// from, and the display settings. The window's size and place are eframe's own.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Persisted {
-    /// The edited scene as TOML (validated again when restored).
-    pub scene_toml: String,
-    pub source: Option<PathBuf>,
-    pub view: ViewMode,
-    pub polarizer_angle: f64,
-    #[serde(default)]
-    pub loupe: bool,
-    #[serde(default = "default_loupe_zoom")]
-    pub loupe_zoom: f64,
-}
-
-fn default_loupe_zoom() -> f64 {
-    4.0
-}
-
-pub(super) const STORAGE_KEY: &str = "gemscope";
-
-impl GemscopeApp {
-    pub fn persisted(&self) -> Persisted {
-        Persisted {
-            scene_toml: toml::to_string(&self.state.desc).unwrap_or_default(),
-            source: self.state.source.clone(),
-            view: self.state.view,
-            polarizer_angle: self.state.polarizer_angle,
-            loupe: self.state.loupe,
-            loupe_zoom: self.state.loupe_zoom,
-        }
-    }
-
-    /// Restores display settings; the scene itself is restored by [`restore_scene`].
-    pub fn restore_display(&mut self, p: &Persisted) {
-        self.state.view = p.view;
-        self.state.polarizer_angle = p.polarizer_angle;
-        self.state.loupe = p.loupe;
-        if (2.0..=16.0).contains(&p.loupe_zoom) {
-            self.state.loupe_zoom = p.loupe_zoom;
-        }
-    }
-
-    /// Back to the built-in default scene and display settings.
-    pub fn reset_to_defaults(&mut self) {
-        let desc = crate::scene::default_desc();
-        self.state.original = desc.clone();
-        self.state.desc = desc;
-        self.state.source = None;
-        self.state.cut_edit = CutEdit::default();
-        self.state.view = ViewMode::Colour;
-        self.state.polarizer_angle = 0.0;
-        self.state.loupe = false;
-        self.state.loupe_zoom = default_loupe_zoom();
-        self.restart();
-    }
-}
-
-/// The scene saved by the last session, if it still parses and builds.
-pub fn restore_scene(p: &Persisted) -> Option<SceneDesc> {
-    let desc = crate::scene::parse(&p.scene_toml, "saved viewer state", &[]).ok()?;
-    Scene::build(&desc).ok().map(|_| desc)
 }

@@ -8,7 +8,7 @@ use crate::render::views::{dop_aop, stokes_luminance};
 use super::GemscopeApp;
 
 impl GemscopeApp {
-    pub(super) fn status_line(&self, ui: &mut egui::Ui) {
+    pub(super) fn status_line(&mut self, ui: &mut egui::Ui) {
         let text = match self.latest() {
             Some(s) => {
                 let secs = s.elapsed.as_secs_f64();
@@ -56,6 +56,19 @@ impl GemscopeApp {
                         .desired_width(160.0)
                         .show_percentage(),
                 );
+            }
+            if let Some(l) = &self.loading {
+                ui.separator();
+                ui.spinner();
+                ui.label(format!(
+                    "opening {}: {}… {:.1} s",
+                    l.path.display(),
+                    l.stage(),
+                    l.started.elapsed().as_secs_f64()
+                ));
+                if ui.button("Cancel").clicked() {
+                    self.commands.push(super::Command::CancelLoad);
+                }
             }
             if let Some(m) = &self.state.message {
                 ui.separator();

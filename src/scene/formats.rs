@@ -3,12 +3,12 @@
 //! viewer and the command line open files only through [`load_desc`], so both accept the same
 //! files and report the same errors.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use super::description::{MaterialDesc, SceneDesc};
 use super::load::{SceneError, load_file, parse};
 use super::{DEFAULT_SCENE_TOML, default_desc};
-use crate::geometry::cuts::{Cut, Facets, MeshCut};
+use crate::geometry::cuts::{Cut, Facets, MeshCut, file_sha256};
 
 /// An error about the whole of file `path` (no line or key to point at).
 fn file_error(path: &Path, message: impl std::fmt::Display) -> SceneError {
@@ -78,12 +78,68 @@ pub fn scene_for_mesh(path: &Path, overrides: &[String]) -> Result<SceneDesc, Sc
             .map_err(|e| file_error(path, e))?;
     eprintln!("{}: {report}", path.display());
     let cut = Cut::Mesh(MeshCut {
-        file: path.display().to_string(),
+        file: String::new(),
+        sha256: String::new(),
         smooth: false,
         vertices: mesh.positions().iter().map(|p| p.to_array()).collect(),
         triangles: mesh.triangles().to_vec(),
     });
-    stone_scene(path, cut, 1.54, overrides)
+    // Inline while the overrides are applied (a reference would be read again), then tied to
+    // its file so that images and saved states refer to it.
+    let mut desc = stone_scene(path, cut, 1.54, overrides)?;
+    let hash =
+        file_sha256(path).map_err(|e| file_error(path, format!("cannot read the file: {e}")))?;
+    if let Some(Cut::Mesh(m)) = desc.gems.first_mut().map(|g| &mut g.cut) {
+        m.file = absolute(path);
+        m.sha256 = hash;
+    }
+    Ok(desc)
+}
+
+/// Reads the mesh files a scene refers to (`cut.file` without inline vertices), relative to
+/// `base`; a file whose SHA-256 differs from the scene's `cut.sha256` is refused. Errors are
+/// (key, message).
+pub(super) fn read_mesh_files(
+    desc: &mut SceneDesc,
+    base: Option<&Path>,
+) -> Result<(), (String, String)> {
+    for (i, g) in desc.gems.iter_mut().enumerate() {
+        let Cut::Mesh(m) = &mut g.cut else { continue };
+        if !m.vertices.is_empty() || m.file.is_empty() {
+            continue;
+        }
+        let key = format!("gem.{i}.cut.file");
+        let path = base.map_or_else(|| PathBuf::from(&m.file), |b| b.join(&m.file));
+        let hash = file_sha256(&path)
+            .map_err(|e| (key.clone(), format!("cannot read {}: {e}", path.display())))?;
+        if !m.sha256.is_empty() && !m.sha256.eq_ignore_ascii_case(&hash) {
+            let short = |h: &str| h.chars().take(12).collect::<String>();
+            return Err((
+                format!("gem.{i}.cut.sha256"),
+                format!(
+                    "{} has changed since this scene was written (SHA-256 {}… now, {}… then)",
+                    path.display(),
+                    short(&hash),
+                    short(&m.sha256)
+                ),
+            ));
+        }
+        let opts = crate::geometry::ObjOptions { smooth: m.smooth };
+        let (mesh, _) = crate::geometry::mesh::load_obj(&path, &opts)
+            .map_err(|e| (key.clone(), e.to_string()))?;
+        m.vertices = mesh.positions().iter().map(|p| p.to_array()).collect();
+        m.triangles = mesh.triangles().to_vec();
+        m.file = absolute(&path);
+        m.sha256 = hash;
+    }
+    Ok(())
+}
+
+fn absolute(path: &Path) -> String {
+    std::path::absolute(path)
+        .unwrap_or_else(|_| path.to_path_buf())
+        .display()
+        .to_string()
 }
 
 /// The built-in studio with its stone replaced by `cut`, a clear stone of index `n`, table up,

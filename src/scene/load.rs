@@ -99,25 +99,8 @@ pub fn parse_in(
         Err(e) => return Err(locate_with_overrides(source, overrides, e, located)),
     };
     let mut desc = desc;
-    for (i, g) in desc.gems.iter_mut().enumerate() {
-        if let crate::geometry::cuts::Cut::Mesh(m) = &mut g.cut
-            && m.vertices.is_empty()
-            && !m.file.is_empty()
-        {
-            let key = format!("gem.{i}.cut.file");
-            let path = base.map_or_else(|| Path::new(&m.file).to_path_buf(), |b| b.join(&m.file));
-            let opts = crate::geometry::ObjOptions { smooth: m.smooth };
-            let (mesh, _) = crate::geometry::mesh::load_obj(&path, &opts).map_err(|e| {
-                err(
-                    find_path_line(source, &key),
-                    Some(key.clone()),
-                    e.to_string(),
-                )
-            })?;
-            m.vertices = mesh.positions().iter().map(|p| p.to_array()).collect();
-            m.triangles = mesh.triangles().to_vec();
-        }
-    }
+    super::formats::read_mesh_files(&mut desc, base)
+        .map_err(|(key, message)| err(find_path_line(source, &key), Some(key), message))?;
     // Validate before expanding the shorthands, so an error names the key that was written.
     let problems = validate(&desc);
     if let Some((key, message)) = problems.into_iter().next() {

@@ -77,3 +77,37 @@ pub fn pixel_means(stokes: &[[f32; 12]]) -> (Vec<f64>, f64, f64) {
     let (mean, sigma) = mean_and_sigma(&v);
     (v, mean, sigma)
 }
+
+/// A UV sphere of `rings` × `segments` quads (two triangles each, fans at the poles) as OBJ.
+pub fn sphere_obj(rings: usize, segments: usize) -> String {
+    let mut s = String::from("v 0 0 1\n");
+    for r in 1..rings {
+        let t = std::f64::consts::PI * r as f64 / rings as f64;
+        for k in 0..segments {
+            let p = std::f64::consts::TAU * k as f64 / segments as f64;
+            s += &format!(
+                "v {} {} {}\n",
+                t.sin() * p.cos(),
+                t.sin() * p.sin(),
+                t.cos()
+            );
+        }
+    }
+    s += "v 0 0 -1\n";
+    let ring = |r: usize, k: usize| 2 + (r - 1) * segments + k % segments;
+    let bottom = 2 + (rings - 1) * segments;
+    for k in 0..segments {
+        s += &format!("f 1 {} {}\n", ring(1, k), ring(1, k + 1));
+        s += &format!(
+            "f {bottom} {} {}\n",
+            ring(rings - 1, k + 1),
+            ring(rings - 1, k)
+        );
+        for r in 1..rings - 1 {
+            let (a, b) = (ring(r, k), ring(r, k + 1));
+            let (c, d) = (ring(r + 1, k + 1), ring(r + 1, k));
+            s += &format!("f {a} {d} {c}\nf {a} {c} {b}\n");
+        }
+    }
+    s
+}

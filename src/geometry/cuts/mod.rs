@@ -12,12 +12,12 @@ use std::f64::consts::{PI, TAU};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
-use std::sync::Arc;
-
 use super::convex::{ConvexSolid, FacetPlane, SolidError};
-use super::mesh::{MeshReport, ObjOptions, TriMesh};
 use super::shape::Shape;
 use super::shaped_brilliants::{FancyBrilliant, Outline};
+
+mod mesh_cut;
+pub use mesh_cut::{MeshCut, file_sha256};
 
 /// Crown (bezel) and pavilion main angles, degrees from the girdle plane, that cutters use for a
 /// stone of refractive index `n`.
@@ -87,66 +87,6 @@ pub struct Facets {
     #[serde(default)]
     pub source: String,
     pub planes: Vec<[f64; 4]>,
-}
-
-/// A closed triangle mesh, in the file's own units and frame (centred on its bounding box; the
-/// stone's `size_mm` scales its longest horizontal dimension).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MeshCut {
-    /// The OBJ file, relative to the scene file, read when the scene is loaded (unless
-    /// `vertices` are given inline, as an exported scene carries them).
-    #[serde(default, skip_serializing_if = "String::is_empty")]
-    pub file: String,
-    /// Interpolate area-weighted vertex normals instead of flat facets. Off by default: gem
-    /// facets are flat, and interpolated normals would fake a curvature the stone does not have.
-    #[serde(default)]
-    pub smooth: bool,
-    #[serde(default)]
-    pub vertices: Vec<[f64; 3]>,
-    /// Vertex indices, three per triangle, any consistent or inconsistent winding (repaired).
-    #[serde(default)]
-    pub triangles: Vec<[usize; 3]>,
-}
-
-impl MeshCut {
-    /// The repaired mesh, centred on its bounding box, with its report.
-    pub fn mesh(&self) -> Result<(TriMesh, MeshReport), CutError> {
-        if self.vertices.is_empty() {
-            return Err(CutError::Mesh(if self.file.is_empty() {
-                "the mesh has no vertices".into()
-            } else {
-                format!("{} was not loaded", self.file)
-            }));
-        }
-        let pts: Vec<DVec3> = self.vertices.iter().map(|v| DVec3::from(*v)).collect();
-        let (lo, hi) = pts.iter().fold(
-            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
-        );
-        let centre = 0.5 * (lo + hi);
-        let pts = pts.into_iter().map(|p| p - centre).collect();
-        TriMesh::from_triangles(
-            pts,
-            self.triangles.clone(),
-            None,
-            &ObjOptions {
-                smooth: self.smooth,
-            },
-        )
-        .map_err(|e| CutError::Mesh(e.to_string()))
-    }
-
-    /// The shape: exact planes when the mesh is convex and flat-shaded, the BVH otherwise.
-    pub fn shape(&self) -> Result<Shape, CutError> {
-        let (mesh, _) = self.mesh()?;
-        if !mesh.is_smooth()
-            && let Some(planes) = mesh.to_planes()
-        {
-            return Ok(Shape::Convex(ConvexSolid::new(planes)?));
-        }
-        Ok(Shape::Mesh(Arc::new(mesh)))
-    }
 }
 
 impl Facets {
