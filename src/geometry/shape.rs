@@ -20,6 +20,18 @@ pub enum Shape {
     Mesh(Arc<TriMesh>),
 }
 
+/// A transform of a mesh: the mesh it was made from, the transform's bits, the result.
+type MovedMesh = (Arc<TriMesh>, (u64, [u64; 4], [u64; 3]), Arc<TriMesh>);
+
+/// How many transformed meshes are remembered.
+const MOVED_MESHES: usize = 2;
+
+/// The last transformed meshes: a mesh is re-placed with the same transform on every edit in
+/// the viewer that leaves the stone where it is, and rebuilding its BVH takes seconds for a
+/// large one. Keyed by the source mesh's identity (a remembered [`crate::geometry::cuts::MeshCut`]
+/// shape keeps it the same) and the transform's exact bits.
+static MOVED: std::sync::Mutex<Vec<MovedMesh>> = std::sync::Mutex::new(Vec::new());
+
 /// Where a ray meets the surface, and the outward (shading) normal there.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShapeHit {
@@ -97,6 +109,22 @@ impl Shape {
                 .map(Shape::Convex)
                 .map_err(|e| e.to_string()),
             Shape::Mesh(m) => {
+                let key = (
+                    scale.to_bits(),
+                    rotation.to_array().map(f64::to_bits),
+                    translation.to_array().map(f64::to_bits),
+                );
+                let memo = || {
+                    MOVED
+                        .lock()
+                        .unwrap_or_else(std::sync::PoisonError::into_inner)
+                };
+                if let Some((_, _, moved)) = memo()
+                    .iter()
+                    .find(|(from, k, _)| Arc::ptr_eq(from, m) && *k == key)
+                {
+                    return Ok(Shape::Mesh(Arc::clone(moved)));
+                }
                 let pts = m
                     .positions()
                     .iter()
@@ -105,9 +133,13 @@ impl Shape {
                 let opts = ObjOptions {
                     smooth: m.is_smooth(),
                 };
-                TriMesh::from_triangles(pts, m.triangles().to_vec(), None, &opts)
-                    .map(|(m, _)| Shape::Mesh(Arc::new(m)))
-                    .map_err(|e| e.to_string())
+                let moved = TriMesh::from_triangles(pts, m.triangles().to_vec(), None, &opts)
+                    .map(|(m, _)| Arc::new(m))
+                    .map_err(|e| e.to_string())?;
+                let mut memo = memo();
+                memo.insert(0, (Arc::clone(m), key, Arc::clone(&moved)));
+                memo.truncate(MOVED_MESHES);
+                Ok(Shape::Mesh(moved))
             }
         }
     }

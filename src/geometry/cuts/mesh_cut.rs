@@ -46,6 +46,12 @@ pub struct MeshCut {
     pub triangles: Vec<[usize; 3]>,
 }
 
+/// Below this many triangles a mesh builds in milliseconds and is not remembered.
+const MEMO_MIN_TRIANGLES: usize = 10_000;
+/// How many large meshes are remembered.
+const MEMO_MESHES: usize = 2;
+static MEMO: std::sync::Mutex<Vec<(u64, Shape)>> = std::sync::Mutex::new(Vec::new());
+
 impl MeshCut {
     /// The repaired mesh, centred on its bounding box, with its report.
     pub fn mesh(&self) -> Result<(TriMesh, MeshReport), CutError> {
@@ -75,7 +81,44 @@ impl MeshCut {
     }
 
     /// The shape: exact planes when the mesh is convex and flat-shaded, the BVH otherwise.
+    ///
+    /// A scene's mesh is built several times (checking the file, placing the stone, every
+    /// edit in the viewer rebuilding the scene) and a large one takes seconds each time
+    /// (welding, repair, orientation), so meshes of [`MEMO_MIN_TRIANGLES`] or more are
+    /// remembered by a hash of their contents: the last [`MEMO_MESHES`] are reused.
     pub fn shape(&self) -> Result<Shape, CutError> {
+        if self.triangles.len() < MEMO_MIN_TRIANGLES {
+            return self.build_shape();
+        }
+        let key = self.content_key();
+        let memo = || {
+            MEMO.lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+        };
+        if let Some((_, shape)) = memo().iter().find(|(k, _)| *k == key) {
+            return Ok(shape.clone());
+        }
+        let shape = self.build_shape()?;
+        let mut memo = memo();
+        memo.insert(0, (key, shape.clone()));
+        memo.truncate(MEMO_MESHES);
+        Ok(shape)
+    }
+
+    /// A 64-bit hash of what the shape is built from (not the file's name or hash).
+    fn content_key(&self) -> u64 {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        self.smooth.hash(&mut h);
+        self.vertices.len().hash(&mut h);
+        for v in &self.vertices {
+            v.map(f64::to_bits).hash(&mut h);
+        }
+        self.triangles.hash(&mut h);
+        h.finish()
+    }
+
+    fn build_shape(&self) -> Result<Shape, CutError> {
         let (mesh, _) = self.mesh()?;
         // Past the facet limit a convex mesh stays a mesh: its BVH costs O(log n) a ray.
         if !mesh.is_smooth()
@@ -121,4 +164,71 @@ pub fn file_sha256(path: &std::path::Path) -> std::io::Result<String> {
         .iter()
         .map(|b| format!("{b:02x}"))
         .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DQuat;
+
+    /// A non-convex mesh of 2 × 80 × 80 triangles: a square grid wrapped into a torus.
+    fn torus() -> MeshCut {
+        let n = 80;
+        let mut vertices = Vec::new();
+        for i in 0..n {
+            for j in 0..n {
+                let (u, v) = (
+                    std::f64::consts::TAU * i as f64 / n as f64,
+                    std::f64::consts::TAU * j as f64 / n as f64,
+                );
+                let r = 3.0 + v.cos();
+                vertices.push([r * u.cos(), r * u.sin(), v.sin()]);
+            }
+        }
+        let at = |i: usize, j: usize| (i % n) * n + j % n;
+        let mut triangles = Vec::new();
+        for i in 0..n {
+            for j in 0..n {
+                triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+                triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+            }
+        }
+        MeshCut {
+            file: String::new(),
+            sha256: String::new(),
+            smooth: false,
+            vertices,
+            triangles,
+        }
+    }
+
+    #[test]
+    fn a_large_mesh_is_built_and_moved_once_for_the_same_contents_and_transform() {
+        let cut = torus();
+        let (Shape::Mesh(a), Shape::Mesh(b)) = (cut.shape().expect("a"), cut.shape().expect("b"))
+        else {
+            panic!("a torus is not convex");
+        };
+        assert!(Arc::ptr_eq(&a, &b), "built twice");
+        let rot = DQuat::from_rotation_z(0.3);
+        let place = |s: &Shape| match s.transformed(2.0, rot, DVec3::X).expect("moved") {
+            Shape::Mesh(m) => m,
+            Shape::Convex(_) => panic!("convex"),
+        };
+        let shape = Shape::Mesh(Arc::clone(&a));
+        let (p, q) = (place(&shape), place(&shape));
+        assert!(Arc::ptr_eq(&p, &q), "moved twice");
+        // Another transform, and other contents, are built afresh.
+        let other = match shape.transformed(2.0, rot, DVec3::Y).expect("moved") {
+            Shape::Mesh(m) => m,
+            Shape::Convex(_) => panic!("convex"),
+        };
+        assert!(!Arc::ptr_eq(&p, &other));
+        let mut changed = cut.clone();
+        changed.vertices[0][2] += 1e-3;
+        match changed.shape().expect("c") {
+            Shape::Mesh(c) => assert!(!Arc::ptr_eq(&a, &c)),
+            Shape::Convex(_) => panic!("convex"),
+        }
+    }
 }
