@@ -126,7 +126,7 @@ fn a_malformed_scene_names_file_line_and_key_and_writes_nothing() {
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("bad.toml:7"), "{err}");
-    assert!(err.contains("gem.material.n"), "{err}");
+    assert!(err.contains("gem.0.material.n"), "{err}");
     assert!(!out.exists());
     let o = gemscope()
         .args(["render", "scenes/tourmaline.toml", "--out"])

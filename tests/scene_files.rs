@@ -49,7 +49,7 @@ fn unknown_key_is_named_with_its_line() {
 fn wrong_type_names_the_key() {
     let e = err(&format!("{CAMERA}[[gem]]\n[gem.material]\nn = \"high\"\n"));
     assert_eq!(e.line, Some(5), "{e}");
-    assert_eq!(e.key.as_deref(), Some("gem.material.n"), "{e}");
+    assert_eq!(e.key.as_deref(), Some("gem.0.material.n"), "{e}");
 }
 
 #[test]

@@ -44,6 +44,21 @@ impl GemscopeApp {
             None => "starting…".into(),
         };
         ui.horizontal(|ui| {
+            if let Some(l) = &self.loading {
+                // First on the line: the render's figures and the seconds change width every
+                // frame, and a button that moves under the pointer cannot be clicked.
+                ui.spinner();
+                if ui.button("Cancel").clicked() {
+                    self.commands.push(super::Command::CancelLoad);
+                }
+                ui.label(format!(
+                    "opening {}: {}… {:.1} s",
+                    l.path.display(),
+                    l.stage(),
+                    l.started.elapsed().as_secs_f64()
+                ));
+                ui.separator();
+            }
             ui.label(text);
             if self.state.paused {
                 ui.separator();
@@ -56,19 +71,6 @@ impl GemscopeApp {
                         .desired_width(160.0)
                         .show_percentage(),
                 );
-            }
-            if let Some(l) = &self.loading {
-                ui.separator();
-                ui.spinner();
-                ui.label(format!(
-                    "opening {}: {}… {:.1} s",
-                    l.path.display(),
-                    l.stage(),
-                    l.started.elapsed().as_secs_f64()
-                ));
-                if ui.button("Cancel").clicked() {
-                    self.commands.push(super::Command::CancelLoad);
-                }
             }
             if let Some(m) = &self.state.message {
                 ui.separator();

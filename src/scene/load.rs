@@ -6,6 +6,7 @@ use std::path::Path;
 use super::description::{
     CameraDesc, FloorDesc, GemDesc, Instrument, LightingDesc, MaterialDesc, RenderDesc, SceneDesc,
 };
+use super::locate::{find_key_line, find_path_line, locate_span, quoted_name};
 
 pub use super::error::SceneError;
 
@@ -73,7 +74,14 @@ pub fn parse_in(
     let located = |e: toml::de::Error| {
         let message = e.message().to_string();
         let (line, key) = match e.span() {
-            Some(span) => locate_offset(source, span.start),
+            Some(span) => {
+                let (line, key) = locate_span(source, span, &message);
+                if key.is_none() {
+                    // The only place without a key: a comment line.
+                    return err(line, None, format!("in a comment: {message}"));
+                }
+                (line, key)
+            }
             None => {
                 let key = quoted_name(&message);
                 (key.as_deref().and_then(|k| find_key_line(source, k)), key)
@@ -589,125 +597,6 @@ fn lighting(p: &mut Problems, l: &LightingDesc) {
             "must be finite",
         );
     }
-}
-
-/// Line (1-based) and dotted key of the assignment that contains byte `offset`.
-fn locate_offset(source: &str, offset: usize) -> (Option<usize>, Option<String>) {
-    let mut header = String::new();
-    let mut pos = 0;
-    for (i, line) in source.split_inclusive('\n').enumerate() {
-        let t = line.trim();
-        if let Some(h) = table_header(t) {
-            header = h;
-        }
-        if offset < pos + line.len() {
-            let key = assignment_key(t).map(|k| join(&header, &k));
-            return (
-                Some(i + 1),
-                key.or_else(|| (!header.is_empty()).then(|| header.clone())),
-            );
-        }
-        pos += line.len();
-    }
-    (Some(source.lines().count().max(1)), None)
-}
-
-/// The first line that assigns `name` (the last segment of a key) or opens a table of that name.
-fn find_key_line(source: &str, name: &str) -> Option<usize> {
-    let leaf = name.rsplit('.').next().unwrap_or(name);
-    source
-        .lines()
-        .position(|l| {
-            let t = l.trim();
-            assignment_key(t).is_some_and(|k| k.rsplit('.').next() == Some(leaf))
-                || table_header(t).is_some_and(|h| h.rsplit('.').next() == Some(leaf))
-        })
-        .map(|i| i + 1)
-}
-
-/// Finds the line of a dotted path such as `gem.0.material.n`, counting `[[gem]]` entries.
-fn find_path_line(source: &str, path: &str) -> Option<usize> {
-    let want: Vec<String> = path.split('.').map(str::to_string).collect();
-    let mut header: Vec<String> = Vec::new();
-    let mut counts: std::collections::HashMap<String, usize> = Default::default();
-    let mut best = None;
-    for (i, line) in source.lines().enumerate() {
-        let t = line.trim();
-        if let Some(h) = t.strip_prefix("[[").and_then(|r| r.split("]]").next()) {
-            let name = h.trim().to_string();
-            let n = counts.entry(name.clone()).or_insert(0);
-            header = name.split('.').map(str::to_string).collect();
-            header.push(n.to_string());
-            *n += 1;
-            if want.starts_with(&header) && best.is_none_or(|(_, len)| header.len() > len) {
-                best = Some((i + 1, header.len()));
-            }
-        } else if let Some(h) = table_header(t) {
-            // A sub-table of an array entry (`[gem.material]` after `[[gem]]`).
-            let segs: Vec<String> = h.split('.').map(str::to_string).collect();
-            header = insert_indices(&segs, &counts);
-            if want.starts_with(&header) && best.is_none_or(|(_, len)| header.len() > len) {
-                best = Some((i + 1, header.len()));
-            }
-        } else if let Some(k) = assignment_key(t) {
-            let mut full = header.clone();
-            full.extend(k.split('.').map(str::to_string));
-            if full == want {
-                return Some(i + 1);
-            }
-            if want.starts_with(&full) && best.is_none_or(|(_, len)| full.len() > len) {
-                best = Some((i + 1, full.len()));
-            }
-        }
-    }
-    best.map(|(l, _)| l)
-}
-
-fn insert_indices(
-    segs: &[String],
-    counts: &std::collections::HashMap<String, usize>,
-) -> Vec<String> {
-    let mut out = Vec::new();
-    for (i, s) in segs.iter().enumerate() {
-        out.push(s.clone());
-        let prefix = segs[..=i].join(".");
-        if let Some(n) = counts.get(&prefix) {
-            out.push(n.saturating_sub(1).to_string());
-        }
-    }
-    out
-}
-
-fn table_header(line: &str) -> Option<String> {
-    let inner = line
-        .strip_prefix("[[")
-        .and_then(|r| r.split("]]").next())
-        .or_else(|| line.strip_prefix('[').and_then(|r| r.split(']').next()))?;
-    Some(inner.trim().replace([' ', '"'], ""))
-}
-
-fn assignment_key(line: &str) -> Option<String> {
-    if line.starts_with('#') || line.starts_with('[') {
-        return None;
-    }
-    let (k, _) = line.split_once('=')?;
-    let k = k.trim().replace([' ', '"'], "");
-    (!k.is_empty()).then_some(k)
-}
-
-fn join(header: &str, key: &str) -> String {
-    if header.is_empty() {
-        key.to_string()
-    } else {
-        format!("{header}.{key}")
-    }
-}
-
-/// The first name quoted with backticks in a serde message (`unknown field `x``).
-fn quoted_name(message: &str) -> Option<String> {
-    let start = message.find('`')? + 1;
-    let len = message[start..].find('`')?;
-    Some(message[start..start + len].to_string())
 }
 
 /// Where the shipped scenes are: `$GEMSCOPE_SCENES`, else `scenes/` in the working

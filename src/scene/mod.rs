@@ -8,6 +8,7 @@ pub mod formats;
 pub mod instruments;
 pub mod library;
 pub mod load;
+mod locate;
 pub mod presets;
 
 use glam::{DQuat, DVec3, EulerRot};
