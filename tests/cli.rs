@@ -415,3 +415,153 @@ fn render_and_bench_print_the_resolved_model() {
             .is_some_and(|s| s.starts_with("crystal: full o/e"))
     }));
 }
+
+/// `design` writes what a cutter can index: whole teeth of the 96 gear and angles to 0.01°;
+/// the design still closes a stone, and says how far the rounding moved its facets.
+#[test]
+fn a_written_design_is_cuttable() {
+    let dir = tempfile::tempdir().expect("tmp");
+    for scene in ["scenes/tourmaline.toml", "scenes/sapphire-oval.toml"] {
+        let out = dir.path().join("d.asc");
+        let o = gemscope()
+            .args(["design", scene, "-o"])
+            .arg(&out)
+            .output()
+            .expect("run");
+        let said = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            o.status.success(),
+            "{said}{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(said.contains("angles rounded to 0.01°"), "{said}");
+        let text = std::fs::read_to_string(&out).expect("design");
+        for line in text.lines().filter(|l| l.starts_with("a ")) {
+            let mut words = line.split_whitespace().skip(1);
+            let angle: f64 = words.next().expect("angle").parse().expect("angle");
+            assert!(
+                ((angle * 100.0).round() - angle * 100.0).abs() < 1e-9,
+                "{scene}: {line}"
+            );
+            let _distance = words.next();
+            for w in words.take_while(|w| *w != "n" && *w != "G") {
+                let index: f64 = w.parse().expect("index");
+                assert!(
+                    index.fract() == 0.0 && (0.0..96.0).contains(&index),
+                    "{scene}: index {w} in {line}"
+                );
+            }
+        }
+        let design = gemscope::geometry::gemcad::parse(&text).expect("parses");
+        assert!(
+            design.solid().is_ok(),
+            "{scene}: the cuttable design closes"
+        );
+    }
+}
+
+/// A mistyped command gets a suggestion instead of "cannot read the file"; `-o` is `--out`;
+/// `design --help` lists only what `design` uses.
+#[test]
+fn commands_suggest_and_list_only_their_own_options() {
+    let o = gemscope().arg("rendr").output().expect("run");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("did you mean `gemscope render`"),
+        "{err}"
+    );
+    let o = gemscope().args(["design", "--help"]).output().expect("run");
+    let help = String::from_utf8_lossy(&o.stdout);
+    assert!(help.contains("-o, --out"), "{help}");
+    for unused in ["--width", "--seed", "--threads"] {
+        assert!(
+            !help.contains(unused),
+            "design --help offers {unused}:\n{help}"
+        );
+    }
+    let o = gemscope().arg("--help").output().expect("run");
+    assert!(String::from_utf8_lossy(&o.stdout).contains("Examples:"));
+}
+
+/// gemscope opens its own images: a PNG's text chunk and an EXR's header attribute carry the
+/// scene, which renders the same pixels again; an image from another program is refused with
+/// what it lacks.
+#[test]
+fn its_own_png_and_exr_open_as_their_scene() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let render = |scene: &std::path::Path, out: &std::path::Path, extra: &[&str]| {
+        let o = gemscope()
+            .arg("render")
+            .arg(scene)
+            .args(["--width", "24", "--height", "24", "--spp", "2", "--quiet"])
+            .args(extra)
+            .arg("-o")
+            .arg(out)
+            .output()
+            .expect("run");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    let tourmaline = std::path::Path::new("scenes/tourmaline.toml");
+    let n = ["--set", "gem.0.material.n=1.7"];
+    let (a_png, a_exr) = (dir.path().join("a.png"), dir.path().join("a.exr"));
+    render(tourmaline, &a_png, &n);
+    render(tourmaline, &a_exr, &n);
+    let (from_png, from_exr) = (dir.path().join("b.png"), dir.path().join("c.png"));
+    render(&a_png, &from_png, &[]);
+    render(&a_exr, &from_exr, &[]);
+    let pixels = |p: &std::path::Path| image::open(p).expect("png").to_rgb8();
+    assert_eq!(pixels(&a_png), pixels(&from_png));
+    assert_eq!(pixels(&a_png), pixels(&from_exr));
+    let foreign = dir.path().join("foreign.png");
+    image::RgbImage::new(2, 2).save(&foreign).expect("save");
+    let o = gemscope()
+        .args(["render"])
+        .arg(&foreign)
+        .args(["-o"])
+        .arg(dir.path().join("x.png"))
+        .output()
+        .expect("run");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("carries no gemscope scene"),
+        "{err}"
+    );
+}
+
+/// Two shards of a sequence write the frames of one run, pixel for pixel (docs/batch.md).
+#[test]
+fn two_shards_of_a_sequence_equal_one_run() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let run = |out: &std::path::Path, shard: Option<&str>| {
+        let mut c = gemscope();
+        c.args(["sequence", "default", "--frames", "5", "--spp", "2"])
+            .args(["--width", "12", "--height", "12", "-o"])
+            .arg(out);
+        if let Some(s) = shard {
+            c.args(["--shard", s]);
+        }
+        let o = c.output().expect("run");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    let (whole, sharded) = (dir.path().join("whole"), dir.path().join("sharded"));
+    run(&whole, None);
+    run(&sharded, Some("1/2"));
+    let first: Vec<_> = std::fs::read_dir(&sharded).expect("dir").collect();
+    assert_eq!(first.len(), 2, "shard 1/2 of 5 frames is frames 0 and 1");
+    run(&sharded, Some("2/2"));
+    for k in 0..5 {
+        let name = format!("frame_{k:04}.png");
+        let a = image::open(whole.join(&name)).expect("whole").to_rgb8();
+        let b = image::open(sharded.join(&name)).expect("shard").to_rgb8();
+        assert_eq!(a, b, "{name}");
+    }
+    let o = gemscope()
+        .args([
+            "sequence", "default", "--frames", "3", "--shard", "4/4", "-o",
+        ])
+        .arg(dir.path().join("x"))
+        .output()
+        .expect("run");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("shard 4/4"), "{err}");
+}

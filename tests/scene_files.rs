@@ -134,3 +134,31 @@ fn every_shipped_design_and_mesh_opens_and_renders() {
     }
     assert!(count >= 7, "{count} files");
 }
+
+/// Every shipped scene is compiled in, so `scenes/NAME.toml` opens where no such file is
+/// (after `cargo install`); a file on disk wins.
+#[test]
+fn the_shipped_scenes_are_compiled_in() {
+    use gemscope::scene::shipped::{SCENES, builtin};
+    let mut on_disk: Vec<String> = std::fs::read_dir("scenes")
+        .expect("scenes")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".toml"))
+        .collect();
+    on_disk.sort();
+    let compiled: Vec<String> = SCENES.iter().map(|(n, _)| n.to_string()).collect();
+    assert_eq!(compiled, on_disk);
+    for (name, text) in SCENES {
+        let file = std::fs::read_to_string(format!("scenes/{name}")).expect("read");
+        assert_eq!(*text, file, "{name}");
+    }
+    let elsewhere = std::path::Path::new("/nowhere/scenes/diamond.toml");
+    assert!(builtin(elsewhere).is_some());
+    let d = gemscope::scene::load_desc(elsewhere, &[]).expect("built-in diamond");
+    assert!((d.gems[0].material.n_o - 2.41726).abs() < 1e-9);
+    assert!(
+        builtin(std::path::Path::new("scenes/diamond.toml")).is_none(),
+        "the file wins"
+    );
+    assert!(builtin(std::path::Path::new("/nowhere/other/diamond.toml")).is_none());
+}

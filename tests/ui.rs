@@ -854,3 +854,30 @@ fn files_open_in_the_background_and_can_be_cancelled() {
     let msg = h.state().state.message.clone().unwrap_or_default();
     assert!(msg.contains("cancelled"), "{msg}");
 }
+
+/// With the polarizer off and an isotropic stone, the polarization views show the stone's
+/// polarization, not zero: `auto` transports polarized light for every scene with a stone and
+/// says why in the model list the viewer shows.
+#[test]
+fn polarization_views_of_an_isotropic_stone_are_not_zero() {
+    let mut d = default_desc();
+    d.render.width = 24;
+    d.render.height = 24;
+    d.camera.polarizer_deg = None;
+    let m = &mut d.gems[0].material;
+    m.n_e = m.n_o;
+    m.alpha_e_per_mm = m.alpha_o_per_mm;
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1000.0, 1100.0))
+        .build_ui_state(
+            |ui, app: &mut GemscopeApp| app.frame(ui),
+            GemscopeApp::new_inline(d).expect("app"),
+        );
+    h.state_mut().state.view = gemscope::render::views::ViewMode::S1;
+    h.run();
+    let reasons = h.state().scene().model_reasons.join("\n");
+    assert!(reasons.contains("polarization: on (a stone"), "{reasons}");
+    let snap = h.state().latest().expect("snapshot");
+    let s1: f64 = snap.stokes.iter().map(|p| f64::from(p[1]).abs()).sum();
+    assert!(s1 > 0.0, "S1 is zero everywhere");
+}

@@ -93,7 +93,7 @@ impl GemscopeApp {
             .collapsible(false)
             .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
             .show(ctx, |ui| {
-                ui.label("A scene (.toml), a GemCad design (.asc) or a mesh (.obj); files can also be dropped on the window.");
+                ui.label("A scene (.toml), a GemCad design (.asc), a mesh (.obj) or an image gemscope saved (.png, .exr: its scene); files can also be dropped on the window.");
                 ui.horizontal(|ui| {
                     let label = ui.label("File");
                     ui.add(egui::TextEdit::singleline(&mut self.state.open_path).desired_width(260.0))
@@ -129,6 +129,7 @@ impl GemscopeApp {
                 spp: o.spp,
                 dir: PathBuf::from(o.dir.trim()),
                 png_depth,
+                shard: None,
             }
         } else {
             ExportJob::Still {

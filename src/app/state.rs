@@ -81,9 +81,7 @@ impl ViewerState {
             library: None,
             library_error: None,
             material_name: String::new(),
-            scene_files: crate::scene::load::scenes_dir()
-                .map(|d| crate::scene::load::scene_files(&d))
-                .unwrap_or_default(),
+            scene_files: crate::scene::shipped::picker_paths(),
         }
     }
 }

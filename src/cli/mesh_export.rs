@@ -67,8 +67,12 @@ pub fn shape_to_obj(shape: &Shape, header: &[String]) -> (String, ObjStats) {
 }
 
 /// `gemscope mesh SCENE --out stone.obj`: writes the first stone and says what it wrote.
-pub(super) fn mesh_cmd(args: &super::SceneArgs, out: &std::path::Path) -> anyhow::Result<()> {
-    let scene = super::scene_from_args(args)?;
+pub(super) fn mesh_cmd(args: &super::StoneArgs, out: &std::path::Path) -> anyhow::Result<()> {
+    let scene = super::scene_from_args(&super::SceneArgs {
+        scene: args.scene.clone(),
+        set: args.set.clone(),
+        ..Default::default()
+    })?;
     let gem = scene
         .gems
         .first()

@@ -14,15 +14,27 @@ use crate::scene::{Scene, load_desc};
 
 mod clean;
 pub mod compare;
+mod design;
 mod limits;
 use limits::{FRAMES_RANGE, MAX_TIME_S, SPP_RANGE, pool};
 mod mesh_export;
+mod sequence;
+mod suggest;
+
+const EXAMPLES: &str = "Examples:
+  gemscope                                        the viewer on the built-in tourmaline
+  gemscope scenes/diamond.toml                    the viewer on a scene (.toml, .asc, .obj, or a .png/.exr it saved)
+  gemscope render default -o stone.png --spp 64   a still
+  gemscope render scenes/diamond.toml -o d.exr --set gem.0.material.n=2.2
+  gemscope design scenes/sapphire-oval.toml -o oval.asc
+  gemscope bench default --clean                  seconds to a clean image";
 
 #[derive(Parser, Debug)]
 #[command(
     name = "gemscope",
     version,
-    about = "Faceted gemstones rendered with crystal optics"
+    about = "Faceted gemstones rendered with crystal optics",
+    after_help = EXAMPLES
 )]
 pub struct Cli {
     /// Scene to open in the viewer (default: the built-in tourmaline).
@@ -52,6 +64,18 @@ pub struct SceneArgs {
     pub threads: Option<usize>,
 }
 
+/// The scene of a command that renders nothing (`design`, `mesh`): only the file and its
+/// overrides.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct StoneArgs {
+    /// Scene file (TOML), GemCad design (.asc) or mesh (.obj); `default` is the built-in
+    /// tourmaline scene.
+    pub scene: PathBuf,
+    /// Override any scene key, e.g. `--set gem.0.cut.table=0.55` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Render a scene to PNG (8-bit sRGB, 16-bit with --png16) or EXR (linear float with the
@@ -60,7 +84,7 @@ pub enum Command {
         #[command(flatten)]
         scene: SceneArgs,
         /// Output file, .png or .exr.
-        #[arg(long)]
+        #[arg(long, short = 'o')]
         out: PathBuf,
         /// Samples per pixel (default: render.spp of the scene).
         #[arg(long, value_parser = clap::value_parser!(u32).range(SPP_RANGE), conflicts_with = "time")]
@@ -85,7 +109,7 @@ pub enum Command {
         #[command(flatten)]
         scene: SceneArgs,
         /// Output file (.exr keeps the Stokes channels; .png is the displayed image).
-        #[arg(long)]
+        #[arg(long, short = 'o')]
         out: PathBuf,
         /// Samples per pixel, split over the two halves.
         #[arg(long, value_parser = clap::value_parser!(u32).range(SPP_RANGE), default_value_t = 4096)]
@@ -123,11 +147,13 @@ pub enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
-    /// Write the first stone's cut as a GemCad `.asc` design (96-tooth gear), at unit width.
+    /// Write the first stone's cut as a cuttable GemCad `.asc` design: a 96-tooth gear,
+    /// every facet on a whole tooth, angles to 0.01°, at unit width.
     Design {
         #[command(flatten)]
-        scene: SceneArgs,
-        #[arg(long)]
+        scene: StoneArgs,
+        /// The design file to write (.asc).
+        #[arg(long, short = 'o')]
         out: PathBuf,
     },
     /// Render a turntable (one turn about the vertical) or a rock (±30°) as numbered PNGs
@@ -136,10 +162,15 @@ pub enum Command {
         #[command(flatten)]
         scene: SceneArgs,
         /// Folder for the frames (created if missing).
-        #[arg(long)]
+        #[arg(long, short = 'o')]
         out: PathBuf,
+        /// Frames in the whole sequence.
         #[arg(long, value_parser = clap::value_parser!(u32).range(FRAMES_RANGE), default_value_t = 36)]
         frames: u32,
+        /// Render only slice I of N (1-based) of the frames, with the pixels the whole run
+        /// gives them: spreads a sequence over machines (docs/batch.md).
+        #[arg(long, value_name = "I/N", value_parser = sequence::parse_shard)]
+        shard: Option<(u32, u32)>,
         /// Rock the stone instead of turning it.
         #[arg(long)]
         rock: bool,
@@ -153,8 +184,9 @@ pub enum Command {
     /// Write the first stone, as rendered (scene mm), as a triangulated OBJ mesh.
     Mesh {
         #[command(flatten)]
-        scene: SceneArgs,
-        #[arg(long)]
+        scene: StoneArgs,
+        /// The mesh file to write (.obj).
+        #[arg(long, short = 'o')]
         out: PathBuf,
     },
     /// Check image A against the reference B (.exr or .png, same size): RMS S-CIELAB ΔE2000,
@@ -194,10 +226,21 @@ pub enum Command {
 }
 
 pub fn main() -> ExitCode {
+    // Warnings of every crate (eframe's, wgpu's) and gemscope's own notes, unless RUST_LOG
+    // says otherwise (`RUST_LOG=debug`, `RUST_LOG=wgpu_core=info`).
+    env_logger::Builder::from_env(
+        env_logger::Env::default().default_filter_or("warn,gemscope=info"),
+    )
+    .format_timestamp(None)
+    .format_target(false)
+    .init();
     crate::io::remove_partial_files_on_interrupt();
     let cli = Cli::parse();
     let result = match cli.command {
-        None => run_viewer(cli.scene),
+        None => match cli.scene.as_deref().and_then(suggest::not_a_file) {
+            Some(e) => Err(anyhow::anyhow!(e)),
+            None => run_viewer(cli.scene),
+        },
         Some(Command::Render {
             scene,
             out,
@@ -224,15 +267,16 @@ pub fn main() -> ExitCode {
             ..
         }) => bench_cmd(&scene, spp, json, bound, split),
         Some(Command::Reference { scene, out, spp }) => reference_cmd(&scene, &out, spp),
-        Some(Command::Design { scene, out }) => design_cmd(&scene, &out),
+        Some(Command::Design { scene, out }) => design::design_cmd(&scene, &out),
         Some(Command::Sequence {
             scene,
             out,
             frames,
+            shard,
             rock,
             spp,
             png16,
-        }) => sequence_cmd(&scene, out, frames, rock, spp, png16),
+        }) => sequence::sequence_cmd(&scene, out, frames, shard, rock, spp, png16),
         Some(Command::Mesh { scene, out }) => mesh_export::mesh_cmd(&scene, &out),
         Some(Command::Compare(args)) => compare::compare_cmd(&args),
         Some(Command::Chart {
@@ -304,53 +348,6 @@ pub use crate::render::output::png_metadata;
 fn print_model(scene: &Scene) {
     for why in &scene.model_reasons {
         eprintln!("model: {why}");
-    }
-}
-
-fn sequence_cmd(
-    args: &SceneArgs,
-    dir: PathBuf,
-    frames: u32,
-    rock: bool,
-    spp: Option<u32>,
-    png16: bool,
-) -> Result<()> {
-    use crate::render::offline::{Export, ExportJob, Outcome};
-    let scene = scene_from_args(args)?;
-    print_model(&scene);
-    let job = ExportJob::Sequence {
-        desc: scene.desc.clone(),
-        motion: if rock {
-            crate::scene::instruments::Motion::Rock
-        } else {
-            crate::scene::instruments::Motion::Turntable
-        },
-        frames,
-        spp: spp.unwrap_or(scene.desc.render.spp),
-        dir: dir.clone(),
-        png_depth: if png16 {
-            output::PngDepth::Sixteen
-        } else {
-            output::PngDepth::Eight
-        },
-    };
-    let threads = args
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()));
-    let export = Export::start(job, threads).map_err(anyhow::Error::msg)?;
-    let bar = indicatif::ProgressBar::new(1000);
-    while !export.is_finished() {
-        bar.set_position((export.progress() * 1000.0) as u64);
-        std::thread::sleep(std::time::Duration::from_millis(100));
-    }
-    bar.finish_and_clear();
-    match export.wait() {
-        Outcome::Saved(paths) => {
-            println!("wrote {} frames in {}", paths.len(), dir.display());
-            Ok(())
-        }
-        Outcome::Cancelled(_) => anyhow::bail!("cancelled"),
-        Outcome::Failed(e, kept) => anyhow::bail!("{e} ({} frames were written)", kept.len()),
     }
 }
 
@@ -457,38 +454,6 @@ fn render_cmd(
             film.stats.paths.paths as f64 / elapsed / 1e6
         );
     }
-    Ok(())
-}
-
-fn design_cmd(args: &SceneArgs, out: &Path) -> Result<()> {
-    let desc = load_desc(&args.scene, &args.set)?;
-    let gem = desc
-        .gems
-        .first()
-        .ok_or_else(|| anyhow::anyhow!("{}: the scene has no stone", args.scene.display()))?;
-    let n = gem.material.lowest_index();
-    let (solid, _) = gem.cut.solid(n)?;
-    let style = toml::to_string(&gem.cut)?
-        .lines()
-        .next()
-        .unwrap_or_default()
-        .to_string();
-    let design = crate::geometry::gemcad::Design::from_solid(
-        &solid,
-        96,
-        Some(n),
-        vec![
-            format!("gemscope {style} (from {})", args.scene.display()),
-            "Generated by `gemscope design`; same licence as gemscope (MIT OR Apache-2.0).".into(),
-        ],
-    );
-    crate::io::write_atomic(out, design.to_asc().as_bytes())?;
-    println!(
-        "wrote {} ({} facets in {} tiers)",
-        out.display(),
-        solid.facet_count(),
-        design.tiers.len()
-    );
     Ok(())
 }
 

@@ -239,6 +239,20 @@ fn tier_start<'a>(toks: &mut impl Iterator<Item = &'a str>, line: usize) -> Resu
     })
 }
 
+/// How far [`Design::cuttable`] moved the facets.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Rounding {
+    /// Facets whose index was not a whole tooth.
+    pub moved_facets: usize,
+    /// The largest index change, in teeth, and as an azimuth.
+    pub teeth: f64,
+    pub azimuth_deg: f64,
+    /// The largest angle change.
+    pub angle_deg: f64,
+    /// Facets that fell onto a tooth their tier already had.
+    pub merged_facets: usize,
+}
+
 impl Design {
     /// The facet planes, in the design's own units.
     pub fn planes(&self) -> Vec<FacetPlane> {
@@ -328,6 +342,62 @@ impl Design {
             headers,
             tiers,
         }
+    }
+
+    /// The design as a cutter can index it: every facet on a whole tooth of the gear and
+    /// every angle to 0.01° (a faceting machine's resolution), with how far that moved the
+    /// facets. Tiers whose angle, distance and name agree after rounding are merged, and a
+    /// tooth a tier lists twice is kept once.
+    pub fn cuttable(&self) -> (Design, Rounding) {
+        let mut r = Rounding::default();
+        let teeth = self.gear.unsigned_abs().max(1) as f64;
+        let mut tiers: Vec<Tier> = Vec::new();
+        for t in &self.tiers {
+            let angle = (t.angle_deg * 100.0).round() / 100.0;
+            // Keep the pavilion's sign on a flat bottom (−0).
+            let angle = if t.angle_deg.is_sign_negative() {
+                -angle.abs()
+            } else {
+                angle
+            };
+            r.angle_deg = r.angle_deg.max((angle - t.angle_deg).abs());
+            let mut indices = Vec::new();
+            for &i in &t.indices {
+                let whole = i.round().rem_euclid(teeth);
+                let moved = (i - i.round()).abs();
+                if moved > 1e-9 {
+                    r.moved_facets += 1;
+                    r.teeth = r.teeth.max(moved);
+                }
+                indices.push(whole);
+            }
+            match tiers.iter_mut().find(|u| {
+                u.angle_deg.to_bits() == angle.to_bits()
+                    && u.distance == t.distance
+                    && u.name == t.name
+            }) {
+                Some(u) => u.indices.extend(indices),
+                None => tiers.push(Tier {
+                    angle_deg: angle,
+                    indices,
+                    ..t.clone()
+                }),
+            }
+        }
+        for t in &mut tiers {
+            let before = t.indices.len();
+            t.indices.sort_by(f64::total_cmp);
+            t.indices.dedup();
+            r.merged_facets += before - t.indices.len();
+        }
+        r.azimuth_deg = r.teeth * 360.0 / teeth;
+        (
+            Design {
+                tiers,
+                ..self.clone()
+            },
+            r,
+        )
     }
 
     /// Writes the design back as `.asc` text (what [`parse`] reads).

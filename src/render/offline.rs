@@ -28,6 +28,9 @@ pub enum ExportJob {
         png_depth: PngDepth,
     },
     /// `frames` PNGs `frame_0000.png`… in `dir`, the stones turned or rocked frame by frame.
+    /// With `shard = Some((i, n))` only the i-th of n contiguous slices of the frames
+    /// (1-based, see [`shard_frames`]): each frame depends on its number alone, so the slices
+    /// of n machines are the frames of one run.
     Sequence {
         desc: SceneDesc,
         motion: Motion,
@@ -35,6 +38,7 @@ pub enum ExportJob {
         spp: u32,
         dir: PathBuf,
         png_depth: PngDepth,
+        shard: Option<(u32, u32)>,
     },
 }
 
@@ -147,14 +151,19 @@ fn plan(job: &ExportJob) -> Result<Vec<(Scene, PathBuf)>, String> {
             frames,
             spp,
             dir,
+            shard,
             ..
         } => {
             if *frames == 0 || *frames > 10_000 {
                 return Err("frames must be 1 to 10000".into());
             }
+            let range = match shard {
+                Some((i, n)) => shard_frames(*frames, *i, *n)?,
+                None => 0..*frames,
+            };
             std::fs::create_dir_all(dir)
                 .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-            (0..*frames)
+            range
                 .map(|k| {
                     let mut d = sequence_frame(desc, *motion, k, *frames);
                     d.render.spp = *spp;
@@ -163,6 +172,18 @@ fn plan(job: &ExportJob) -> Result<Vec<(Scene, PathBuf)>, String> {
                 .collect()
         }
     }
+}
+
+/// The frames of shard `i` of `n` (1-based): the i-th of n contiguous slices of `0..frames`,
+/// as even as whole frames allow; together the n slices are every frame once.
+pub fn shard_frames(frames: u32, i: u32, n: u32) -> Result<std::ops::Range<u32>, String> {
+    if n == 0 || i == 0 || i > n || n > frames {
+        return Err(format!(
+            "shard {i}/{n}: need 1 ≤ I ≤ N ≤ the {frames} frames"
+        ));
+    }
+    let at = |k: u32| (u64::from(frames) * u64::from(k) / u64::from(n)) as u32;
+    Ok(at(i - 1)..at(i))
 }
 
 /// `dir/frame_0007.png`.
@@ -264,6 +285,7 @@ mod tests {
                 spp: 1,
                 dir: sub.clone(),
                 png_depth: PngDepth::Eight,
+                shard: None,
             };
             let Outcome::Saved(paths) = Export::start(job, 2).expect("start").wait() else {
                 panic!("not saved")
@@ -313,6 +335,7 @@ mod tests {
             spp: 64,
             dir: dir.path().to_path_buf(),
             png_depth: PngDepth::Eight,
+            shard: None,
         };
         let e = Export::start(job, 2).expect("start");
         let first = frame_path(dir.path(), 0);

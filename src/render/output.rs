@@ -155,6 +155,7 @@ pub fn encode_exr(
     height: u32,
     linear: &[[f32; 3]],
     stokes: Option<&[[f32; 12]]>,
+    metadata: &[(&str, String)],
 ) -> Result<Vec<u8>, OutputError> {
     use exr::prelude::*;
     let n = width as usize * height as usize;
@@ -181,9 +182,18 @@ pub fn encode_exr(
             }
         }
     }
+    // The same text as a PNG's chunks, as text attributes of the layer header (the bytes are
+    // UTF-8; OpenEXR's text attributes are byte strings).
+    let mut attributes = LayerAttributes::default();
+    for (key, value) in metadata {
+        attributes.other.insert(
+            Text::from_slice_unchecked(key.as_bytes()),
+            AttributeValue::Text(Text::from_slice_unchecked(value.as_bytes())),
+        );
+    }
     let layer = Layer::new(
         (width as usize, height as usize),
-        LayerAttributes::default(),
+        attributes,
         // Blocks in increasing order: the same image gives the same bytes (unordered, the
         // writer stores blocks as its threads finish them).
         Encoding {
@@ -197,6 +207,8 @@ pub fn encode_exr(
     Ok(cursor.into_inner())
 }
 
+pub use crate::scene::embedded::SCENE_KEY;
+
 /// The text chunks an exported PNG carries: enough to render the same image again.
 pub fn png_metadata(desc: &crate::scene::SceneDesc, spp: u32) -> Vec<(&'static str, String)> {
     vec![
@@ -205,7 +217,7 @@ pub fn png_metadata(desc: &crate::scene::SceneDesc, spp: u32) -> Vec<(&'static s
             format!("gemscope {}", env!("CARGO_PKG_VERSION")),
         ),
         ("gemscope:spp", spp.to_string()),
-        ("gemscope:scene", toml::to_string(desc).unwrap_or_default()),
+        (SCENE_KEY, toml::to_string(desc).unwrap_or_default()),
     ]
 }
 
@@ -233,7 +245,7 @@ pub fn save_image(
                 metadata,
             )?,
         },
-        "exr" => encode_exr(width, height, linear, stokes)?,
+        "exr" => encode_exr(width, height, linear, stokes, metadata)?,
         other => return Err(OutputError::Format(other.to_string())),
     };
     Ok(crate::io::write_atomic(path, &bytes)?)
@@ -500,9 +512,9 @@ mod tests {
             .map(|i| [(i % 13) as f32, (i % 7) as f32 * 0.1, 0.5])
             .collect();
         let stokes: Vec<[f32; 12]> = linear.iter().map(|p| [p[0]; 12]).collect();
-        let first = encode_exr(w, h, &linear, Some(&stokes)).unwrap();
+        let first = encode_exr(w, h, &linear, Some(&stokes), &[]).unwrap();
         for _ in 0..4 {
-            assert!(encode_exr(w, h, &linear, Some(&stokes)).unwrap() == first);
+            assert!(encode_exr(w, h, &linear, Some(&stokes), &[]).unwrap() == first);
         }
     }
 

@@ -149,7 +149,7 @@ impl RenderSession {
             .name("gemscope-session".into())
             .spawn(move || match pool {
                 Ok(pool) => coordinate(&s, &pool, &options),
-                Err(e) => eprintln!("gemscope: cannot start render threads: {e}"),
+                Err(e) => log::error!("cannot start render threads: {e}"),
             })
             .ok();
         Self {

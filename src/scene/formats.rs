@@ -1,5 +1,6 @@
 //! Opening every input format as a scene description: a scene file (`.toml`), a GemCad design
-//! (`.asc`) or an OBJ mesh (`.obj`), each of the last two shown in the built-in studio. The
+//! (`.asc`) or an OBJ mesh (`.obj`), each of the last two shown in the built-in studio, or an
+//! image gemscope wrote (`.png`, `.exr`), which carries the scene it was rendered from. The
 //! viewer and the command line open files only through [`load_desc`], so both accept the same
 //! files and report the same errors.
 
@@ -34,12 +35,20 @@ pub fn load_desc(path: &Path, overrides: &[String]) -> Result<SceneDesc, SceneEr
     if has_extension(path, "obj") {
         return scene_for_mesh(path, overrides);
     }
+    if has_extension(path, "png") || has_extension(path, "exr") {
+        // A gemscope image: the scene it was rendered from.
+        let text = super::embedded::read_embedded_scene(path).map_err(|e| file_error(path, e))?;
+        return parse(&text, &format!("{} (its scene)", path.display()), overrides);
+    }
     if path.as_os_str() == "default" {
         return parse(
             DEFAULT_SCENE_TOML,
             "scenes/tourmaline.toml (built in)",
             overrides,
         );
+    }
+    if let Some((name, text)) = super::shipped::builtin(path) {
+        return parse(text, &format!("scenes/{name} (built in)"), overrides);
     }
     load_file(path, overrides)
 }
@@ -76,7 +85,7 @@ pub fn scene_for_mesh(path: &Path, overrides: &[String]) -> Result<SceneDesc, Sc
     let (mesh, report) =
         crate::geometry::mesh::load_obj(path, &crate::geometry::ObjOptions::default())
             .map_err(|e| file_error(path, e))?;
-    eprintln!("{}: {report}", path.display());
+    log::info!("{}: {report}", path.display());
     let cut = Cut::Mesh(MeshCut {
         file: String::new(),
         sha256: String::new(),

@@ -623,16 +623,3 @@ pub fn scenes_dir() -> Option<std::path::PathBuf> {
     )));
     candidates.into_iter().find(|d| d.is_dir())
 }
-
-/// The scene files (`*.toml`) in `dir`, sorted by name; unreadable entries are skipped.
-pub fn scene_files(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
-    let mut out: Vec<_> = std::fs::read_dir(dir)
-        .into_iter()
-        .flatten()
-        .flatten()
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .collect();
-    out.sort();
-    out
-}

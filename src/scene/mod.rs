@@ -3,6 +3,7 @@
 
 mod coherence;
 pub mod description;
+pub mod embedded;
 mod error;
 pub mod formats;
 pub mod instruments;
@@ -10,6 +11,7 @@ pub mod library;
 pub mod load;
 mod locate;
 pub mod presets;
+pub mod shipped;
 
 use glam::{DQuat, DVec3, EulerRot};
 
