@@ -23,6 +23,7 @@ fn the_state_is_small_whole_and_restores_a_mesh_by_reference() {
     app.state_file = Some(state.clone());
     app.state.polarizer_angle = 30.0;
     app.save_state();
+    app.flush_state();
     let bytes = std::fs::read(&state).expect("written");
     assert!(
         (bytes.len() as u64) * 20 < obj_bytes,
@@ -62,11 +63,14 @@ fn unchanged_state_is_not_written_again() {
     let state = dir.path().join(persist::FILE);
     app.state_file = Some(state.clone());
     app.save_state();
+    app.flush_state();
     std::fs::remove_file(&state).expect("written once");
     app.save_state();
+    app.flush_state();
     assert!(!state.exists(), "written again without a change");
     app.state.loupe = true;
     app.save_state();
+    app.flush_state();
     assert!(state.exists());
 }
 

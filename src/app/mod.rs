@@ -82,6 +82,8 @@ pub struct GemscopeApp {
     /// The state text last written, and when the state was last looked at.
     saved_state: Option<String>,
     last_save: std::time::Instant,
+    /// The thread writing the state, if one is.
+    state_writer: Option<std::thread::JoinHandle<Result<(), String>>>,
     /// The window's inner size in points, as last seen.
     window_size: Option<[f32; 2]>,
     /// The window title last sent.
@@ -168,6 +170,7 @@ impl GemscopeApp {
             state_file: None,
             saved_state: None,
             last_save: std::time::Instant::now(),
+            state_writer: None,
             window_size: None,
             title: String::new(),
             loading: None,
@@ -318,7 +321,9 @@ impl eframe::App for GemscopeApp {
     }
 
     fn on_exit(&mut self) {
+        self.flush_state();
         self.save_state();
+        self.flush_state();
     }
 }
 

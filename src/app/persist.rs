@@ -45,6 +45,13 @@ pub fn read(path: &Path) -> Result<Option<Persisted>, String> {
     })
 }
 
+fn write_state(path: &Path, text: &str) -> Result<(), String> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    crate::io::write_atomic(path, text.as_bytes()).map_err(|e| e.to_string())
+}
+
 /// The state as the text [`read`] takes.
 pub fn to_text(p: &Persisted) -> String {
     toml::to_string(p).unwrap_or_default()
@@ -96,19 +103,34 @@ impl GemscopeApp {
         let Some(path) = self.state_file.clone() else {
             return;
         };
+        // A write still under way (a slow disk's fsync): try again at the next tick.
+        if self.state_writer.as_ref().is_some_and(|h| !h.is_finished()) {
+            return;
+        }
+        if let Some(h) = self.state_writer.take()
+            && let Ok(Err(e)) = h.join()
+        {
+            self.state.message = Some(format!("state not saved: {e}"));
+            self.saved_state = None;
+        }
         let text = to_text(&self.persisted());
         if self.saved_state.as_deref() == Some(text.as_str()) {
             return;
         }
-        if let Some(dir) = path.parent()
-            && let Err(e) = std::fs::create_dir_all(dir)
+        self.saved_state = Some(text.clone());
+        // Off the UI thread: an fsync under load can take hundreds of milliseconds.
+        self.state_writer = std::thread::Builder::new()
+            .name("gemscope-state".into())
+            .spawn(move || write_state(&path, &text))
+            .ok();
+    }
+
+    /// Waits for a state write under way (on exit, and in tests).
+    pub fn flush_state(&mut self) {
+        if let Some(h) = self.state_writer.take()
+            && let Ok(Err(e)) = h.join()
         {
-            self.state.message = Some(format!("state not saved: {}: {e}", dir.display()));
-            return;
-        }
-        match crate::io::write_atomic(&path, text.as_bytes()) {
-            Ok(()) => self.saved_state = Some(text),
-            Err(e) => self.state.message = Some(format!("state not saved: {e}")),
+            self.state.message = Some(format!("state not saved: {e}"));
         }
     }
 
