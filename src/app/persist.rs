@@ -34,15 +34,9 @@ pub fn read(path: &Path) -> Result<Option<Persisted>, String> {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
         Err(e) => return Err(format!("{}: {e}", path.display())),
     };
-    toml::from_str(&text).map(Some).map_err(|e| {
-        let line = e
-            .span()
-            .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
-        match line {
-            Some(l) => format!("{}:{l}: {}", path.display(), e.message()),
-            None => format!("{}: {}", path.display(), e.message()),
-        }
-    })
+    toml::from_str(&text)
+        .map(Some)
+        .map_err(|e| crate::scene::library::toml_error(path, &text, &e))
 }
 
 fn write_state(path: &Path, text: &str) -> Result<(), String> {

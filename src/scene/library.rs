@@ -41,6 +41,17 @@ pub fn config_dir() -> Option<PathBuf> {
     }
 }
 
+/// "FILE:LINE: message" for an error in a configuration file's TOML `text`.
+pub fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> String {
+    let line = e
+        .span()
+        .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
+    match line {
+        Some(l) => format!("{}:{l}: {}", path.display(), e.message()),
+        None => format!("{}: {}", path.display(), e.message()),
+    }
+}
+
 impl Library {
     /// Reads `dir/materials.toml`; a missing file is an empty library.
     pub fn load(dir: &Path) -> Result<Self, String> {
@@ -48,15 +59,7 @@ impl Library {
         let entries = match std::fs::read_to_string(&path) {
             Ok(text) => {
                 toml::from_str::<File>(&text)
-                    .map_err(|e| {
-                        let line = e
-                            .span()
-                            .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
-                        match line {
-                            Some(l) => format!("{}:{l}: {}", path.display(), e.message()),
-                            None => format!("{}: {}", path.display(), e.message()),
-                        }
-                    })?
+                    .map_err(|e| toml_error(&path, &text, &e))?
                     .materials
             }
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
