@@ -18,7 +18,7 @@ fn the_quick_chart_runs_and_auto_never_sits_on_a_visible_bias() {
         &cfg,
         "gemscope chart --quick",
         &pool,
-        |_| {},
+        |_, _| {},
     )
     .expect("chart");
     assert_eq!(report.scenes.len(), CHART_SCENES.len());

@@ -1,7 +1,7 @@
 //! The reduced stability sweep (`gemscope stability --quick`): every case where renderers
 //! break must stay finite, conserve (or never create) energy and be continuous.
 
-use gemscope::accuracy::stability::{Effort, run};
+use gemscope::accuracy::stability::{CASES, Effort, run};
 
 #[test]
 fn every_stability_case_passes() {
@@ -10,7 +10,7 @@ fn every_stability_case_passes() {
         .build()
         .expect("pool");
     let cases = run(Effort::quick(), &pool);
-    assert!(cases.len() >= 14, "{} cases", cases.len());
+    assert_eq!(cases.len(), CASES, "the progress bar's count of cases");
     let failed: Vec<String> = cases
         .iter()
         .filter(|c| !c.passed)

@@ -64,8 +64,9 @@ pub fn render_reference(
     desc: &SceneDesc,
     spp: u32,
     pool: &rayon::ThreadPool,
+    progress: &(dyn Fn(u32, u32) + Sync),
 ) -> Result<Reference, String> {
-    render_halves(&full_model(desc), spp, pool)
+    render_halves_reporting(&full_model(desc), spp, pool, progress)
 }
 
 /// Renders `desc` as it stands in two independent halves of `spp / 2` samples (different
@@ -74,6 +75,16 @@ pub fn render_halves(
     full: &SceneDesc,
     spp: u32,
     pool: &rayon::ThreadPool,
+) -> Result<Reference, String> {
+    render_halves_reporting(full, spp, pool, &|_, _| {})
+}
+
+/// [`render_halves`], calling `progress(samples done, samples in all)` after each wave.
+pub fn render_halves_reporting(
+    full: &SceneDesc,
+    spp: u32,
+    pool: &rayon::ThreadPool,
+    progress: &(dyn Fn(u32, u32) + Sync),
 ) -> Result<Reference, String> {
     let desc = full;
     let half_spp = (spp / 2).max(1);
@@ -86,7 +97,10 @@ pub fn render_halves(
         let mut film = Film::new(scene.width, scene.height);
         // Waves of up to 64 samples: nobody watches a reference refine.
         let budget = Budget::Samples(half_spp);
-        progressive::render(&scene, &mut film, budget, 64, pool, &|| false, |_| {});
+        let done = if k == 0 { 0 } else { half_spp };
+        progressive::render(&scene, &mut film, budget, 64, pool, &|| false, |f| {
+            progress(done + f.spp, 2 * half_spp);
+        });
         halves.push(pool.install(|| film.mean()));
     }
     let seconds = t.elapsed().as_secs_f64();

@@ -8,6 +8,7 @@ use std::path::PathBuf;
 use eframe::egui;
 
 use super::GemscopeApp;
+use super::dialogs::Purpose;
 use super::viewport::reset_view;
 
 /// One thing the user asked for that is more than an edit of a field of the scene.
@@ -15,8 +16,16 @@ use super::viewport::reset_view;
 pub enum Command {
     /// Show the Export window (Ctrl+S, "Export…").
     ShowExportDialog,
-    /// Show the Open window (Ctrl+O, "Open…").
-    ShowOpenDialog,
+    /// Ask for a file (Ctrl+O "Open…", Ctrl+Shift+S "Save scene…", the Export window's
+    /// "Choose…"): the desktop's dialog, or gemscope's own window where none answers.
+    AskDialog(Purpose),
+    /// Write the scene as edited to a TOML file (the Save scene dialog's answer).
+    SaveScene(PathBuf),
+    /// Back one scene edit, or forward one undone (Ctrl+Z, Ctrl+Shift+Z).
+    Undo,
+    Redo,
+    /// Hold the image on screen to compare the next ones with, or let it go.
+    ToggleComparison,
     /// Load a scene, a GemCad design or a mesh (a dropped file, the scene picker, the Open
     /// window).
     Open(PathBuf),
@@ -34,11 +43,15 @@ pub enum Command {
     SaveImage,
     /// Start an offline export of the scene as edited: a still or a sequence ("Render and
     /// save", "Render sequence").
-    StartJob { sequence: bool },
+    StartJob {
+        sequence: bool,
+    },
     /// Cancel the offline export in progress ("Cancel export").
     CancelJob,
     /// Save the first stone's material in the user's library ("Save material").
-    SaveMaterial { name: String },
+    SaveMaterial {
+        name: String,
+    },
 }
 
 impl GemscopeApp {
@@ -49,11 +62,24 @@ impl GemscopeApp {
 
     /// The keyboard shortcuts and a dropped file, as commands.
     pub(super) fn shortcuts(&mut self, ctx: &egui::Context) {
-        if ctx.input_mut(|i| i.consume_key(egui::Modifiers::COMMAND, egui::Key::S)) {
-            self.commands.push(Command::ShowExportDialog);
-        }
-        if ctx.input_mut(|i| i.consume_key(egui::Modifiers::COMMAND, egui::Key::O)) {
-            self.commands.push(Command::ShowOpenDialog);
+        let shift = egui::Modifiers::COMMAND | egui::Modifiers::SHIFT;
+        let keys = [
+            (shift, egui::Key::S, Command::AskDialog(Purpose::SaveScene)),
+            (
+                egui::Modifiers::COMMAND,
+                egui::Key::S,
+                Command::ShowExportDialog,
+            ),
+            (
+                egui::Modifiers::COMMAND,
+                egui::Key::O,
+                Command::AskDialog(Purpose::Open),
+            ),
+        ];
+        for (mods, key, command) in keys {
+            if ctx.input_mut(|i| i.consume_key(mods, key)) {
+                self.commands.push(command);
+            }
         }
         let dropped: Vec<PathBuf> = ctx.input(|i| {
             i.raw
@@ -65,33 +91,68 @@ impl GemscopeApp {
         if let Some(path) = dropped.into_iter().next() {
             self.commands.push(Command::Open(path));
         }
-        // Single-key shortcuts only while no text field has the keyboard.
-        if !ctx.egui_wants_keyboard_input() {
-            if ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::R)) {
-                self.commands.push(Command::ResetView);
-            }
-            if ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::P)) {
-                self.commands.push(Command::TogglePolarizer);
-            }
-            if ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::Space)) {
-                self.commands.push(Command::TogglePause);
+        // While a text field has the keyboard, its keys are its own (letters, and its own
+        // undo on Ctrl+Z).
+        if ctx.egui_wants_keyboard_input() {
+            return;
+        }
+        let keys = [
+            (shift, egui::Key::Z, Command::Redo),
+            (egui::Modifiers::COMMAND, egui::Key::Y, Command::Redo),
+            (egui::Modifiers::COMMAND, egui::Key::Z, Command::Undo),
+            (egui::Modifiers::NONE, egui::Key::R, Command::ResetView),
+            (
+                egui::Modifiers::NONE,
+                egui::Key::P,
+                Command::TogglePolarizer,
+            ),
+            (
+                egui::Modifiers::NONE,
+                egui::Key::Space,
+                Command::TogglePause,
+            ),
+        ];
+        for (mods, key, command) in keys {
+            if ctx.input_mut(|i| i.consume_key(mods, key)) {
+                self.commands.push(command);
             }
         }
     }
 
     /// Applies the queued commands in order; `changed` is set when the scene as edited needs a
     /// restart at the end of the frame.
-    pub(super) fn run_commands(&mut self, changed: &mut bool) {
+    pub(super) fn run_commands(&mut self, ctx: &egui::Context, changed: &mut bool) {
         for command in std::mem::take(&mut self.commands) {
-            self.apply(command, changed);
+            self.apply(ctx, command, changed);
         }
     }
 
     /// Carries out one command.
-    fn apply(&mut self, command: Command, changed: &mut bool) {
+    fn apply(&mut self, ctx: &egui::Context, command: Command, changed: &mut bool) {
         match command {
             Command::ShowExportDialog => self.state.export_dialog_shown = true,
-            Command::ShowOpenDialog => self.state.open_dialog_shown = true,
+            Command::AskDialog(purpose) => self.ask(purpose),
+            Command::SaveScene(path) => {
+                self.state.message = Some(match self.save_scene(&path) {
+                    Ok(()) => format!("saved the scene to {}", path.display()),
+                    Err(e) => format!("scene not saved: {e}"),
+                });
+            }
+            Command::Undo | Command::Redo => {
+                let h = &mut self.history;
+                let moved = if command == Command::Undo {
+                    h.undo(&mut self.state.desc)
+                } else {
+                    h.redo(&mut self.state.desc)
+                };
+                if moved {
+                    self.state.cut_edit = super::CutEdit::default();
+                    self.restart();
+                }
+                // The restored scene is rendered; it is not a new edit.
+                *changed = false;
+            }
+            Command::ToggleComparison => self.toggle_comparison(ctx),
             Command::Open(path) => {
                 self.open(&path);
                 // The opened scene is rendered afresh (or the previous one stays as it was).

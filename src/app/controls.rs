@@ -2,7 +2,7 @@
 
 use eframe::egui;
 
-use crate::render::output;
+use crate::optics::absorption::{alpha_for_transmittance, transmittance};
 use crate::render::views::ViewMode;
 use crate::scene::SceneDesc;
 use crate::scene::description::{
@@ -11,6 +11,8 @@ use crate::scene::description::{
 };
 use crate::scene::library::Library;
 
+use super::dialogs::Purpose;
+use super::screen::RENDER_SCALES;
 use super::{Command, ViewerState, cut_panel};
 
 /// Sliders; true if a parameter that affects the render changed. The buttons push commands.
@@ -19,12 +21,13 @@ pub(super) fn show(
     state: &mut ViewerState,
     reasons: &[String],
     commands: &mut Vec<Command>,
+    undo_redo: [bool; 2],
 ) -> bool {
-    header(ui, state, commands);
+    header(ui, state, commands, undo_redo);
     ui.separator();
     let mut changed = stone(ui, state, commands);
     ui.separator();
-    changed |= polarizer_and_view(ui, state);
+    changed |= polarizer_and_view(ui, state, commands);
     ui.separator();
     changed |= instruments(ui, state);
     ui.separator();
@@ -35,8 +38,34 @@ pub(super) fn show(
 }
 
 /// The title, the buttons that act on the whole viewer, and the scene picker.
-fn header(ui: &mut egui::Ui, state: &ViewerState, commands: &mut Vec<Command>) {
+fn header(
+    ui: &mut egui::Ui,
+    state: &ViewerState,
+    commands: &mut Vec<Command>,
+    [can_undo, can_redo]: [bool; 2],
+) {
     ui.heading("gemscope");
+    ui.horizontal(|ui| {
+        for (label, key, can, command) in [
+            ("Undo", "Ctrl+Z", can_undo, Command::Undo),
+            ("Redo", "Ctrl+Shift+Z", can_redo, Command::Redo),
+        ] {
+            if ui
+                .add_enabled(can, egui::Button::new(label))
+                .on_hover_text(key)
+                .clicked()
+            {
+                commands.push(command);
+            }
+        }
+        if ui
+            .button("Save scene…")
+            .on_hover_text("Ctrl+Shift+S: the scene as edited, as TOML")
+            .clicked()
+        {
+            commands.push(Command::AskDialog(Purpose::SaveScene));
+        }
+    });
     ui.horizontal(|ui| {
         if ui.button("Export…").on_hover_text("Ctrl+S").clicked() {
             commands.push(Command::ShowExportDialog);
@@ -49,7 +78,7 @@ fn header(ui: &mut egui::Ui, state: &ViewerState, commands: &mut Vec<Command>) {
             .on_hover_text("Ctrl+O, or drop a file")
             .clicked()
         {
-            commands.push(Command::ShowOpenDialog);
+            commands.push(Command::AskDialog(Purpose::Open));
         }
         if ui
             .button("Defaults")
@@ -98,7 +127,7 @@ fn stone(ui: &mut egui::Ui, state: &mut ViewerState, commands: &mut Vec<Command>
         &mut state.material_name,
         commands,
     );
-    changed |= indices_and_absorption(ui, &mut gem.material);
+    changed |= indices_and_absorption(ui, &mut gem.material, &mut state.colour_path_mm);
     changed |= optic_axis(ui, &mut gem.material);
     changed |= ui
         .add(slider(&mut gem.size_mm, 1.0..=40.0, "Size (mm)").logarithmic(true))
@@ -165,8 +194,9 @@ fn saved_materials(
     }
 }
 
-/// The refractive indices and the absorption of the o and e rays, with their colours.
-fn indices_and_absorption(ui: &mut egui::Ui, m: &mut MaterialDesc) -> bool {
+/// The refractive indices and the absorption of the o and e rays, with the colour a path of
+/// `path_mm` has for each: pick a colour and α follows per channel (α = −ln c / d).
+fn indices_and_absorption(ui: &mut egui::Ui, m: &mut MaterialDesc, path_mm: &mut f64) -> bool {
     let mut changed = false;
     changed |= ui
         .add(slider(&mut m.n_o, 1.0..=3.0, "n_o").max_decimals(4))
@@ -174,6 +204,8 @@ fn indices_and_absorption(ui: &mut egui::Ui, m: &mut MaterialDesc) -> bool {
     changed |= ui
         .add(slider(&mut m.n_e, 1.0..=3.0, "n_e").max_decimals(4))
         .changed();
+    ui.add(slider(path_mm, 0.5..=50.0, "Colour path (mm)").logarithmic(true))
+        .on_hover_text("The path length the colour buttons below show and set (display only)");
     for (label, alpha) in [
         ("α_o", &mut m.alpha_o_per_mm),
         ("α_e", &mut m.alpha_e_per_mm),
@@ -181,15 +213,44 @@ fn indices_and_absorption(ui: &mut egui::Ui, m: &mut MaterialDesc) -> bool {
         for (i, ch) in ["R", "G", "B"].iter().enumerate() {
             changed |= ui
                 .add(
-                    slider(&mut alpha[i], 0.0..=20.0, &format!("{label} {ch} (1/mm)"))
+                    slider(&mut alpha[i], ALPHA_RANGE, &format!("{label} {ch} (1/mm)"))
                         .logarithmic(true)
                         .smallest_positive(1e-3),
                 )
                 .changed();
         }
-        swatch(ui, &format!("{label}: 5 mm path"), alpha);
+        changed |= colour_button(ui, label, alpha, *path_mm);
     }
     changed
+}
+
+/// The absorption sliders' range (1/mm).
+const ALPHA_RANGE: std::ops::RangeInclusive<f64> = 0.0..=20.0;
+
+/// The colour a path of `path_mm` has for one absorption triple, as a colour picker; true if
+/// a colour was picked (α then follows it).
+fn colour_button(ui: &mut egui::Ui, label: &str, alpha: &mut [f64; 3], path_mm: f64) -> bool {
+    let mut c = alpha.map(|a| transmittance(a, path_mm) as f32);
+    ui.horizontal(|ui| {
+        let r = egui::color_picker::color_edit_button_rgb(ui, &mut c).on_hover_text(
+            "The colour seen through this path (linear sRGB); pick one and α follows per channel",
+        );
+        ui.small(format!("{label}: colour of a {path_mm:.3} mm path"));
+        if r.changed() {
+            *alpha = alpha_from_colour(c, path_mm);
+        }
+        r.changed()
+    })
+    .inner
+}
+
+/// α per channel for the colour `c` (linear, 0–1) of a path of `path_mm`, within the sliders'
+/// range (a black channel takes the range's top).
+pub fn alpha_from_colour(c: [f32; 3], path_mm: f64) -> [f64; 3] {
+    c.map(|v| {
+        alpha_for_transmittance(f64::from(v), path_mm)
+            .clamp(*ALPHA_RANGE.start(), *ALPHA_RANGE.end())
+    })
 }
 
 /// The direction of the optic axis in the stone.
@@ -209,7 +270,11 @@ fn optic_axis(ui: &mut egui::Ui, m: &mut MaterialDesc) -> bool {
 }
 
 /// The polarizer in front of the lens, and the view of the Stokes film.
-fn polarizer_and_view(ui: &mut egui::Ui, state: &mut ViewerState) -> bool {
+fn polarizer_and_view(
+    ui: &mut egui::Ui,
+    state: &mut ViewerState,
+    commands: &mut Vec<Command>,
+) -> bool {
     let mut changed = false;
     let d = &mut state.desc;
     ui.label("Polarizer (display only: turning it never restarts)");
@@ -238,6 +303,24 @@ fn polarizer_and_view(ui: &mut egui::Ui, state: &mut ViewerState) -> bool {
             "An edge-aware filter guided by facets and the printed floor; it fades out as \
              samples accumulate. Exports and the pixel probe stay raw.",
         );
+    let hold = if state.comparing {
+        "Release the held image"
+    } else {
+        "Hold for before/after"
+    };
+    if ui
+        .button(hold)
+        .on_hover_text(
+            "Keeps this image on the left of a divider you can drag; changes show on the right",
+        )
+        .clicked()
+    {
+        commands.push(Command::ToggleComparison);
+    }
+    if state.fit_window {
+        let scales: Vec<(f32, &str)> = RENDER_SCALES.to_vec();
+        changed |= combo(ui, "Render scale", &mut state.render_scale, &scales);
+    }
     changed
 }
 
@@ -477,13 +560,17 @@ pub(super) fn combo<T: PartialEq + Copy>(
     changed
 }
 
-/// The colour a path of 5 mm through the stone would have, for one absorption triple.
-fn swatch(ui: &mut egui::Ui, label: &str, alpha_per_mm: &[f64; 3]) {
-    let px = output::to_srgb8(&[alpha_per_mm.map(|a| (-5.0 * a).exp() as f32)], 0.0);
-    ui.horizontal(|ui| {
-        let (rect, _) = ui.allocate_exact_size(egui::vec2(28.0, 14.0), egui::Sense::hover());
-        ui.painter()
-            .rect_filled(rect, 2.0, egui::Color32::from_rgb(px[0], px[1], px[2]));
-        ui.small(label);
-    });
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_picked_colour_sets_alpha_per_channel() {
+        let a = alpha_from_colour([1.0, 0.5, 0.0], 5.0);
+        assert_eq!(a[0], 0.0);
+        assert!((a[1] - 2f64.ln() / 5.0).abs() < 1e-7, "{a:?}");
+        assert_eq!(a[2], 20.0, "black is the top of the range");
+        let back = a.map(|x| transmittance(x, 5.0));
+        assert!((back[1] - 0.5).abs() < 1e-7);
+    }
 }

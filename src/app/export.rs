@@ -1,17 +1,17 @@
-//! Saving and opening files: the Export and Open windows, and offline exports in the
-//! background.
+//! Saving and opening files: images, scenes, offline exports in the background, the dialogs'
+//! answers and the opened file's reloads.
 
 use std::path::PathBuf;
 
 use eframe::egui;
 
+use super::dialogs::{self, Answer, Purpose};
+use super::history::History;
+use super::loading::Loading;
+use super::watch::Watch;
+use super::{Command, CutEdit, GemscopeApp};
 use crate::render::offline::{Export, ExportJob, Outcome};
 use crate::render::output;
-use crate::scene::instruments::Motion;
-
-use super::controls::combo;
-use super::loading::Loading;
-use super::{Command, CutEdit, GemscopeApp};
 
 impl GemscopeApp {
     /// Saves the image on screen (PNG with the display exposure, or linear EXR).
@@ -42,7 +42,114 @@ impl GemscopeApp {
         if let Some(old) = &self.loading {
             old.cancel();
         }
-        self.loading = Some(Loading::start(path, self.repaint.clone()));
+        self.loading = Some(Loading::start(
+            path,
+            self.repaint.clone(),
+            self.state.shown_box(),
+        ));
+        self.reloading = false;
+    }
+
+    /// Writes the scene as edited to `path` as TOML; the viewer then calls it its file.
+    pub fn save_scene(&mut self, path: &std::path::Path) -> Result<(), String> {
+        match path.extension() {
+            Some(e) if e.eq_ignore_ascii_case("toml") => {}
+            _ => {
+                return Err(format!(
+                    "{}: a scene is saved as a .toml file",
+                    path.display()
+                ));
+            }
+        }
+        let text = toml::to_string(&self.state.desc).map_err(|e| e.to_string())?;
+        let text = format!(
+            "# A gemscope scene (`gemscope {}` opens it).\n{text}",
+            path.display()
+        );
+        crate::io::write_atomic(path, text.as_bytes()).map_err(|e| e.to_string())?;
+        self.state.source = Some(path.to_path_buf());
+        self.watch = Watch::scene(path);
+        Ok(())
+    }
+
+    /// Asks for a file for `purpose`: the desktop's dialog, or gemscope's own window where
+    /// there is none (or one is already on screen).
+    pub(super) fn ask(&mut self, purpose: Purpose) {
+        if !self.state.native_dialogs || self.dialog.is_some() {
+            self.show_own_window(purpose);
+            return;
+        }
+        let start = match purpose {
+            Purpose::Open => self.state.source.clone(),
+            Purpose::SaveScene => Some(self.scene_file_suggestion()),
+            Purpose::ExportPath => Some(PathBuf::from(self.state.export_path.trim())),
+        };
+        let start = start.map(|p| std::path::absolute(&p).unwrap_or(p));
+        self.dialog = Some(dialogs::ask(purpose, start, self.repaint.clone()));
+    }
+
+    fn show_own_window(&mut self, purpose: Purpose) {
+        match purpose {
+            Purpose::Open => self.state.open_dialog_shown = true,
+            Purpose::SaveScene => {
+                if self.state.save_scene_path.is_empty() {
+                    self.state.save_scene_path = self.scene_file_suggestion().display().to_string();
+                }
+                self.state.save_scene_dialog_shown = true;
+            }
+            // The Export window's own field is the fallback.
+            Purpose::ExportPath => self.state.export_dialog_shown = true,
+        }
+    }
+
+    /// The opened scene file, or `scene.toml` beside what was opened.
+    fn scene_file_suggestion(&self) -> PathBuf {
+        match &self.state.source {
+            Some(p) if p.extension().is_some_and(|e| e == "toml") => p.clone(),
+            Some(p) => p.with_extension("toml"),
+            None => PathBuf::from("scene.toml"),
+        }
+    }
+
+    /// Takes a dialog's answer.
+    pub(super) fn poll_dialog(&mut self) {
+        let Some(answer) = self.dialog.as_ref().and_then(dialogs::poll) else {
+            return;
+        };
+        let Some(asked) = self.dialog.take() else {
+            return;
+        };
+        match (answer, asked.purpose) {
+            (Answer::Chosen(p), Purpose::Open) => self.commands.push(Command::Open(p)),
+            (Answer::Chosen(p), Purpose::SaveScene) => {
+                self.commands.push(Command::SaveScene(p));
+            }
+            (Answer::Chosen(p), Purpose::ExportPath) => {
+                self.state.export_path = p.display().to_string();
+            }
+            (Answer::Cancelled, _) => {}
+            (Answer::Unavailable, purpose) => {
+                self.state.native_dialogs = false;
+                self.state.message = Some(
+                    "no file dialog answered (no XDG desktop portal or zenity): using gemscope's own"
+                        .into(),
+                );
+                self.show_own_window(purpose);
+            }
+        }
+    }
+
+    /// Reloads the opened file when it has changed on disk (see [`super::watch`]).
+    pub(super) fn poll_watch(&mut self) {
+        if self.loading.is_some() {
+            return;
+        }
+        let Some(w) = &mut self.watch else { return };
+        if w.changed() {
+            let path = w.path.clone();
+            self.open(&path);
+            self.reloading = true;
+        }
     }
 
     /// Takes a finished load: the new scene replaces the current one, or, on failure, the
@@ -58,6 +165,7 @@ impl GemscopeApp {
         };
         let path = loading.path.clone();
         self.loading = None;
+        let reload = std::mem::take(&mut self.reloading);
         match result {
             Ok((desc, scene)) => {
                 if let Some(a) = desc.camera.polarizer_deg {
@@ -68,10 +176,25 @@ impl GemscopeApp {
                 self.state.source = Some(path.clone());
                 self.state.cut_edit = CutEdit::default();
                 self.adopt(scene);
-                self.state.message = Some(format!("opened {}", path.display()));
+                if reload {
+                    // One undo step back to the scene before the file changed.
+                    self.history.touched(f64::NEG_INFINITY);
+                    self.state.message =
+                        Some(format!("reloaded {} (changed on disk)", path.display()));
+                } else {
+                    self.history = History::new(&self.state.desc);
+                    self.watch = Watch::scene(&path);
+                    self.state.message = Some(format!("opened {}", path.display()));
+                }
             }
             Err(e) if e == super::loading::CANCELLED => {
                 self.state.message = Some(format!("{} not opened (cancelled)", path.display()));
+            }
+            Err(e) if reload => {
+                self.state.message = Some(format!(
+                    "{} changed but does not load (the scene stays as it was): {e:#}",
+                    path.display()
+                ));
             }
             Err(e) => self.state.message = Some(format!("cannot open {}: {e:#}", path.display())),
         }
@@ -83,31 +206,6 @@ impl GemscopeApp {
             l.wait();
         }
         self.poll_loading(ctx);
-    }
-
-    pub(super) fn open_window(&mut self, ctx: &egui::Context) {
-        let mut open = true;
-        let mut go = false;
-        egui::Window::new("Open")
-            .open(&mut open)
-            .collapsible(false)
-            .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
-            .show(ctx, |ui| {
-                ui.label("A scene (.toml), a GemCad design (.asc), a mesh (.obj) or an image gemscope saved (.png, .exr: its scene); files can also be dropped on the window.");
-                ui.horizontal(|ui| {
-                    let label = ui.label("File");
-                    ui.add(egui::TextEdit::singleline(&mut self.state.open_path).desired_width(260.0))
-                        .labelled_by(label.id);
-                });
-                go = ui.button("Open").clicked();
-            });
-        if go {
-            let path = PathBuf::from(self.state.open_path.trim());
-            self.commands.push(Command::Open(path));
-            self.state.open_dialog_shown = false;
-        } else if !open {
-            self.state.open_dialog_shown = false;
-        }
     }
 
     /// Starts an offline export of the scene as edited (at most one at a time).
@@ -179,103 +277,6 @@ impl GemscopeApp {
                 }
                 Outcome::Failed(e, _) => format!("export failed: {e}"),
             });
-        }
-    }
-
-    pub(super) fn export_window(&mut self, ctx: &egui::Context) {
-        let mut open = true;
-        let mut save = false;
-        let mut start: Option<bool> = None;
-        let mut cancel = false;
-        egui::Window::new("Export")
-            .open(&mut open)
-            .collapsible(false)
-            .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
-            .show(ctx, |ui| {
-                ui.label(
-                    ".png: sRGB with the scene in a text chunk; .exr: linear float with S0–S3",
-                );
-                ui.checkbox(&mut self.state.export_16bit, "16 bits per channel (PNG)");
-                ui.horizontal(|ui| {
-                    let label = ui.label("File");
-                    ui.add(
-                        egui::TextEdit::singleline(&mut self.state.export_path)
-                            .desired_width(260.0),
-                    )
-                    .labelled_by(label.id);
-                });
-                save = ui
-                    .button("Save")
-                    .on_hover_text("The image on screen")
-                    .clicked();
-                ui.separator();
-                let o = &mut self.state.offline;
-                ui.label("Render offline at a chosen size (to the file above)");
-                ui.horizontal(|ui| {
-                    for (label, v, max) in [
-                        ("Width (px)", &mut o.width, 16384),
-                        ("Height (px)", &mut o.height, 16384),
-                    ] {
-                        let l = ui.label(label);
-                        ui.add(egui::DragValue::new(v).range(1..=max))
-                            .labelled_by(l.id);
-                    }
-                });
-                ui.horizontal(|ui| {
-                    let l = ui.label("Samples per pixel");
-                    ui.add(egui::DragValue::new(&mut o.spp).range(1..=1_000_000))
-                        .labelled_by(l.id);
-                });
-                let running = self.job.is_some();
-                if ui
-                    .add_enabled(!running, egui::Button::new("Render and save"))
-                    .clicked()
-                {
-                    start = Some(false);
-                }
-                ui.separator();
-                ui.label("Sequence: numbered PNGs (frame_0000.png…) at the size above");
-                combo(
-                    ui,
-                    "Motion",
-                    &mut o.motion,
-                    &[
-                        (Motion::Turntable, "turntable (one turn)"),
-                        (Motion::Rock, "rock (±30°)"),
-                    ],
-                );
-                ui.horizontal(|ui| {
-                    let l = ui.label("Frames");
-                    ui.add(egui::DragValue::new(&mut o.frames).range(1..=10_000))
-                        .labelled_by(l.id);
-                    let l = ui.label("Folder");
-                    ui.add(egui::TextEdit::singleline(&mut o.dir).desired_width(160.0))
-                        .labelled_by(l.id);
-                });
-                if ui
-                    .add_enabled(!running, egui::Button::new("Render sequence"))
-                    .clicked()
-                {
-                    start = Some(true);
-                }
-                if let Some(job) = &self.job {
-                    ui.add(egui::ProgressBar::new(job.progress()).show_percentage());
-                    if ui.button("Cancel export").clicked() {
-                        cancel = true;
-                    }
-                }
-            });
-        if cancel {
-            self.commands.push(Command::CancelJob);
-        }
-        if let Some(sequence) = start {
-            self.commands.push(Command::StartJob { sequence });
-        }
-        if save {
-            self.commands.push(Command::SaveImage);
-            self.state.export_dialog_shown = false;
-        } else if !open {
-            self.state.export_dialog_shown = false;
         }
     }
 }

@@ -32,8 +32,13 @@ const BUILDING: u8 = 1;
 const DONE: u8 = 2;
 
 impl Loading {
-    /// Starts reading `path`; `done` is called from the loading thread when it has finished.
-    pub fn start(path: &Path, done: Option<Arc<dyn Fn() + Send + Sync>>) -> Self {
+    /// Starts reading `path`, to be rendered to fill `shown_box` ([`super::screen`]); `done`
+    /// is called from the loading thread when it has finished.
+    pub fn start(
+        path: &Path,
+        done: Option<Arc<dyn Fn() + Send + Sync>>,
+        shown_box: Option<[f32; 2]>,
+    ) -> Self {
         let stage = Arc::new(AtomicU8::new(READING));
         let cancel = Arc::new(AtomicBool::new(false));
         let result = Arc::new(Mutex::new(None));
@@ -46,7 +51,7 @@ impl Loading {
         let thread = std::thread::Builder::new()
             .name("gemscope-open".into())
             .spawn(move || {
-                let loaded = load(&p, &s, &c);
+                let loaded = load(&p, &s, &c, shown_box);
                 s.store(DONE, Ordering::SeqCst);
                 *super::lock_ignoring_poison(&r) = Some(loaded);
                 if let Some(done) = done {
@@ -99,7 +104,7 @@ impl Loading {
     }
 }
 
-fn load(path: &Path, stage: &AtomicU8, cancel: &AtomicBool) -> Loaded {
+fn load(path: &Path, stage: &AtomicU8, cancel: &AtomicBool, shown_box: Option<[f32; 2]>) -> Loaded {
     let cancelled = || Err(CANCELLED.to_string());
     let mut desc = load_desc(path, &[]).map_err(|e| e.to_string())?;
     // As the viewer shows it (a polariscope's analyzer in the description), so that the
@@ -109,7 +114,7 @@ fn load(path: &Path, stage: &AtomicU8, cancel: &AtomicBool) -> Loaded {
         return cancelled();
     }
     stage.store(BUILDING, Ordering::SeqCst);
-    let scene = Scene::build(&desc)?;
+    let scene = Scene::build(&super::screen::screen_desc(&desc, shown_box))?;
     if cancel.load(Ordering::SeqCst) {
         return cancelled();
     }

@@ -78,7 +78,7 @@ impl GemscopeApp {
         });
         if stale {
             let desc = crate::scene::instruments::loupe(
-                &self.state.desc,
+                &self.state.shown_desc(),
                 pixel.0 as f64 + 0.5,
                 pixel.1 as f64 + 0.5,
                 self.state.loupe_zoom,

@@ -19,15 +19,20 @@ use crate::scene::{Scene, SceneDesc};
 mod command;
 mod controls;
 mod cut_panel;
+pub mod dialogs;
 mod export;
+pub mod history;
 mod loading;
 mod loupe;
 pub mod persist;
+pub mod screen;
 mod smoke;
 mod soak;
 mod state;
 mod status;
 mod viewport;
+pub mod watch;
+mod windows;
 
 pub use command::Command;
 pub use cut_panel::CutEdit;
@@ -88,8 +93,17 @@ pub struct GemscopeApp {
     window_size: Option<[f32; 2]>,
     /// The window title last sent.
     title: String,
-    /// A file being opened in the background.
+    /// A file being opened in the background, and whether it is the opened file reloading.
     pub loading: Option<loading::Loading>,
+    reloading: bool,
+    /// Scene edits to undo and redo.
+    pub history: history::History,
+    /// The opened file, reloaded when it changes.
+    pub watch: Option<watch::Watch>,
+    /// A desktop file dialog on screen.
+    dialog: Option<dialogs::Asked>,
+    /// The image held for a before/after comparison.
+    before: Option<egui::TextureHandle>,
 }
 
 impl GemscopeApp {
@@ -109,6 +123,8 @@ impl GemscopeApp {
         );
         let mut app = Self::with_renderer(desc, source, Renderer::Live(session), scene);
         app.repaint = Some(repaint);
+        app.state.fit_window = true;
+        app.state.native_dialogs = std::env::var_os("GEMSCOPE_NO_NATIVE_DIALOGS").is_none();
         if let Some(dir) = crate::scene::library::config_dir() {
             app.use_library(&dir);
         }
@@ -149,6 +165,8 @@ impl GemscopeApp {
         renderer: Renderer,
         scene: Arc<Scene>,
     ) -> Self {
+        let watch = source.as_deref().and_then(watch::Watch::scene);
+        let history = history::History::new(&desc);
         Self {
             state: ViewerState::new(desc, source),
             renderer,
@@ -174,6 +192,11 @@ impl GemscopeApp {
             window_size: None,
             title: String::new(),
             loading: None,
+            reloading: false,
+            history,
+            watch,
+            dialog: None,
+            before: None,
         }
     }
 
@@ -198,7 +221,7 @@ impl GemscopeApp {
     /// Rebuilds the scene from the edited description and restarts rendering. An invalid
     /// combination (which the sliders' ranges should prevent) keeps the previous image.
     pub fn restart(&mut self) {
-        match Scene::build(&self.state.desc) {
+        match Scene::build(&self.state.shown_desc()) {
             Ok(scene) => {
                 self.adopt(scene);
                 self.state.message = None;
@@ -229,7 +252,8 @@ impl GemscopeApp {
         let ctx = ui.ctx().clone();
         let mut changed = false;
         self.shortcuts(&ctx);
-        self.run_commands(&mut changed);
+        self.poll_dialog();
+        self.run_commands(&ctx, &mut changed);
         if let Renderer::Live(s) = &self.renderer {
             let minimized = ctx.input(|i| i.viewport().minimized.unwrap_or(false));
             s.set_paused(minimized || self.state.paused || self.loupe_active || self.job.is_some());
@@ -244,27 +268,44 @@ impl GemscopeApp {
                         &mut self.state,
                         &self.scene.model_reasons,
                         &mut self.commands,
+                        [self.history.can_undo(), self.history.can_redo()],
                     )
                 })
             });
-        self.run_commands(&mut changed);
+        self.run_commands(&ctx, &mut changed);
         egui::Panel::bottom("status").show(ui, |ui| self.status_line(ui));
+        // A new size of the image restarts it too; as an edit it is no undo step (the
+        // scene is unchanged).
         egui::CentralPanel::default().show(ui, |ui| changed |= self.viewport(ui));
-        if self.state.export_dialog_shown {
-            self.export_window(&ctx);
+        self.file_windows(&ctx);
+        self.run_commands(&ctx, &mut changed);
+        let now = ctx.input(|i| i.time);
+        if changed {
+            self.history.touched(now);
         }
-        self.run_commands(&mut changed);
-        self.poll_job(&ctx);
-        if self.state.open_dialog_shown {
-            self.open_window(&ctx);
-        }
-        self.run_commands(&mut changed);
         if changed {
             self.restart();
         }
+        self.history
+            .settle(&self.state.desc, now, ctx.input(|i| i.pointer.any_down()));
         self.poll_loading(&ctx);
+        self.poll_watch();
         self.smoke_step(&ctx);
         self.window_chrome(&ctx);
+    }
+
+    /// The Export, Open and Save scene windows that are on screen, and the export under way.
+    fn file_windows(&mut self, ctx: &egui::Context) {
+        if self.state.export_dialog_shown {
+            self.export_window(ctx);
+        }
+        self.poll_job(ctx);
+        if self.state.open_dialog_shown {
+            self.open_window(ctx);
+        }
+        if self.state.save_scene_dialog_shown {
+            self.save_scene_window(ctx);
+        }
     }
 
     /// Keeps the title naming the opened file, notes the window's size, and saves the state

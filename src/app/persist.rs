@@ -67,10 +67,17 @@ pub struct Persisted {
     /// The window's inner size in points.
     #[serde(default)]
     pub window_size: Option<[f32; 2]>,
+    /// One of [`super::screen::RENDER_SCALES`].
+    #[serde(default = "default_render_scale")]
+    pub render_scale: f32,
 }
 
 fn default_loupe_zoom() -> f64 {
     4.0
+}
+
+fn default_render_scale() -> f32 {
+    1.0
 }
 
 impl GemscopeApp {
@@ -88,6 +95,7 @@ impl GemscopeApp {
             loupe: self.state.loupe,
             loupe_zoom: self.state.loupe_zoom,
             window_size: self.window_size,
+            render_scale: self.state.render_scale,
         }
     }
 
@@ -136,6 +144,12 @@ impl GemscopeApp {
         if (2.0..=16.0).contains(&p.loupe_zoom) {
             self.state.loupe_zoom = p.loupe_zoom;
         }
+        if super::screen::RENDER_SCALES
+            .iter()
+            .any(|(s, _)| *s == p.render_scale)
+        {
+            self.state.render_scale = p.render_scale;
+        }
     }
 
     /// Back to the built-in default scene and display settings.
@@ -149,6 +163,10 @@ impl GemscopeApp {
         self.state.polarizer_angle = 0.0;
         self.state.loupe = false;
         self.state.loupe_zoom = default_loupe_zoom();
+        self.state.render_scale = default_render_scale();
+        self.watch = None;
+        // Back to the defaults is one undo step.
+        self.history.touched(f64::NEG_INFINITY);
         self.restart();
     }
 }

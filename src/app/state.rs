@@ -8,6 +8,7 @@ use crate::scene::instruments::Motion;
 use crate::scene::library::Library;
 
 use super::CutEdit;
+use super::screen::{ScreenFit, screen_desc};
 
 /// Everything the panels edit or show, apart from the renderer.
 pub struct ViewerState {
@@ -51,6 +52,23 @@ pub struct ViewerState {
     pub material_name: String,
     /// The shipped scenes, for the scene picker.
     pub scene_files: Vec<PathBuf>,
+    /// Render at the size the image is shown ([`super::screen`]); off, the scene's own size
+    /// (the inline renderer of the UI tests).
+    pub fit_window: bool,
+    pub screen: ScreenFit,
+    /// Fraction of the shown pixels rendered per side (one of [`super::screen::RENDER_SCALES`]).
+    pub render_scale: f32,
+    /// A held image is compared with the current one; where the divider is (0–1 of the width).
+    pub comparing: bool,
+    pub split: f32,
+    /// The Save scene window is on screen (when no native dialog answers), and its path.
+    pub save_scene_dialog_shown: bool,
+    pub save_scene_path: String,
+    /// Ask the desktop for file dialogs ([`super::dialogs`]); off after one failed to answer,
+    /// and in tests.
+    pub native_dialogs: bool,
+    /// The path length the absorption colour pickers show and set (mm).
+    pub colour_path_mm: f64,
 }
 
 impl ViewerState {
@@ -82,7 +100,30 @@ impl ViewerState {
             library_error: None,
             material_name: String::new(),
             scene_files: crate::scene::shipped::picker_paths(),
+            fit_window: false,
+            screen: ScreenFit::default(),
+            render_scale: 1.0,
+            comparing: false,
+            split: 0.5,
+            save_scene_dialog_shown: false,
+            save_scene_path: String::new(),
+            native_dialogs: false,
+            colour_path_mm: 5.0,
         }
+    }
+
+    /// The scene as the viewer renders it: as edited, at the size the image is shown.
+    pub fn shown_desc(&self) -> SceneDesc {
+        screen_desc(&self.desc, self.shown_box())
+    }
+
+    /// The space for the image in rendered pixels (None: render at the scene's own size).
+    pub fn shown_box(&self) -> Option<[f32; 2]> {
+        let s = self.render_scale;
+        self.screen
+            .box_px
+            .filter(|_| self.fit_window)
+            .map(|b| [b[0] * s, b[1] * s])
     }
 }
 

@@ -12,6 +12,7 @@ use crate::scene::SceneDesc;
 use crate::scene::description::Instrument;
 
 use super::loupe::Loupe;
+use super::screen::fitted;
 use super::{Command, GemscopeApp, Renderer, ViewerState, lock_ignoring_poison};
 
 /// What the texture currently shows; any change re-derives it from the snapshot.
@@ -37,23 +38,17 @@ impl GemscopeApp {
         };
         let key = texture_key(&self.state, &snap);
         self.refresh_texture(ui.ctx(), &snap, key);
-        let Some(texture) = &self.texture else {
+        let Some(texture) = self.texture.as_ref().map(egui::TextureHandle::id) else {
             return false;
         };
         // The dichroscope shows the image twice, side by side.
         let copies = if key.dichroscope { 2 } else { 1 };
-        let avail = ui.available_size();
-        let aspect = (copies * snap.width) as f32 / snap.height as f32;
-        let size = if avail.x / avail.y > aspect {
-            egui::vec2(avail.y * aspect, avail.y)
-        } else {
-            egui::vec2(avail.x, avail.x / aspect)
-        };
-        let response = ui
-            .centered_and_justified(|ui| {
-                ui.add(egui::Image::new((texture.id(), size)).sense(egui::Sense::click_and_drag()))
-            })
-            .inner;
+        let (rect, mut changed) = self.image_rect(ui, &snap, copies);
+        let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+        let painter = ui.painter_at(rect);
+        let full = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
+        painter.image(texture, rect, full, egui::Color32::WHITE);
+        let on_handle = self.split_view(ui, rect);
         self.axis_gizmo(ui, response.rect);
         if key.dichroscope {
             dichroscope_labels(ui, response.rect);
@@ -96,12 +91,11 @@ impl GemscopeApp {
         } else if !self.state.probe_pinned {
             self.state.probe = response.hover_pos().and_then(to_pixel);
         }
-        let mut changed = false;
         if response.double_clicked() {
             self.commands.push(Command::ResetView);
-            return false;
+            return changed;
         }
-        if response.dragged() {
+        if response.dragged() && !on_handle {
             let d = response.drag_delta();
             if d != egui::Vec2::ZERO {
                 orbit(&mut self.state.desc, d.x as f64, d.y as f64);
@@ -158,6 +152,98 @@ impl GemscopeApp {
         }
     }
 
+    /// Where the image goes: at the shown size one texel per pixel (per 1/scale pixels),
+    /// else (mid-resize, or at the scene's own size) scaled to fit, on whole pixels. True if
+    /// the space for it settled at a new size (the render restarts at it).
+    fn image_rect(&mut self, ui: &egui::Ui, snap: &Snapshot, copies: u32) -> (egui::Rect, bool) {
+        let avail = ui.available_size();
+        let ppp = ui.ctx().pixels_per_point();
+        let mut changed = false;
+        if self.state.fit_window {
+            let now = ui.ctx().input(|i| i.time);
+            changed |=
+                self.state
+                    .screen
+                    .observe(&self.state.desc, [avail.x * ppp, avail.y * ppp], now);
+            if self.state.screen.settling() {
+                ui.ctx()
+                    .request_repaint_after(std::time::Duration::from_millis(50));
+            }
+        }
+        let aspect = (copies * snap.width) as f32 / snap.height as f32;
+        let scale = self.state.render_scale;
+        let at_screen_size = self.state.desc.camera.crop.is_none()
+            && self.state.shown_box().map(|b| fitted(&self.state.desc, b))
+                == Some([snap.width, snap.height]);
+        let size = if at_screen_size {
+            egui::vec2((copies * snap.width) as f32, snap.height as f32) / (ppp * scale)
+        } else if avail.x / avail.y > aspect {
+            egui::vec2(avail.y * aspect, avail.y)
+        } else {
+            egui::vec2(avail.x, avail.x / aspect)
+        };
+        (pixel_aligned(ui.max_rect().center(), size, ppp), changed)
+    }
+
+    /// The held image on the left of the divider, the current one on the right, with a handle
+    /// to move the divider (see [`Command::ToggleComparison`]); true while the handle is
+    /// dragged (the image then does not orbit).
+    fn split_view(&mut self, ui: &egui::Ui, rect: egui::Rect) -> bool {
+        let Some(before) = &self.before else {
+            return false;
+        };
+        let t = self.state.split.clamp(0.0, 1.0);
+        let x = rect.min.x + t * rect.width();
+        let painter = ui.painter_at(rect);
+        painter.image(
+            before.id(),
+            egui::Rect::from_min_max(rect.min, egui::pos2(x, rect.max.y)),
+            egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(t, 1.0)),
+            egui::Color32::WHITE,
+        );
+        painter.line_segment(
+            [egui::pos2(x, rect.min.y), egui::pos2(x, rect.max.y)],
+            egui::Stroke::new(2.0, egui::Color32::WHITE),
+        );
+        for (at, align, text) in [
+            (x - 8.0, egui::Align2::RIGHT_TOP, "held"),
+            (x + 8.0, egui::Align2::LEFT_TOP, "now"),
+        ] {
+            painter.text(
+                egui::pos2(at, rect.min.y + 8.0),
+                align,
+                text,
+                egui::FontId::proportional(13.0),
+                egui::Color32::WHITE,
+            );
+        }
+        let handle = egui::Rect::from_center_size(
+            egui::pos2(x, rect.center().y),
+            egui::vec2(14.0, rect.height()),
+        );
+        let r = ui.interact(handle, ui.scope_id().with("split"), egui::Sense::drag());
+        if r.hovered() || r.dragged() {
+            ui.ctx().set_cursor_icon(egui::CursorIcon::ResizeHorizontal);
+        }
+        if r.dragged()
+            && let Some(p) = r.interact_pointer_pos()
+        {
+            self.state.split = ((p.x - rect.min.x) / rect.width()).clamp(0.0, 1.0);
+        }
+        r.dragged()
+    }
+
+    /// Holds the image on screen for a before/after comparison, or lets the held one go.
+    pub(super) fn toggle_comparison(&mut self, ctx: &egui::Context) {
+        if self.before.take().is_none()
+            && let Some(snap) = self.latest()
+        {
+            let image = display_image(&snap, texture_key(&self.state, &snap));
+            self.before = Some(ctx.load_texture("held", image, egui::TextureOptions::LINEAR));
+        }
+        self.state.comparing = self.before.is_some();
+    }
+
     /// Size in pixels of the image on screen (twice the render's width in the dichroscope).
     pub fn displayed_size(&self) -> Option<[usize; 2]> {
         self.texture.as_ref().map(|t| t.size())
@@ -187,6 +273,14 @@ impl GemscopeApp {
             egui::Color32::WHITE,
         );
     }
+}
+
+/// A rectangle of `size` points centred on `centre`, its corner on a physical pixel, so that an
+/// image rendered at the shown size maps one texel to one pixel.
+fn pixel_aligned(centre: egui::Pos2, size: egui::Vec2, ppp: f32) -> egui::Rect {
+    let px = |v: f32| (v * ppp).round() / ppp;
+    let min = egui::pos2(px(centre.x - 0.5 * size.x), px(centre.y - 0.5 * size.y));
+    egui::Rect::from_min_size(min, egui::vec2(px(size.x), px(size.y)))
 }
 
 /// What the display of `snap` depends on under the current settings.

@@ -18,6 +18,7 @@ mod design;
 mod limits;
 use limits::{FRAMES_RANGE, MAX_TIME_S, SPP_RANGE, pool};
 mod mesh_export;
+mod progress;
 mod sequence;
 mod suggest;
 
@@ -228,12 +229,21 @@ pub enum Command {
 pub fn main() -> ExitCode {
     // Warnings of every crate (eframe's, wgpu's) and gemscope's own notes, unless RUST_LOG
     // says otherwise (`RUST_LOG=debug`, `RUST_LOG=wgpu_core=info`).
-    env_logger::Builder::from_env(
+    let logger = env_logger::Builder::from_env(
         env_logger::Env::default().default_filter_or("warn,gemscope=info"),
     )
     .format_timestamp(None)
     .format_target(false)
-    .init();
+    .build();
+    #[cfg(feature = "gui")]
+    crate::app::dialogs::init_log(logger);
+    #[cfg(not(feature = "gui"))]
+    {
+        let max = logger.filter();
+        if log::set_boxed_logger(Box::new(logger)).is_ok() {
+            log::set_max_level(max);
+        }
+    }
     crate::io::remove_partial_files_on_interrupt();
     let cli = Cli::parse();
     let result = match cli.command {
@@ -369,15 +379,8 @@ fn render_cmd(
     let bar = if quiet {
         indicatif::ProgressBar::hidden()
     } else {
-        indicatif::ProgressBar::new(1)
+        progress::counting(1, "spp")
     };
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:40}] {pos}/{len} spp {msg}",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-        .progress_chars("=> "),
-    );
     let start = Instant::now();
     let budget = match time {
         Some(secs) => {
@@ -472,7 +475,13 @@ fn reference_cmd(args: &SceneArgs, out: &Path, spp: u32) -> Result<()> {
         desc.render.seed = s;
     }
     let pool = pool(args.threads)?;
-    let r = reference::render_reference(&desc, spp, &pool).map_err(anyhow::Error::msg)?;
+    let bar = progress::counting(u64::from(spp), "spp");
+    let r = reference::render_reference(&desc, spp, &pool, &|done, all| {
+        bar.set_length(u64::from(all));
+        bar.set_position(u64::from(done));
+    })
+    .map_err(anyhow::Error::msg)?;
+    bar.finish_and_clear();
     let full = reference::full_model(&desc);
     output::save_image(
         out,
@@ -506,7 +515,12 @@ fn stability_cmd(quick: bool, out: &Path, threads: Option<usize>) -> Result<()> 
         stability::Effort::full()
     };
     let t = Instant::now();
-    let cases = stability::run(effort, &pool);
+    let bar = progress::counting(stability::CASES as u64, "cases");
+    let cases = stability::run_reporting(effort, &pool, &|c| {
+        bar.inc(1);
+        bar.set_message(c.name.clone());
+    });
+    bar.finish_and_clear();
     let total = t.elapsed().as_secs_f64();
     for c in &cases {
         println!(
@@ -553,7 +567,12 @@ fn chart_cmd(quick: bool, scenes: &Path, out: &Path, threads: Option<usize>) -> 
             format!(" --out {}", out.display())
         }
     );
-    let run = chart::run(scenes, out, &cfg, &command, &pool, |m| eprintln!("{m}"))?;
+    let bar = progress::fraction();
+    let run = chart::run(scenes, out, &cfg, &command, &pool, |f, m| {
+        progress::set_fraction(&bar, f);
+        bar.set_message(m.to_string());
+    })?;
+    bar.finish_and_clear();
     for s in &run.scenes {
         if let Some(a) = s.auto() {
             println!(

@@ -61,10 +61,7 @@ pub(super) fn sequence_cmd(
         Some((i, n)) => shard_frames(frames, i, n).map_or(frames, |r| r.end - r.start),
         None => frames,
     };
-    let bar = indicatif::ProgressBar::new(u64::from(count)).with_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {eta} left")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
+    let bar = super::progress::counting(u64::from(count), "frames");
     while !export.is_finished() {
         bar.set_position((f64::from(export.progress()) * f64::from(count)) as u64);
         std::thread::sleep(std::time::Duration::from_millis(100));

@@ -36,6 +36,24 @@ pub fn transmittance(alpha_per_mm: f64, distance_mm: f64) -> f64 {
     (-a * d).exp()
 }
 
+/// The absorption coefficient (1/mm) at which a path of `distance_mm` transmits `t`: the
+/// Beer–Lambert law solved for α, `α = −ln(T)/d` (docs/physics.md §2). The viewer's colour
+/// pickers set α per channel from the colour a path should have. Domain: `0 < T ≤ 1`,
+/// `d > 0`; `T ≥ 1` gives 0 (no gain is modelled), `T ≤ 0` gives `∞`, `d ≤ 0` or a NaN gives
+/// `NaN`.
+pub fn alpha_for_transmittance(t: f64, distance_mm: f64) -> f64 {
+    if t.is_nan() || distance_mm.is_nan() || distance_mm <= 0.0 {
+        return f64::NAN;
+    }
+    if t >= 1.0 {
+        return 0.0;
+    }
+    if t <= 0.0 {
+        return f64::INFINITY;
+    }
+    -t.ln() / distance_mm
+}
+
 /// Convert an absorption coefficient in 1/cm to 1/mm (`/10`).
 pub fn alpha_per_mm_from_per_cm(alpha_per_cm: f64) -> f64 {
     alpha_per_cm / 10.0
@@ -113,6 +131,18 @@ mod tests {
     use super::*;
     use crate::optics::fresnel::reflectance_unpolarized;
     use glam::{DVec3, DVec4};
+
+    #[test]
+    fn alpha_for_a_transmittance_inverts_beer_lambert() {
+        for (a, d) in [(0.05, 5.0), (1.3, 0.7), (19.0, 2.0)] {
+            let t = transmittance(a, d);
+            assert!((alpha_for_transmittance(t, d) - a).abs() < 1e-12 * a.max(1.0));
+        }
+        assert_eq!(alpha_for_transmittance(1.0, 5.0), 0.0);
+        assert_eq!(alpha_for_transmittance(1.5, 5.0), 0.0);
+        assert_eq!(alpha_for_transmittance(0.0, 5.0), f64::INFINITY);
+        assert!(alpha_for_transmittance(0.5, 0.0).is_nan());
+    }
 
     #[test]
     fn beer_lambert() {

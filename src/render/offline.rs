@@ -163,6 +163,8 @@ fn plan(job: &ExportJob) -> Result<Vec<(Scene, PathBuf)>, String> {
             };
             std::fs::create_dir_all(dir)
                 .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+            // Before any frame is rendered, as for a still's path.
+            crate::io::check_writable(&frame_path(dir, range.start)).map_err(|e| e.to_string())?;
             range
                 .map(|k| {
                     let mut d = sequence_frame(desc, *motion, k, *frames);

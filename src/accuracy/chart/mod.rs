@@ -426,29 +426,32 @@ fn choices(
     Ok((out, auto, auto_scene.model_reasons.clone()))
 }
 
-/// Charts one scene.
+/// Charts one scene; `progress(fraction of the scene done, step)` before each step.
 pub fn chart_scene(
     name: &str,
     desc: &SceneDesc,
     cfg: &ChartConfig,
     pool: &rayon::ThreadPool,
-    mut progress: impl FnMut(&str),
+    mut progress: impl FnMut(f64, &str),
 ) -> Result<SceneChart, String> {
     let mut desc = desc.clone();
     desc.render.width = cfg.width;
     desc.render.height = cfg.height;
-    progress(&format!("{name}: reference, {} spp", cfg.reference_spp));
-    let reference = reference::render_reference(&desc, cfg.reference_spp, pool)?;
     let (list, auto, auto_reasons) = choices(&desc, cfg)?;
+    // The reference and each choice count as one step.
+    let steps = (list.len() + 1) as f64;
+    progress(
+        0.0,
+        &format!("{name}: reference, {} spp", cfg.reference_spp),
+    );
+    let reference = reference::render_reference(&desc, cfg.reference_spp, pool, &|_, _| {})?;
     let mut curves = Vec::new();
     let mut halves = Vec::new();
     for (i, choice) in list.iter().enumerate() {
-        progress(&format!(
-            "{name}: {}/{} {}",
-            i + 1,
-            list.len(),
-            choice.label()
-        ));
+        progress(
+            (i + 1) as f64 / steps,
+            &format!("{name}: {}/{} {}", i + 1, list.len(), choice.label()),
+        );
         let (points, last_halves) = measure(
             &choice.apply(&desc),
             choice.denoised,
@@ -550,15 +553,15 @@ pub fn delta_n_sweep(
     desc: &SceneDesc,
     cfg: &ChartConfig,
     pool: &rayon::ThreadPool,
-    mut progress: impl FnMut(&str),
+    mut progress: impl FnMut(f64, &str),
 ) -> Result<Vec<(f64, f64, f64)>, String> {
     let mut base = reference::full_model(desc);
     base.render.width = cfg.width;
     base.render.height = cfg.height;
     base.render.max_depth = desc.render.max_depth;
     let mut out = Vec::new();
-    for &dn in &cfg.delta_n {
-        progress(&format!("Δn = {dn}"));
+    for (i, &dn) in cfg.delta_n.iter().enumerate() {
+        progress(i as f64 / cfg.delta_n.len() as f64, &format!("Δn = {dn}"));
         let mut d = base.clone();
         for g in &mut d.gems {
             g.material.expand();
@@ -616,32 +619,40 @@ pub struct ChartRun {
 }
 
 /// Runs the whole chart: every chart scene from `scenes_dir`, the Δn sweep, and writes the SVGs
-/// and `speed-vs-accuracy.md` into `out_dir` (charts under `out_dir/charts`).
+/// and `speed-vs-accuracy.md` into `out_dir` (charts under `out_dir/charts`);
+/// `progress(fraction of the whole run done, step)` before each step (each scene and the
+/// sweep count alike).
 pub fn run(
     scenes_dir: &Path,
     out_dir: &Path,
     cfg: &ChartConfig,
     command: &str,
     pool: &rayon::ThreadPool,
-    mut progress: impl FnMut(&str),
+    mut progress: impl FnMut(f64, &str),
 ) -> anyhow::Result<ChartRun> {
     let t = Instant::now();
     let mut scenes = Vec::new();
     let mut tourmaline = None;
-    for name in CHART_SCENES {
+    let parts = (CHART_SCENES.len() + 1) as f64;
+    for (k, name) in CHART_SCENES.iter().enumerate() {
+        let name = *name;
         let path = scenes_dir.join(format!("{name}.toml"));
         let desc = crate::scene::load_file(&path, &[])?;
         if name == "tourmaline" {
             tourmaline = Some(desc.clone());
         }
         scenes.push(
-            chart_scene(name, &desc, cfg, pool, &mut progress)
-                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?,
+            chart_scene(name, &desc, cfg, pool, |f, m| {
+                progress((k as f64 + f) / parts, m);
+            })
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?,
         );
     }
     let tourmaline = tourmaline.ok_or_else(|| anyhow::anyhow!("no tourmaline scene"))?;
-    let delta_n =
-        delta_n_sweep(&tourmaline, cfg, pool, &mut progress).map_err(anyhow::Error::msg)?;
+    let delta_n = delta_n_sweep(&tourmaline, cfg, pool, |f, m| {
+        progress((parts - 1.0 + f) / parts, m)
+    })
+    .map_err(anyhow::Error::msg)?;
     let run = ChartRun {
         config: cfg.clone(),
         command: command.to_string(),

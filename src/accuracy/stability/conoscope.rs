@@ -3,7 +3,7 @@
 
 use glam::DVec3;
 
-use super::{Case, Effort, scene_case};
+use super::{Cases, Effort, scene_case};
 use crate::materials::{Coherence, Inside, Material, Models};
 use crate::render::output::colour;
 use crate::render::render_film;
@@ -41,7 +41,7 @@ fn figure(
     Ok((crossed, film.stats.bad_samples, open, scene.width))
 }
 
-pub(super) fn cases(cases: &mut Vec<Case>, effort: Effort, pool: &rayon::ThreadPool) {
+pub(super) fn cases(cases: &mut Cases<'_>, effort: Effort, pool: &rayon::ThreadPool) {
     scene_case(
         cases,
         "Conoscope along and next to the optic axis (c-cut calcite)",

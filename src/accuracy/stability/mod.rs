@@ -382,7 +382,7 @@ fn axis_case() -> (bool, String) {
 }
 
 fn scene_case(
-    cases: &mut Vec<Case>,
+    cases: &mut Cases<'_>,
     name: &str,
     could_fail: &str,
     run: impl FnOnce() -> Result<(bool, String), String>,
@@ -398,21 +398,45 @@ fn scene_case(
     });
 }
 
+/// How many cases [`run`] has (the CLI's progress bar; `tests/stability.rs` keeps it true).
+pub const CASES: usize = 17;
+
+/// The cases run so far, each reported as it ends.
+pub struct Cases<'a> {
+    list: Vec<Case>,
+    ended: &'a dyn Fn(&Case),
+}
+
+impl Cases<'_> {
+    fn push(&mut self, c: Case) {
+        (self.ended)(&c);
+        self.list.push(c);
+    }
+}
+
 /// Runs every case.
 pub fn run(effort: Effort, pool: &rayon::ThreadPool) -> Vec<Case> {
-    let mut cases = Vec::new();
+    run_reporting(effort, pool, &|_| {})
+}
+
+/// [`run`], calling `ended` as each case ends.
+pub fn run_reporting(effort: Effort, pool: &rayon::ThreadPool, ended: &dyn Fn(&Case)) -> Vec<Case> {
+    let mut cases = Cases {
+        list: Vec::new(),
+        ended,
+    };
     interface_cases(&mut cases);
     degenerate_optics_cases(&mut cases, effort, pool);
     index_cases(&mut cases, effort, pool);
     extreme_parameter_cases(&mut cases, effort, pool);
     geometry_cases(&mut cases, effort, pool);
     conoscope::cases(&mut cases, effort, pool);
-    cases
+    cases.list
 }
 
 /// Grazing incidence, the critical angle and the optic axis along or across the wave normal,
 /// at an interface (the optics called directly).
-fn interface_cases(cases: &mut Vec<Case>) {
+fn interface_cases(cases: &mut Cases<'_>) {
     scene_case(
         cases,
         "Grazing incidence (air → calcite, up to 90° − 1e-7°)",
@@ -434,7 +458,7 @@ fn interface_cases(cases: &mut Vec<Case>) {
 }
 
 /// An optic axis along the camera rays, n_o = n_e, and n → 1, through the whole renderer.
-fn degenerate_optics_cases(cases: &mut Vec<Case>, effort: Effort, pool: &rayon::ThreadPool) {
+fn degenerate_optics_cases(cases: &mut Cases<'_>, effort: Effort, pool: &rayon::ThreadPool) {
     let f = |s: FurnaceScene| s.render(effort, pool);
     scene_case(
         cases,
@@ -504,7 +528,7 @@ fn degenerate_optics_cases(cases: &mut Vec<Case>, effort: Effort, pool: &rayon::
 }
 
 /// Extreme indices and birefringences, and the white furnace at every index.
-fn index_cases(cases: &mut Vec<Case>, effort: Effort, pool: &rayon::ThreadPool) {
+fn index_cases(cases: &mut Cases<'_>, effort: Effort, pool: &rayon::ThreadPool) {
     let f = |s: FurnaceScene| s.render(effort, pool);
     // Clear high-index stones trap light for hundreds of bounces; Russian roulette keeps them
     // unbiased but heavy-tailed, so their sweep gets four times the samples.
@@ -574,7 +598,7 @@ fn index_cases(cases: &mut Vec<Case>, effort: Effort, pool: &rayon::ThreadPool) 
 }
 
 /// Absorption 0 and 10⁴ /mm, bounce limits 1 and 1000, stones 0.01 mm and 1 m across.
-fn extreme_parameter_cases(cases: &mut Vec<Case>, effort: Effort, pool: &rayon::ThreadPool) {
+fn extreme_parameter_cases(cases: &mut Cases<'_>, effort: Effort, pool: &rayon::ThreadPool) {
     let f = |s: FurnaceScene| s.render(effort, pool);
     scene_case(
         cases,
@@ -655,7 +679,7 @@ fn extreme_parameter_cases(cases: &mut Vec<Case>, effort: Effort, pool: &rayon::
 }
 
 /// A camera inside the stone, and degenerate facets.
-fn geometry_cases(cases: &mut Vec<Case>, effort: Effort, pool: &rayon::ThreadPool) {
+fn geometry_cases(cases: &mut Cases<'_>, effort: Effort, pool: &rayon::ThreadPool) {
     let f = |s: FurnaceScene| s.render(effort, pool);
     scene_case(
         cases,
