@@ -20,6 +20,9 @@ export DISPLAY=$display
 sleep 1
 
 window() { xdotool search --sync --name '^gemscope' | head -n 1; }
+# Keys through XTEST to the focused window (winit ignores synthetic events sent to a window).
+press() { xdotool windowfocus --sync "$(window)"; xdotool key "$1"; }
+fresh() { rm -f "$GEMSCOPE_CONFIG_DIR/viewer.toml"; }
 grab() { # out.png: the whole screen, cropped to the window
   local w geometry
   w=$(window)
@@ -42,10 +45,11 @@ kill $viewer
 wait $viewer 2>/dev/null || true
 
 # gemscope's own Open window (no dialog service).
+fresh
 GEMSCOPE_NO_NATIVE_DIALOGS=1 "$bin" >/dev/null 2>&1 &
 viewer=$!
 sleep 8
-xdotool key --window "$(window)" ctrl+o
+press ctrl+o
 sleep 2
 xdotool type --delay 50 "scenes/pear.toml"
 sleep 2
@@ -54,10 +58,11 @@ kill $viewer
 wait $viewer 2>/dev/null || true
 
 # zenity's file chooser: no session bus, so no portal; rfd falls back to zenity.
+fresh
 env -u DBUS_SESSION_BUS_ADDRESS "$bin" >/dev/null 2>&1 &
 viewer=$!
 sleep 8
-xdotool key --window "$(window)" ctrl+o
+press ctrl+o
 sleep 6
 import -window root -crop 1920x1080+0+0 +repage docs/desktop-open-zenity.png
 pkill -f zenity || true
@@ -65,6 +70,7 @@ kill $viewer
 wait $viewer 2>/dev/null || true
 
 # The XDG desktop portal (its GTK backend) on a session bus of its own.
+fresh
 cat > "$tmp/portal.sh" <<EOF
 XDG_CURRENT_DESKTOP=GNOME /usr/libexec/xdg-desktop-portal-gtk >/dev/null 2>&1 &
 sleep 1
@@ -73,7 +79,8 @@ sleep 2
 PATH=/nonexistent "$bin" >/dev/null 2>&1 &
 sleep 8
 w=\$(xdotool search --sync --name '^gemscope' | head -n 1)
-xdotool key --window "\$w" ctrl+o
+xdotool windowfocus --sync "\$w"
+xdotool key ctrl+o
 sleep 6
 import -window root -crop 1920x1080+0+0 +repage docs/desktop-open-portal.png
 EOF

@@ -80,7 +80,12 @@ impl GemscopeApp {
             return;
         }
         let start = match purpose {
-            Purpose::Open => self.state.source.clone(),
+            // Beside the opened file, else in the folder gemscope was started in.
+            Purpose::Open => self
+                .state
+                .source
+                .clone()
+                .or_else(|| std::env::current_dir().ok()),
             Purpose::SaveScene => Some(self.scene_file_suggestion()),
             Purpose::ExportPath => Some(PathBuf::from(self.state.export_path.trim())),
         };
