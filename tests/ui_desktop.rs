@@ -253,3 +253,24 @@ fn the_viewer_opens_its_own_png_as_its_scene() {
     );
     assert_eq!(h.state().scene().gems[0].material.n_o, 2.3);
 }
+
+#[test]
+fn the_export_window_takes_enter_to_save_and_esc_to_close() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let png = dir.path().join("shot.png");
+    let mut h = harness();
+    h.run();
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::S);
+    h.run_steps(2);
+    assert!(h.state().state.export_dialog_shown);
+    h.key_press(egui::Key::Escape);
+    h.run_steps(2);
+    assert!(!h.state().state.export_dialog_shown);
+    h.state_mut().state.export_path = png.display().to_string();
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::S);
+    h.run_steps(2);
+    h.key_press(egui::Key::Enter);
+    h.run_steps(2);
+    assert!(!h.state().state.export_dialog_shown);
+    assert!(png.exists(), "{:?}", h.state().state.message);
+}
