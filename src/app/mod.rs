@@ -447,9 +447,19 @@ pub fn run(desc: SceneDesc, source: Option<PathBuf>) -> anyhow::Result<()> {
                 .ok()
                 .and_then(|v| v.parse().ok())
                 .unwrap_or(1u32);
+            // SMOKE_RAW=1 shows the raw image (the denoised view off).
+            if std::env::var_os("SMOKE_RAW").is_some() {
+                app.state.denoised_view = false;
+            }
+            let after_change_s = std::env::var("SMOKE_AFTER_CHANGE")
+                .ok()
+                .and_then(|v| v.parse::<f64>().ok())
+                .filter(|s| s.is_finite() && *s >= 0.0 && *s <= 60.0);
             app.smoke = smoke_path.map(|path| Smoke {
                 path,
                 spp: spp.max(1),
+                after_change_s,
+                changed_at: None,
                 requested: false,
                 started: std::time::Instant::now(),
                 status: status_for_app,

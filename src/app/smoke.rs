@@ -63,6 +63,11 @@ pub(super) struct Smoke {
     pub(super) path: PathBuf,
     /// Samples per pixel to wait for before the capture (SMOKE_SPP, default 1).
     pub(super) spp: u32,
+    /// SMOKE_AFTER_CHANGE=<seconds>: once the first pass is shown, move the n_o slider by
+    /// 0.005 and capture this long after that restart (what a user sees while tuning), instead
+    /// of waiting for `spp`.
+    pub(super) after_change_s: Option<f64>,
+    pub(super) changed_at: Option<std::time::Instant>,
     pub(super) requested: bool,
     pub(super) started: std::time::Instant,
     /// 0 drew, 1 blank, 2 not finished; read by [`run`](super::run) after the window closes.
@@ -115,11 +120,37 @@ impl GemscopeApp {
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
             return;
         }
-        if !smoke.requested
-            && spp >= smoke.spp
-            && self.texture_key.is_some_and(|s| s.spp >= smoke.spp)
-        {
+        let shown = self.texture_key.map_or(0, |k| k.spp);
+        let ready = match (smoke.after_change_s, smoke.changed_at) {
+            (None, _) => spp >= smoke.spp && shown >= smoke.spp,
+            (Some(_), None) => {
+                // The window settled at its size and drew a first pass: change a slider.
+                if shown >= 1 && smoke.started.elapsed().as_secs_f64() > 3.0 {
+                    smoke.changed_at = Some(std::time::Instant::now());
+                    if let Some(g) = self.state.desc.gems.first_mut() {
+                        g.material.n_o += 0.005;
+                    }
+                    self.restart();
+                }
+                false
+            }
+            (Some(wait), Some(at)) => at.elapsed().as_secs_f64() >= wait,
+        };
+        let latest = self.latest();
+        let Some(smoke) = &mut self.smoke else { return };
+        if !smoke.requested && ready {
             smoke.requested = true;
+            if let Some(s) = latest {
+                let what = if s.spp == 0 {
+                    format!("preview {0}×{0}", s.block)
+                } else {
+                    format!("{} spp", s.spp)
+                };
+                println!(
+                    "smoke capture: {what}, {:.2} s of rendering",
+                    s.elapsed.as_secs_f64()
+                );
+            }
             let path = smoke.path.clone();
             let status = Arc::clone(&smoke.status);
             let c = ctx.clone();
