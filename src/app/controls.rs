@@ -7,7 +7,7 @@ use crate::render::views::ViewMode;
 use crate::scene::SceneDesc;
 use crate::scene::description::{
     AbsorptionSwitch, Coherence, ColourSwitch, Compensator, CrystalSwitch, DomeModel, Instrument,
-    MaterialDesc, Switch,
+    MaterialDesc, Switch, Tone,
 };
 use crate::scene::library::Library;
 
@@ -514,12 +514,21 @@ fn light_and_render(ui: &mut egui::Ui, d: &mut SceneDesc) -> bool {
     changed |= ui
         .add(slider(&mut d.camera.rock_deg, -30.0..=30.0, "Rock (°)"))
         .changed();
-    // Exposure is display-only: it never restarts the render.
+    // Exposure and the display transform are display-only: they never restart the render.
     ui.add(slider(
         &mut d.render.exposure_ev,
         -8.0..=8.0,
         "Exposure (EV)",
     ));
+    combo(
+        ui,
+        "Highlights",
+        &mut d.render.tone,
+        &[
+            (Tone::Clip, "clip each channel"),
+            (Tone::Compress, "compress (hue kept, to white)"),
+        ],
+    );
     changed
 }
 

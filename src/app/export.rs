@@ -24,7 +24,7 @@ impl GemscopeApp {
             snap.height,
             &snap.colour(self.state.desc.camera.polarizer_deg),
             Some(&snap.stokes),
-            self.state.desc.render.exposure_ev,
+            output::Display::of(&self.state.desc.render),
             if self.state.export_16bit {
                 output::PngDepth::Sixteen
             } else {

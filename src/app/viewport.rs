@@ -7,9 +7,10 @@ use eframe::egui;
 use glam::{DQuat, DVec3, EulerRot};
 
 use crate::render::Snapshot;
+use crate::render::tone::Display;
 use crate::render::views::{ViewMode, dichroscope_pixels, view_pixels};
 use crate::scene::SceneDesc;
-use crate::scene::description::Instrument;
+use crate::scene::description::{Instrument, Tone};
 
 use super::loupe::Loupe;
 use super::screen::fitted;
@@ -22,6 +23,7 @@ pub(super) struct TextureKey {
     pub(super) spp: u32,
     pub(super) block: u32,
     pub(super) exposure_ev: f64,
+    pub(super) tone: Tone,
     pub(super) polarizer_deg: Option<f64>,
     pub(super) view: ViewMode,
     pub(super) dichroscope: bool,
@@ -290,6 +292,7 @@ pub(super) fn texture_key(state: &ViewerState, snap: &Snapshot) -> TextureKey {
         spp: snap.spp,
         block: snap.block,
         exposure_ev: state.desc.render.exposure_ev,
+        tone: state.desc.render.tone,
         polarizer_deg: state.desc.camera.polarizer_deg,
         view: state.view,
         dichroscope: state.desc.instrument == Instrument::Dichroscope,
@@ -301,8 +304,12 @@ pub(super) fn texture_key(state: &ViewerState, snap: &Snapshot) -> TextureKey {
 pub(super) fn display_image(snap: &Snapshot, key: TextureKey) -> egui::ColorImage {
     let (w, h) = (snap.width as usize, snap.height as usize);
     let stokes = snap.shown_stokes(key.denoised);
+    let display = Display {
+        exposure_ev: key.exposure_ev,
+        tone: key.tone,
+    };
     if key.dichroscope {
-        let rgb = dichroscope_pixels(stokes, snap.width, snap.height, key.exposure_ev);
+        let rgb = dichroscope_pixels(stokes, snap.width, snap.height, display);
         return egui::ColorImage::from_rgb([2 * w, h], &rgb);
     }
     let rgb = view_pixels(
@@ -310,7 +317,7 @@ pub(super) fn display_image(snap: &Snapshot, key: TextureKey) -> egui::ColorImag
         &snap.path_stats,
         key.view,
         key.polarizer_deg,
-        key.exposure_ev,
+        display,
         snap.scene.max_depth,
     );
     egui::ColorImage::from_rgb([w, h], &rgb)

@@ -438,7 +438,7 @@ fn render_cmd(
         film.height,
         &output::colour(&stokes, scene.analyzer_deg),
         Some(&stokes),
-        scene.desc.render.exposure_ev,
+        output::Display::of(&scene.desc.render),
         if png16 {
             output::PngDepth::Sixteen
         } else {
@@ -489,7 +489,10 @@ fn reference_cmd(args: &SceneArgs, out: &Path, spp: u32) -> Result<()> {
         r.height,
         &r.colour(),
         Some(&r.stokes),
-        r.exposure_ev,
+        output::Display {
+            exposure_ev: r.exposure_ev,
+            tone: desc.render.tone,
+        },
         output::PngDepth::Eight,
         &png_metadata(&full, r.spp),
     )?;

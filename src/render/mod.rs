@@ -7,6 +7,7 @@ pub mod offline;
 pub mod output;
 pub mod progressive;
 pub mod session;
+pub mod tone;
 pub mod views;
 
 pub use film::Film;

@@ -232,7 +232,7 @@ fn run(
             f.height,
             &output::colour(&stokes, scene.analyzer_deg),
             Some(&stokes),
-            scene.desc.render.exposure_ev,
+            output::Display::of(&scene.desc.render),
             png_depth,
             &output::png_metadata(&scene.desc, f.spp),
         );

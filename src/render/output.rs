@@ -6,6 +6,8 @@
 
 use std::path::{Path, PathBuf};
 
+pub use super::tone::Display;
+
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
     #[error("unsupported output format `{0}` (use .png or .exr)")]
@@ -230,17 +232,22 @@ pub fn save_image(
     height: u32,
     linear: &[[f32; 3]],
     stokes: Option<&[[f32; 12]]>,
-    exposure_ev: f64,
+    display: Display,
     png_depth: PngDepth,
     metadata: &[(&str, String)],
 ) -> Result<(), OutputError> {
     let bytes = match extension(path).as_str() {
         "png" => match png_depth {
-            PngDepth::Eight => encode_png(width, height, &to_srgb8(linear, exposure_ev), metadata)?,
+            PngDepth::Eight => encode_png(
+                width,
+                height,
+                &to_srgb8(&display.map(linear), 0.0),
+                metadata,
+            )?,
             PngDepth::Sixteen => encode_png_depth(
                 width,
                 height,
-                &to_srgb16(linear, exposure_ev),
+                &to_srgb16(&display.map(linear), 0.0),
                 PngDepth::Sixteen,
                 metadata,
             )?,
@@ -529,7 +536,7 @@ mod tests {
             3,
             &px,
             None,
-            0.0,
+            Display::clip(0.0),
             PngDepth::Eight,
             &[
                 ("gemscope:scene", "n = 1.62".into()),
@@ -559,7 +566,17 @@ mod tests {
         assert!(long.compressed);
         assert_eq!(long.get_text().expect("inflate").len(), 20_000 * 25);
         let exr_path = dir.path().join("a.exr");
-        save_image(&exr_path, 4, 3, &px, None, 0.0, PngDepth::Eight, &[]).expect("exr");
+        save_image(
+            &exr_path,
+            4,
+            3,
+            &px,
+            None,
+            Display::clip(0.0),
+            PngDepth::Eight,
+            &[],
+        )
+        .expect("exr");
         let read = exr::prelude::read_first_rgba_layer_from_file(
             &exr_path,
             |res, _| vec![[0f32; 3]; res.width() * res.height()],
@@ -581,7 +598,7 @@ mod tests {
                 3,
                 &px,
                 None,
-                0.0,
+                Display::clip(0.0),
                 PngDepth::Eight,
                 &[]
             ),
@@ -597,18 +614,38 @@ mod tests {
             .map(|i| std::array::from_fn(|e| i as f32 - e as f32 * 0.5))
             .collect();
         let exr_path = dir.path().join("a.EXR");
-        save_image(&exr_path, 4, 3, &px, Some(&st), 0.0, PngDepth::Eight, &[]).expect("exr");
+        save_image(
+            &exr_path,
+            4,
+            3,
+            &px,
+            Some(&st),
+            Display::clip(0.0),
+            PngDepth::Eight,
+            &[],
+        )
+        .expect("exr");
         let back = read_image(&exr_path).expect("read exr");
         assert_eq!((back.width, back.height), (4, 3));
         assert_eq!(back.linear, px);
         assert_eq!(back.stokes.as_deref(), Some(&st[..]));
         let plain = dir.path().join("plain.exr");
-        save_image(&plain, 4, 3, &px, None, 0.0, PngDepth::Eight, &[]).expect("exr");
+        save_image(
+            &plain,
+            4,
+            3,
+            &px,
+            None,
+            Display::clip(0.0),
+            PngDepth::Eight,
+            &[],
+        )
+        .expect("exr");
         assert_eq!(read_image(&plain).expect("read").stokes, None);
         // PNG: the displayed pixels come back (8-bit exactly; 16-bit within an 8-bit step).
         for depth in [PngDepth::Eight, PngDepth::Sixteen] {
             let png_path = dir.path().join("a.png");
-            save_image(&png_path, 4, 3, &px, None, 0.0, depth, &[]).expect("png");
+            save_image(&png_path, 4, 3, &px, None, Display::clip(0.0), depth, &[]).expect("png");
             let back = read_image(&png_path).expect("read png");
             assert_eq!(
                 (back.width, back.height, back.stokes.is_none()),
@@ -625,7 +662,17 @@ mod tests {
         let mut bad = px.clone();
         bad[5][1] = f32::NAN;
         let nan = dir.path().join("nan.exr");
-        save_image(&nan, 4, 3, &bad, None, 0.0, PngDepth::Eight, &[]).expect("exr");
+        save_image(
+            &nan,
+            4,
+            3,
+            &bad,
+            None,
+            Display::clip(0.0),
+            PngDepth::Eight,
+            &[],
+        )
+        .expect("exr");
         let e = read_image(&nan).unwrap_err().to_string();
         assert!(
             e.contains("nan.exr") && e.contains("`G` at pixel (1, 1)"),

@@ -9,6 +9,7 @@
 
 use super::film::{PixelPaths, PixelStokes};
 use super::output::{colour, to_srgb8};
+use super::tone::Display;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum ViewMode {
@@ -134,9 +135,10 @@ pub fn view_pixels(
     paths: &[PixelPaths],
     mode: ViewMode,
     polarizer_deg: Option<f64>,
-    exposure_ev: f64,
+    display: Display,
     max_depth: u32,
 ) -> Vec<u8> {
+    let exposure_ev = display.exposure_ev;
     match mode {
         ViewMode::Depth => {
             let top = depth_scale(max_depth) as f64;
@@ -152,7 +154,7 @@ pub fn view_pixels(
                 }
             })
             .collect(),
-        ViewMode::Colour => to_srgb8(&colour(stokes, polarizer_deg), exposure_ev),
+        ViewMode::Colour => to_srgb8(&display.map(&colour(stokes, polarizer_deg)), 0.0),
         ViewMode::S0 => {
             let grey: Vec<[f32; 3]> = stokes
                 .iter()
@@ -200,10 +202,10 @@ pub fn dichroscope_pixels(
     stokes: &[PixelStokes],
     width: u32,
     height: u32,
-    exposure_ev: f64,
+    display: Display,
 ) -> Vec<u8> {
-    let left = to_srgb8(&colour(stokes, Some(0.0)), exposure_ev);
-    let right = to_srgb8(&colour(stokes, Some(90.0)), exposure_ev);
+    let left = to_srgb8(&display.map(&colour(stokes, Some(0.0))), 0.0);
+    let right = to_srgb8(&display.map(&colour(stokes, Some(90.0))), 0.0);
     let row = 3 * width as usize;
     let mut out = Vec::with_capacity(2 * left.len());
     for y in 0..height as usize {
@@ -241,7 +243,7 @@ mod tests {
                 &[[0.0; 3]],
                 ViewMode::Aop,
                 None,
-                0.0,
+                Display::clip(0.0),
                 8
             ),
             vec![0, 0, 0]
@@ -251,7 +253,16 @@ mod tests {
 
     #[test]
     fn signed_maps_and_ramps_are_ordered() {
-        let s1 = |s| view_pixels(&[px(s)], &[[0.0; 3]], ViewMode::S1, None, 0.0, 8);
+        let s1 = |s| {
+            view_pixels(
+                &[px(s)],
+                &[[0.0; 3]],
+                ViewMode::S1,
+                None,
+                Display::clip(0.0),
+                8,
+            )
+        };
         let pos = s1([1.0, 1.0, 0.0, 0.0]);
         let neg = s1([1.0, -1.0, 0.0, 0.0]);
         let zero = s1([1.0, 0.0, 0.0, 0.0]);
@@ -277,7 +288,7 @@ mod tests {
     fn dichroscope_windows_are_the_two_analyzer_images() {
         // Two pixels: fully polarized along 0° (S1 = S0) and along 90° (S1 = −S0).
         let s = [px([1.0, 1.0, 0.0, 0.0]), px([1.0, -1.0, 0.0, 0.0])];
-        let out = dichroscope_pixels(&s, 2, 1, 0.0);
+        let out = dichroscope_pixels(&s, 2, 1, Display::clip(0.0));
         assert_eq!(out.len(), 12);
         let lit = to_srgb8(&[[1.0; 3]], 0.0);
         // Left window (0°): the first pixel passes, the second is extinguished; the right
@@ -297,7 +308,7 @@ mod tests {
             &[[0.0, 0.0, 0.0], [16.0, 0.0, 0.0], [90.0, 0.0, 0.0]],
             ViewMode::Depth,
             None,
-            0.0,
+            Display::clip(0.0),
             64,
         );
         assert_eq!(&depth[0..3], &ramp(0.0));
@@ -309,7 +320,7 @@ mod tests {
             &[[3.0, 0.0, 0.0], [5.0, 4.0, 0.0], [5.0, 4.0, 1.0]],
             ViewMode::ERays,
             None,
-            0.0,
+            Display::clip(0.0),
             64,
         );
         assert_eq!(&e[0..3], &NO_STONE);

@@ -97,6 +97,22 @@ pub struct RenderDesc {
     pub absorption: AbsorptionSwitch,
     /// How samples are spread over the pixels (`render::adaptive`).
     pub sampling: Sampling,
+    /// How linear values become display values in PNGs and the viewer (`render::tone`);
+    /// display only, like the exposure: EXRs, the probe and every measurement stay linear.
+    pub tone: Tone,
+}
+
+/// The display transform (`render::tone`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Tone {
+    /// Each channel clipped at 1: exact below 1, and what the metrics measure.
+    #[default]
+    Clip,
+    /// Luminance rolled off above a knee, hue kept, and a colour too bright for the display
+    /// moved toward white at its luminance (as little as it takes) instead of clipped per
+    /// channel.
+    Compress,
 }
 
 /// How a render spreads its samples over the pixels.
@@ -212,6 +228,7 @@ impl Default for RenderDesc {
             crystal: CrystalSwitch::Auto,
             absorption: AbsorptionSwitch::Auto,
             sampling: Sampling::Adaptive,
+            tone: Tone::Clip,
         }
     }
 }
