@@ -5,6 +5,7 @@ use std::time::Duration;
 
 use gemscope::accuracy::clean::{Thresholds, converge};
 use gemscope::accuracy::reference::{cached_halves, render_halves};
+use gemscope::scene::description::Tone;
 use gemscope::scene::{Scene, default_desc};
 
 fn pool() -> rayon::ThreadPool {
@@ -27,7 +28,7 @@ fn a_small_render_converges_and_its_error_falls() {
         &reference,
         Thresholds::default(),
         Duration::from_secs(20),
-        false,
+        (false, Tone::Clip),
         &pool,
     )
     .expect("converges");
@@ -51,6 +52,23 @@ fn a_small_render_converges_and_its_error_falls() {
         .expect("below 1");
     assert_eq!(Some(at.seconds), c.delta_e_s);
     assert_eq!(Some(at.spp), c.delta_e_spp);
+    // Seen through the compress transform the image converges too, its error measured
+    // against the reference shown the same way.
+    let c = converge(
+        &scene,
+        &reference,
+        Thresholds::default(),
+        Duration::from_secs(20),
+        (true, Tone::Compress),
+        &pool,
+    )
+    .expect("converges");
+    let last = c.checkpoints.last().expect("a checkpoint");
+    assert!(
+        c.delta_e_s.is_some(),
+        "never below ΔE 1 through compress: {last:?}"
+    );
+    assert!(reference.noise_rms_delta_e_compress.is_finite());
 }
 
 #[test]
@@ -65,6 +83,7 @@ fn a_cached_reference_reads_back_exactly() {
     assert!(!cached_a && cached_b);
     assert_eq!(a.stokes, b.stokes);
     assert_eq!(a.noise_rms_delta_e, b.noise_rms_delta_e);
+    assert_eq!(a.noise_rms_delta_e_compress, b.noise_rms_delta_e_compress);
     assert_eq!((a.width, a.height, a.spp), (b.width, b.height, b.spp));
     // Another sample count is another reference.
     let (_, cached_c) = cached_halves(&desc, 4, &pool, dir.path()).expect("render");

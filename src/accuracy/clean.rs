@@ -18,7 +18,9 @@ use crate::render::denoise;
 use crate::render::film::{self, Film};
 use crate::render::output::colour;
 use crate::render::progressive::{self, Budget};
+use crate::render::tone::Display;
 use crate::scene::Scene;
+use crate::scene::description::Tone;
 
 use super::metrics::{self, MetricError};
 use super::reference::Reference;
@@ -63,12 +65,47 @@ pub struct Convergence {
     pub checkpoints: Vec<Checkpoint>,
 }
 
+/// How a shown image is compared with the reference: through the display transform it is
+/// shown with (ΔE is of what the eye sees; the relative RMSE stays of linear radiance).
+struct Judge {
+    /// None: the clip, which the reference's own field applies.
+    display: Option<Display>,
+    field: metrics::DeltaEField,
+    truth: Vec<[f32; 3]>,
+    /// The reference's noise as shown.
+    noise_rms_delta_e: f64,
+}
+
+impl Judge {
+    fn new(reference: &Reference, tone: Tone) -> Result<Self, MetricError> {
+        let truth = reference.colour();
+        let (display, field) = reference.display_field(tone)?;
+        let noise_rms_delta_e = match tone {
+            Tone::Clip => reference.noise_rms_delta_e,
+            Tone::Compress => reference.noise_rms_delta_e_compress,
+        };
+        Ok(Self {
+            display,
+            field,
+            truth,
+            noise_rms_delta_e,
+        })
+    }
+}
+
 /// Errors of `shown` (linear colour) against the reference, with its noise taken off.
-fn error(reference: &Reference, shown: &[[f32; 3]]) -> Result<(f64, f64), MetricError> {
-    let truth = reference.colour();
-    let d2 = reference.field.mean_square(shown, &truth)?;
-    let rel = metrics::rel_rmse(shown, &truth)?;
-    let rms = (d2 - reference.noise_rms_delta_e.powi(2)).max(0.0).sqrt();
+fn error(
+    reference: &Reference,
+    judge: &Judge,
+    shown: &[[f32; 3]],
+) -> Result<(f64, f64), MetricError> {
+    let truth = &judge.truth;
+    let d2 = match judge.display {
+        None => judge.field.mean_square(shown, truth)?,
+        Some(d) => judge.field.mean_square(&d.map(shown), &d.map(truth))?,
+    };
+    let rel = metrics::rel_rmse(shown, truth)?;
+    let rms = (d2 - judge.noise_rms_delta_e.powi(2)).max(0.0).sqrt();
     let rel = (rel * rel - reference.noise_rel_rmse.powi(2))
         .max(0.0)
         .sqrt();
@@ -78,16 +115,18 @@ fn error(reference: &Reference, shown: &[[f32; 3]]) -> Result<(f64, f64), Metric
 /// Renders `scene` as the viewer does after a restart (the preview ladder, then waves of the
 /// viewer's schedule), measuring the error after every wave, until both thresholds are met or
 /// `limit` of render time has passed. `denoised`: measure the denoised view, as the viewer
-/// shows it (its guides and filter are timed too).
+/// shows it (its guides and filter are timed too); `tone`: the display transform the error
+/// is seen through.
 pub fn converge(
     scene: &Scene,
     reference: &Reference,
     thresholds: Thresholds,
     limit: Duration,
-    denoised: bool,
+    (denoised, tone): (bool, Tone),
     pool: &rayon::ThreadPool,
 ) -> Result<Convergence, String> {
     let polarizer = reference.polarizer_deg;
+    let judge = Judge::new(reference, tone).map_err(|e| e.to_string())?;
     let start = Instant::now();
     let mut stats = crate::integrator::PathStats::default();
     for block in crate::render::SessionOptions::default().ladder {
@@ -120,7 +159,7 @@ pub fn converge(
             }
             clock += wave_start.elapsed();
             let seconds = clock.as_secs_f64();
-            match error(reference, &colour(&stokes, polarizer)) {
+            match error(reference, &judge, &colour(&stokes, polarizer)) {
                 Ok((rms_delta_e, rel_rmse)) => {
                     out.checkpoints.push(Checkpoint {
                         seconds,
@@ -163,6 +202,8 @@ pub struct CleanReport {
     pub adaptive_s: Option<f64>,
     /// What the viewer shows by default: the scene's own sampling, denoised.
     pub viewer_s: Option<f64>,
+    /// The same seen through the `compress` display transform instead of the clip.
+    pub viewer_compress_s: Option<f64>,
     /// uniform_s / adaptive_s.
     pub adaptive_speedup: Option<f64>,
     /// uniform_s / viewer_s.
@@ -172,6 +213,7 @@ pub struct CleanReport {
     pub uniform: Convergence,
     pub adaptive: Convergence,
     pub viewer: Convergence,
+    pub viewer_compress: Convergence,
 }
 
 impl CleanReport {
@@ -180,7 +222,7 @@ impl CleanReport {
         reference: &Reference,
         uniform: Convergence,
         adaptive: Convergence,
-        viewer: Convergence,
+        [viewer, viewer_compress]: [Convergence; 2],
     ) -> Self {
         let viewer_s = viewer.delta_e_s;
         let ratio = |v: Option<f64>| uniform.delta_e_s.zip(v).map(|(u, v)| u / v);
@@ -190,6 +232,7 @@ impl CleanReport {
             uniform_s: uniform.delta_e_s,
             adaptive_s: adaptive.delta_e_s,
             viewer_s,
+            viewer_compress_s: viewer_compress.delta_e_s,
             adaptive_speedup: ratio(adaptive.delta_e_s),
             viewer_speedup: ratio(viewer_s),
             reference_spp: reference.spp,
@@ -197,6 +240,7 @@ impl CleanReport {
             uniform,
             adaptive,
             viewer,
+            viewer_compress,
         }
     }
 }

@@ -7,7 +7,9 @@ use std::time::Instant;
 use crate::render::film::{Film, PixelStokes};
 use crate::render::output::{colour, to_srgb8};
 use crate::render::progressive::{self, Budget};
+use crate::render::tone::Display;
 use crate::scene::Scene;
+use crate::scene::description::Tone;
 use crate::scene::description::{AbsorptionSwitch, ColourSwitch, CrystalSwitch, SceneDesc, Switch};
 
 use super::metrics::{self, MetricError};
@@ -41,6 +43,9 @@ pub struct Reference {
     pub noise_delta_e: f64,
     /// The RMS linearised S-CIELAB ΔE2000 of its noise ([`metrics::DeltaEField`]).
     pub noise_rms_delta_e: f64,
+    /// The same of its noise as shown through the `compress` display transform
+    /// ([`Reference::display_field`]).
+    pub noise_rms_delta_e_compress: f64,
     /// Colour differences to this reference.
     pub field: metrics::DeltaEField,
     pub seconds: f64,
@@ -57,6 +62,47 @@ impl Reference {
     pub fn display(&self) -> Vec<u8> {
         to_srgb8(&self.colour(), self.exposure_ev)
     }
+
+    /// How the reference is shown through `tone`: the display values of linear colours (at
+    /// the reference's exposure) and the S-CIELAB field of the reference's own. For `clip`
+    /// that is [`Reference::field`] on the linear colours themselves.
+    pub fn display_field(
+        &self,
+        tone: Tone,
+    ) -> Result<(Option<Display>, metrics::DeltaEField), MetricError> {
+        display_field(
+            &self.colour(),
+            self.width,
+            self.height,
+            self.exposure_ev,
+            tone,
+        )
+    }
+}
+
+/// See [`Reference::display_field`].
+fn display_field(
+    truth: &[[f32; 3]],
+    width: u32,
+    height: u32,
+    exposure_ev: f64,
+    tone: Tone,
+) -> Result<(Option<Display>, metrics::DeltaEField), MetricError> {
+    let (display, shown, ev) = match tone {
+        Tone::Clip => (None, truth.to_vec(), exposure_ev),
+        Tone::Compress => {
+            let d = Display { exposure_ev, tone };
+            (Some(d), d.map(truth), 0.0)
+        }
+    };
+    let field = metrics::DeltaEField::new(
+        &shown,
+        width as usize,
+        height as usize,
+        metrics::DISPLAY_SAMPLES_PER_DEGREE,
+        ev,
+    )?;
+    Ok((display, field))
 }
 
 /// Renders the full-model reference of `desc` with `spp` samples per pixel on `pool`.
@@ -129,6 +175,13 @@ pub fn render_halves_reporting(
     .map_err(err)?;
     let noise_delta_e = 0.5 * plain.mean;
     let noise_rms_delta_e = (0.25 * field.mean_square(&ca, &cb).map_err(err)?).sqrt();
+    let truth = colour(&stokes, polarizer_deg);
+    let (w32, h32) = (desc.render.width, desc.render.height);
+    let (shown, compressed) =
+        display_field(&truth, w32, h32, exposure_ev, Tone::Compress).map_err(err)?;
+    let map = |c: &[[f32; 3]]| shown.map_or_else(|| c.to_vec(), |d| d.map(c));
+    let noise_rms_delta_e_compress =
+        (0.25 * compressed.mean_square(&map(&ca), &map(&cb)).map_err(err)?).sqrt();
     Ok(Reference {
         width: full.render.width,
         height: full.render.height,
@@ -137,6 +190,7 @@ pub fn render_halves_reporting(
         noise_rel_rmse,
         noise_delta_e,
         noise_rms_delta_e,
+        noise_rms_delta_e_compress,
         field,
         seconds,
         polarizer_deg,
@@ -147,7 +201,7 @@ pub fn render_halves_reporting(
 /// The file format of a cached reference: a magic line, the size, samples, noise figures and
 /// render time, then the Stokes image as little-endian `f32`. A cache, not an exchange format:
 /// a file that does not read back exactly is rendered again.
-const CACHE_MAGIC: &[u8; 8] = b"GSREF01\n";
+const CACHE_MAGIC: &[u8; 8] = b"GSREF02\n";
 
 impl Reference {
     fn to_bytes(&self) -> Vec<u8> {
@@ -161,6 +215,7 @@ impl Reference {
             self.noise_delta_e,
             self.noise_rms_delta_e,
             self.seconds,
+            self.noise_rms_delta_e_compress,
         ] {
             b.extend_from_slice(&v.to_le_bytes());
         }
@@ -175,7 +230,7 @@ impl Reference {
     /// Reads a cached reference of `desc`; None when the bytes are not one of its size.
     fn from_bytes(bytes: &[u8], desc: &SceneDesc) -> Option<Self> {
         let rest = bytes.strip_prefix(CACHE_MAGIC)?;
-        let (head, image) = rest.split_at_checked(12 + 32)?;
+        let (head, image) = rest.split_at_checked(12 + 40)?;
         let u = |i: usize| u32::from_le_bytes(head[i..i + 4].try_into().unwrap_or_default());
         let f = |i: usize| f64::from_le_bytes(head[i..i + 8].try_into().unwrap_or_default());
         let (width, height, spp) = (u(0), u(4), u(8));
@@ -210,6 +265,7 @@ impl Reference {
             noise_rel_rmse: f(12),
             noise_delta_e: f(20),
             noise_rms_delta_e: f(28),
+            noise_rms_delta_e_compress: f(44),
             field,
             seconds: f(36),
             polarizer_deg,

@@ -8,7 +8,7 @@ use super::{SceneArgs, pool, scene_from_args};
 use crate::accuracy::clean::{self, CleanReport, Thresholds};
 use crate::accuracy::reference;
 use crate::scene::Scene;
-use crate::scene::description::Sampling;
+use crate::scene::description::{Sampling, Tone};
 
 /// Where cached references live: `$GEMSCOPE_CACHE_DIR`, else the platform's cache folder
 /// (`~/.cache/gemscope` on Linux), else `target/gemscope-cache`.
@@ -68,15 +68,23 @@ pub(super) fn clean_cmd(
         desc.render.sampling = sampling;
         Scene::build(&desc).map_err(anyhow::Error::msg)
     };
-    let run = |s: &Scene, denoised: bool| {
-        clean::converge(s, &reference, thresholds, limit, denoised, &pool)
+    let run = |s: &Scene, denoised: bool, tone: Tone| {
+        clean::converge(s, &reference, thresholds, limit, (denoised, tone), &pool)
             .map_err(anyhow::Error::msg)
     };
-    let uniform = run(&with(Sampling::Uniform)?, false)?;
-    let adaptive = run(&with(Sampling::Adaptive)?, false)?;
-    // The viewer renders the scene as it is and shows the denoised view.
-    let viewer = run(&scene, true)?;
-    let report = CleanReport::new(thresholds, &reference, uniform, adaptive, viewer);
+    let uniform = run(&with(Sampling::Uniform)?, false, Tone::Clip)?;
+    let adaptive = run(&with(Sampling::Adaptive)?, false, Tone::Clip)?;
+    // The viewer renders the scene as it is and shows the denoised view, through either
+    // display transform.
+    let viewer = run(&scene, true, Tone::Clip)?;
+    let viewer_compress = run(&scene, true, Tone::Compress)?;
+    let report = CleanReport::new(
+        thresholds,
+        &reference,
+        uniform,
+        adaptive,
+        [viewer, viewer_compress],
+    );
     if json {
         println!(
             "{}",
@@ -85,11 +93,13 @@ pub(super) fn clean_cmd(
     } else {
         let s = |v: Option<f64>| v.map_or("not reached".into(), |v| format!("{v:.2} s"));
         println!(
-            "time to RMS ΔE < {}: uniform {}, adaptive {}, viewer {}",
+            "time to RMS ΔE < {}: uniform {}, adaptive {}, viewer {} (seen through \
+             the compress transform: {})",
             thresholds.delta_e,
             s(report.uniform_s),
             s(report.adaptive_s),
-            s(report.viewer_s)
+            s(report.viewer_s),
+            s(report.viewer_compress_s)
         );
         println!(
             "time to rel. RMSE < {}: uniform {}, adaptive {}, viewer {}",

@@ -214,7 +214,9 @@ pub enum Command {
         split: bool,
         /// Instead: time to a clean image. From a cold restart, the seconds until the image
         /// the viewer shows reaches RMS S-CIELAB ΔE2000 < 1 and relative RMSE < 2 % against
-        /// a converged reference of the same scene (rendered once, then cached).
+        /// a converged reference of the same scene (rendered once, then cached): uniform
+        /// and adaptive sampling raw, and the viewer's denoised view through the clip and
+        /// through the compress display transform.
         #[arg(long)]
         clean: bool,
         /// With --clean: samples per pixel of the reference.

@@ -1,8 +1,7 @@
 //! The display transform: how linear radiance, after the exposure, becomes a display value in
 //! [0, 1] for the sRGB encoding of PNGs and the viewer (docs/physics.md §11).
 //!
-//! `clip` takes each channel to at most 1. It is exact below 1, and every metric uses it, but a
-//! young estimate of a bright white facet, (1.5, 0.8, 0.9) say, becomes the pink (1, 0.8, 0.9):
+//! `clip` takes each channel to at most 1. It is exact below 1, but a young estimate of a bright white facet, (1.5, 0.8, 0.9) say, becomes the pink (1, 0.8, 0.9):
 //! unconverged highlights show as coloured speckle. `compress` rolls the luminance Y off above
 //! a knee with Reinhard's curve x/(1 + x) (Reinhard, Stark, Shirley, Ferwerda, "Photographic
 //! Tone Reproduction for Digital Images", SIGGRAPH 2002, eq. 3), shifted so that it is the
@@ -11,8 +10,10 @@
 //! is then mixed with the grey of its own luminance just enough to bring that channel to 1:
 //! its luminance and hue stay and it loses saturation, so a bright speckle pales toward white
 //! (as an overexposed highlight does on film) where the clip would shift its hue and keep it
-//! saturated. Both are written by hand: a few lines each, in f32
-//! on every displayed pixel.
+//! saturated. `compress` is the default: with it the viewer's image comes as close to the
+//! converged one in a fraction of the time on a dispersive diamond and no later elsewhere
+//! (docs/performance.md, "The display transform"). Both are written by hand: a few lines
+//! each, in f32 on every displayed pixel.
 
 use crate::scene::description::Tone;
 

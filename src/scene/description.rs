@@ -106,12 +106,14 @@ pub struct RenderDesc {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum Tone {
-    /// Each channel clipped at 1: exact below 1, and what the metrics measure.
-    #[default]
+    /// Each channel clipped at 1: exact below 1.
     Clip,
     /// Luminance rolled off above a knee, hue kept, and a colour too bright for the display
     /// moved toward white at its luminance (as little as it takes) instead of clipped per
-    /// channel.
+    /// channel. The default: the viewer's image reaches a given ΔE no later than with the
+    /// clip, and a dispersive diamond's in a fraction of the time (docs/performance.md, "The
+    /// display transform").
+    #[default]
     Compress,
 }
 
@@ -228,7 +230,7 @@ impl Default for RenderDesc {
             crystal: CrystalSwitch::Auto,
             absorption: AbsorptionSwitch::Auto,
             sampling: Sampling::Adaptive,
-            tone: Tone::Clip,
+            tone: Tone::Compress,
         }
     }
 }
