@@ -52,6 +52,14 @@ fn the_image_renders_at_the_size_it_is_shown() {
         24,
         "the scene's own size (the export size) is not changed"
     );
+    assert_eq!(
+        [
+            h.state().state.offline.width,
+            h.state().state.offline.height
+        ],
+        [24, 24],
+        "Render and save exports at the scene's size"
+    );
     // A larger window renders more pixels once the new size has held.
     h.set_size(egui::vec2(1000.0, 860.0));
     h.run_steps(4);

@@ -177,6 +177,8 @@ impl GemscopeApp {
                     self.state.polarizer_angle = a;
                 }
                 self.state.original = desc.clone();
+                [self.state.offline.width, self.state.offline.height] =
+                    [desc.render.width, desc.render.height];
                 self.state.desc = desc;
                 self.state.source = Some(path.clone());
                 self.state.cut_edit = CutEdit::default();

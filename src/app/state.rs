@@ -76,6 +76,12 @@ impl ViewerState {
     pub(super) fn new(mut desc: SceneDesc, source: Option<PathBuf>) -> Self {
         crate::scene::instruments::explicit_analyzer(&mut desc);
         let polarizer_angle = desc.camera.polarizer_deg.unwrap_or(0.0);
+        // The scene's own size is what "Render and save" exports at.
+        let offline = OfflineSettings {
+            width: desc.render.width,
+            height: desc.render.height,
+            ..OfflineSettings::default()
+        };
         Self {
             original: desc.clone(),
             desc,
@@ -95,7 +101,7 @@ impl ViewerState {
             cut_edit: CutEdit::default(),
             loupe: false,
             loupe_zoom: 4.0,
-            offline: OfflineSettings::default(),
+            offline,
             library: None,
             library_error: None,
             material_name: String::new(),
