@@ -273,7 +273,12 @@ impl GemscopeApp {
                 })
             });
         self.run_commands(&ctx, &mut changed);
-        egui::Panel::bottom("status").show(ui, |ui| self.status_line(ui));
+        // A fixed height: the status line's text (the probe wraps as its numbers change) must
+        // not move the image's box, which would restart the render at a new size.
+        egui::Panel::bottom("status")
+            .resizable(false)
+            .exact_size(STATUS_HEIGHT)
+            .show(ui, |ui| self.status_line(ui));
         // A new size of the image restarts it too; as an edit it is no undo step (the
         // scene is unchanged).
         egui::CentralPanel::default().show(ui, |ui| changed |= self.viewport(ui));
@@ -375,6 +380,9 @@ pub fn window_title(source: Option<&std::path::Path>) -> String {
         None => "gemscope".to_string(),
     }
 }
+
+/// The status line's height in points: a row of figures and two of the pixel probe.
+const STATUS_HEIGHT: f32 = 62.0;
 
 /// The smallest and largest window a saved size restores (points).
 const WINDOW_SIZES: std::ops::RangeInclusive<f32> = 320.0..=16384.0;
