@@ -66,25 +66,28 @@ impl History {
     /// Back one step: `desc` becomes the scene before the last step (or before the edits not
     /// yet a step). False if there is nothing to undo.
     pub fn undo(&mut self, desc: &mut SceneDesc) -> bool {
-        self.pending_since = None;
-        self.commit(desc);
-        let Some(prev) = self.undo.pop() else {
-            return false;
-        };
-        self.redo.push(std::mem::replace(&mut self.committed, prev));
-        *desc = self.committed.clone();
-        true
+        self.step(desc, true)
     }
 
     /// Forward one step undone. False if there is nothing to redo (an edit since an undo
     /// clears what could be redone).
     pub fn redo(&mut self, desc: &mut SceneDesc) -> bool {
+        self.step(desc, false)
+    }
+
+    /// One step back (from the undo stack to the redo stack) or forward.
+    fn step(&mut self, desc: &mut SceneDesc, back: bool) -> bool {
         self.pending_since = None;
         self.commit(desc);
-        let Some(next) = self.redo.pop() else {
+        let (from, to) = if back {
+            (&mut self.undo, &mut self.redo)
+        } else {
+            (&mut self.redo, &mut self.undo)
+        };
+        let Some(scene) = from.pop() else {
             return false;
         };
-        self.undo.push(std::mem::replace(&mut self.committed, next));
+        to.push(std::mem::replace(&mut self.committed, scene));
         *desc = self.committed.clone();
         true
     }

@@ -51,38 +51,54 @@ fn window<'open>(title: &str) -> egui::Window<'open> {
         .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
 }
 
+/// A window asking for one path: whether it stays on screen, and the path once confirmed
+/// (Enter in the field or the button; an empty field confirms nothing).
+fn path_window(
+    ctx: &egui::Context,
+    title: &str,
+    text: &str,
+    path: &mut String,
+    button: &str,
+) -> (bool, Option<PathBuf>) {
+    let mut open = true;
+    let mut go = false;
+    window(title).open(&mut open).show(ctx, |ui| {
+        ui.label(text);
+        go = path_field(ui, "File", path, 260.0) == Field::Confirmed;
+        go |= ui.button(button).clicked();
+    });
+    if go && !path.trim().is_empty() {
+        return (false, Some(PathBuf::from(path.trim())));
+    }
+    (open && !escape(ctx), None)
+}
+
 impl GemscopeApp {
     pub(super) fn open_window(&mut self, ctx: &egui::Context) {
-        let mut open = true;
-        let mut go = false;
-        window("Open").open(&mut open).show(ctx, |ui| {
-            ui.label("A scene (.toml), a GemCad design (.asc), a mesh (.obj) or an image gemscope saved (.png, .exr: its scene); files can also be dropped on the window.");
-            go = path_field(ui, "File", &mut self.state.open_path, 260.0) == Field::Confirmed;
-            go |= ui.button("Open").clicked();
-        });
-        if go && !self.state.open_path.trim().is_empty() {
-            let path = PathBuf::from(self.state.open_path.trim());
+        let (shown, chosen) = path_window(
+            ctx,
+            "Open",
+            "A scene (.toml), a GemCad design (.asc), a mesh (.obj) or an image gemscope saved (.png, .exr: its scene); files can also be dropped on the window.",
+            &mut self.state.open_path,
+            "Open",
+        );
+        self.state.open_dialog_shown = shown;
+        if let Some(path) = chosen {
             self.commands.push(Command::Open(path));
-            self.state.open_dialog_shown = false;
-        } else if !open || escape(ctx) {
-            self.state.open_dialog_shown = false;
         }
     }
 
     pub(super) fn save_scene_window(&mut self, ctx: &egui::Context) {
-        let mut open = true;
-        let mut go = false;
-        window("Save scene").open(&mut open).show(ctx, |ui| {
-            ui.label("The scene as edited, as TOML (meshes from a file by path and hash).");
-            go = path_field(ui, "File", &mut self.state.save_scene_path, 260.0) == Field::Confirmed;
-            go |= ui.button("Save").clicked();
-        });
-        if go && !self.state.save_scene_path.trim().is_empty() {
-            let path = PathBuf::from(self.state.save_scene_path.trim());
+        let (shown, chosen) = path_window(
+            ctx,
+            "Save scene",
+            "The scene as edited, as TOML (meshes from a file by path and hash).",
+            &mut self.state.save_scene_path,
+            "Save",
+        );
+        self.state.save_scene_dialog_shown = shown;
+        if let Some(path) = chosen {
             self.commands.push(Command::SaveScene(path));
-            self.state.save_scene_dialog_shown = false;
-        } else if !open || escape(ctx) {
-            self.state.save_scene_dialog_shown = false;
         }
     }
 
