@@ -230,8 +230,17 @@ fn a_held_image_is_compared_with_the_current_one() {
     h.get_by_label("Hold for before/after").click();
     h.run();
     assert!(h.state().state.comparing);
+    let restarts = h.state().restarts;
     slide(&mut h, "n_o", 2.4);
     assert_eq!(h.state().scene().gems[0].material.n_o, 2.4);
+    assert!(
+        h.state().restarts > restarts,
+        "the current image keeps rendering"
+    );
+    assert!(
+        h.state().state.comparing,
+        "the held image survives the restart"
+    );
     h.get_by_label("Release the held image").click();
     h.run();
     assert!(!h.state().state.comparing);

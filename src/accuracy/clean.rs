@@ -72,6 +72,8 @@ struct Judge {
     display: Option<Display>,
     field: metrics::DeltaEField,
     truth: Vec<[f32; 3]>,
+    /// `truth` through `display`, mapped once rather than at every checkpoint.
+    shown_truth: Vec<[f32; 3]>,
     /// The reference's noise as shown.
     noise_rms_delta_e: f64,
 }
@@ -84,10 +86,12 @@ impl Judge {
             Tone::Clip => reference.noise_rms_delta_e,
             Tone::Compress => reference.noise_rms_delta_e_compress,
         };
+        let shown_truth = display.map_or_else(|| truth.clone(), |d| d.map(&truth));
         Ok(Self {
             display,
             field,
             truth,
+            shown_truth,
             noise_rms_delta_e,
         })
     }
@@ -102,7 +106,7 @@ fn error(
     let truth = &judge.truth;
     let d2 = match judge.display {
         None => judge.field.mean_square(shown, truth)?,
-        Some(d) => judge.field.mean_square(&d.map(shown), &d.map(truth))?,
+        Some(d) => judge.field.mean_square(&d.map(shown), &judge.shown_truth)?,
     };
     let rel = metrics::rel_rmse(shown, truth)?;
     let rms = (d2 - judge.noise_rms_delta_e.powi(2)).max(0.0).sqrt();
