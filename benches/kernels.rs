@@ -78,7 +78,7 @@ fn path(c: &mut Criterion) {
         b.iter(|| {
             s = s.wrapping_add(1);
             let mut st = PathStats::default();
-            sample_pixel(&scene, 400, 420, s, &mut st)
+            sample_pixel(&scene, 400, 420, s, &mut st, true)
         })
     });
 }

@@ -309,7 +309,7 @@ pub fn split_pass(scene: &Scene) -> PassSplit {
         for x in 0..scene.width {
             let before = stats.stone_entries;
             let t = Instant::now();
-            black_box(sample_pixel(scene, x, y, 0, &mut stats));
+            black_box(sample_pixel(scene, x, y, 0, &mut stats, true));
             let dt = t.elapsed().as_nanos();
             let class = usize::from(stats.stone_entries == before);
             n[class] += 1;

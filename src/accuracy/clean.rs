@@ -200,14 +200,20 @@ pub fn converge(
 pub struct CleanReport {
     pub threshold_delta_e: f64,
     pub threshold_rel_rmse: f64,
-    /// The uniform sampler, raw image: seconds to ΔE < threshold.
+    /// The sampler before this measurement's means: uniform sampling, caustics found by the
+    /// camera paths alone, raw image: seconds to ΔE < threshold.
     pub uniform_s: Option<f64>,
-    /// Adaptive sampling (`render::adaptive`), raw image.
+    /// Uniform sampling with the caustics also traced from the lights
+    /// (`integrator::caustics`), raw image.
+    pub light_caustics_s: Option<f64>,
+    /// Adaptive sampling (`render::adaptive`) with the scene's own caustics, raw image.
     pub adaptive_s: Option<f64>,
     /// What the viewer shows by default: the scene's own sampling, denoised.
     pub viewer_s: Option<f64>,
     /// The same seen through the `compress` display transform instead of the clip.
     pub viewer_compress_s: Option<f64>,
+    /// uniform_s / light_caustics_s.
+    pub light_caustics_speedup: Option<f64>,
     /// uniform_s / adaptive_s.
     pub adaptive_speedup: Option<f64>,
     /// uniform_s / viewer_s.
@@ -215,6 +221,7 @@ pub struct CleanReport {
     pub reference_spp: u32,
     pub reference_noise_rms_delta_e: f64,
     pub uniform: Convergence,
+    pub light_caustics: Convergence,
     pub adaptive: Convergence,
     pub viewer: Convergence,
     pub viewer_compress: Convergence,
@@ -224,8 +231,7 @@ impl CleanReport {
     pub fn new(
         thresholds: Thresholds,
         reference: &Reference,
-        uniform: Convergence,
-        adaptive: Convergence,
+        [uniform, light_caustics, adaptive]: [Convergence; 3],
         [viewer, viewer_compress]: [Convergence; 2],
     ) -> Self {
         let viewer_s = viewer.delta_e_s;
@@ -234,14 +240,17 @@ impl CleanReport {
             threshold_delta_e: thresholds.delta_e,
             threshold_rel_rmse: thresholds.rel_rmse,
             uniform_s: uniform.delta_e_s,
+            light_caustics_s: light_caustics.delta_e_s,
             adaptive_s: adaptive.delta_e_s,
             viewer_s,
             viewer_compress_s: viewer_compress.delta_e_s,
+            light_caustics_speedup: ratio(light_caustics.delta_e_s),
             adaptive_speedup: ratio(adaptive.delta_e_s),
             viewer_speedup: ratio(viewer_s),
             reference_spp: reference.spp,
             reference_noise_rms_delta_e: reference.noise_rms_delta_e,
             uniform,
+            light_caustics,
             adaptive,
             viewer,
             viewer_compress,

@@ -6,8 +6,8 @@ use crate::optics::absorption::{alpha_for_transmittance, transmittance};
 use crate::render::views::ViewMode;
 use crate::scene::SceneDesc;
 use crate::scene::description::{
-    AbsorptionSwitch, Coherence, ColourSwitch, Compensator, CrystalSwitch, DomeModel, Instrument,
-    MaterialDesc, Switch, Tone,
+    AbsorptionSwitch, Caustics, Coherence, ColourSwitch, Compensator, CrystalSwitch, DomeModel,
+    Instrument, MaterialDesc, Switch, Tone,
 };
 use crate::scene::library::Library;
 
@@ -494,6 +494,15 @@ fn light_and_render(ui: &mut egui::Ui, d: &mut SceneDesc) -> bool {
     changed |= ui
         .add(slider(&mut d.render.max_depth, 1..=100_000, "Max bounces").logarithmic(true))
         .changed();
+    changed |= combo(
+        ui,
+        "Caustics",
+        &mut d.render.caustics,
+        &[
+            (Caustics::Light, "also traced from the softboxes"),
+            (Caustics::Path, "camera paths only"),
+        ],
+    );
     changed |= combo(
         ui,
         "Dome",

@@ -8,7 +8,7 @@ use super::{SceneArgs, pool, scene_from_args};
 use crate::accuracy::clean::{self, CleanReport, Thresholds};
 use crate::accuracy::reference;
 use crate::scene::Scene;
-use crate::scene::description::{Sampling, Tone};
+use crate::scene::description::{Caustics, Sampling, Tone};
 
 /// Where cached references live: `$GEMSCOPE_CACHE_DIR`, else the platform's cache folder
 /// (`~/.cache/gemscope` on Linux), else `target/gemscope-cache`.
@@ -63,17 +63,25 @@ pub(super) fn clean_cmd(
     }
     let thresholds = Thresholds::default();
     let limit = Duration::from_secs_f64(max_seconds);
-    let with = |sampling: Sampling| -> Result<Scene> {
+    let with = |sampling: Sampling, caustics: Caustics| -> Result<Scene> {
         let mut desc = scene.desc.clone();
         desc.render.sampling = sampling;
+        desc.render.caustics = caustics;
         Scene::build(&desc).map_err(anyhow::Error::msg)
     };
     let run = |s: &Scene, denoised: bool, tone: Tone| {
         clean::converge(s, &reference, thresholds, limit, (denoised, tone), &pool)
             .map_err(anyhow::Error::msg)
     };
-    let uniform = run(&with(Sampling::Uniform)?, false, Tone::Clip)?;
-    let adaptive = run(&with(Sampling::Adaptive)?, false, Tone::Clip)?;
+    // The sampler before the means: uniform, and caustics left to the camera paths.
+    let uniform = run(&with(Sampling::Uniform, Caustics::Path)?, false, Tone::Clip)?;
+    let light = run(
+        &with(Sampling::Uniform, Caustics::Light)?,
+        false,
+        Tone::Clip,
+    )?;
+    let caustics = scene.desc.render.caustics;
+    let adaptive = run(&with(Sampling::Adaptive, caustics)?, false, Tone::Clip)?;
     // The viewer renders the scene as it is and shows the denoised view, through either
     // display transform.
     let viewer = run(&scene, true, Tone::Clip)?;
@@ -81,8 +89,7 @@ pub(super) fn clean_cmd(
     let report = CleanReport::new(
         thresholds,
         &reference,
-        uniform,
-        adaptive,
+        [uniform, light, adaptive],
         [viewer, viewer_compress],
     );
     if json {
@@ -93,18 +100,21 @@ pub(super) fn clean_cmd(
     } else {
         let s = |v: Option<f64>| v.map_or("not reached".into(), |v| format!("{v:.2} s"));
         println!(
-            "time to RMS ΔE < {}: uniform {}, adaptive {}, viewer {} (seen through \
-             the compress transform: {})",
+            "time to RMS ΔE < {}: uniform {}, with caustics from the lights {}, adaptive {}, \
+             viewer {} (seen through the compress transform: {})",
             thresholds.delta_e,
             s(report.uniform_s),
+            s(report.light_caustics_s),
             s(report.adaptive_s),
             s(report.viewer_s),
             s(report.viewer_compress_s)
         );
         println!(
-            "time to rel. RMSE < {}: uniform {}, adaptive {}, viewer {}",
+            "time to rel. RMSE < {}: uniform {}, with caustics from the lights {}, adaptive {}, \
+             viewer {}",
             thresholds.rel_rmse,
             s(report.uniform.rel_rmse_s),
+            s(report.light_caustics.rel_rmse_s),
             s(report.adaptive.rel_rmse_s),
             s(report.viewer.rel_rmse_s)
         );

@@ -13,6 +13,7 @@
 
 use glam::{DVec3, DVec4};
 
+pub mod caustics;
 pub mod guide;
 pub mod transport;
 
@@ -75,6 +76,13 @@ enum Hit {
 /// The nearest surface along a ray outside every stone (`skip_stone`: the convex stone just
 /// left, which the ray cannot meet again).
 fn nearest(scene: &Scene, ray: &Ray, skip_stone: Option<usize>) -> Hit {
+    nearest_on(scene, ray, skip_stone, true)
+}
+
+/// [`nearest`], meeting the softboxes from the side `front` names: a path from a light
+/// ([`caustics`]) meets them from behind where the camera's path along it would meet their
+/// front.
+fn nearest_on(scene: &Scene, ray: &Ray, skip_stone: Option<usize>, front: bool) -> Hit {
     let mut best = Hit::Escaped;
     let mut t_best = f64::INFINITY;
     for (i, gem) in scene.gems.iter().enumerate() {
@@ -97,7 +105,7 @@ fn nearest(scene: &Scene, ray: &Ray, skip_stone: Option<usize>) -> Hit {
         }
     }
     for (i, l) in scene.lights.iter().enumerate() {
-        if let Some(t) = l.hit(ray, t_best) {
+        if let Some(t) = l.hit_side(ray, t_best, front) {
             t_best = t;
             best = Hit::Light(i);
         }
@@ -166,27 +174,26 @@ fn event_sample(samples: &PathSamples, events: &mut usize, rng: &mut Rng) -> f64
 }
 
 /// Stokes vectors (per linear-sRGB channel, camera frame) arriving along a camera ray, with
-/// the transport the scene's model asks for.
+/// the transport the scene's model asks for. `split`: the paths that [`caustics`] traces from
+/// the softboxes (the floor seen directly, lit through stones alone by a traced softbox) are
+/// left to it, as a film's samples do; without, the camera path counts all of its light (a
+/// preview, which has no light paths beside it).
 pub fn radiance(
     scene: &Scene,
     ray: Ray,
     samples: &PathSamples,
     rng: &mut Rng,
     stats: &mut PathStats,
+    split: bool,
 ) -> StokesRgb {
     let x = scene.camera.frame_x(ray.dir);
     let channels = if scene.models.spectral { CHANNELS } else { 3 };
     if scene.models.polarized {
-        trace(
-            scene,
-            ray,
-            Polarized::start(x, channels),
-            samples,
-            rng,
-            stats,
-        )
+        let beta = Polarized::start(x, channels);
+        trace(scene, ray, beta, samples, rng, stats, split)
     } else {
-        trace(scene, ray, Scalar::start(x, channels), samples, rng, stats)
+        let beta = Scalar::start(x, channels);
+        trace(scene, ray, beta, samples, rng, stats, split)
     }
 }
 
@@ -260,6 +267,7 @@ fn trace<T: Transport>(
     samples: &PathSamples,
     rng: &mut Rng,
     stats: &mut PathStats,
+    split: bool,
 ) -> StokesRgb {
     let mut l: StokesCh = [[0.0; 4]; CHANNELS];
     let models = &scene.models;
@@ -288,6 +296,7 @@ fn trace<T: Transport>(
         count_emission: true,
         inside: None,
         skip_stone: None,
+        seen_floor: false,
     };
     stats.paths += 1;
     for depth in 0..scene.max_depth {
@@ -325,7 +334,8 @@ fn trace<T: Transport>(
             }
             // A softbox: its emission, unless a shadow ray from the floor counted it.
             Hit::Light(i) => {
-                if path.count_emission {
+                let traced = path.seen_floor && split && scene.traced_lights[i];
+                if path.count_emission && !traced {
                     add_light(&beta, &mut l, &scene.lights[i], &channels, ray.dir);
                 }
                 break;
@@ -353,6 +363,7 @@ fn trace<T: Transport>(
                 ray = Ray::new(p, next);
                 path.skip_stone = None;
                 path.count_emission = false;
+                path.seen_floor = depth == 0;
             }
         }
         // Russian roulette, from the fourth event on.
@@ -378,6 +389,10 @@ struct PathState {
     inside: Option<(usize, Inside)>,
     /// The convex stone just left, which the next segment cannot meet.
     skip_stone: Option<usize>,
+    /// The last diffuse bounce was on the floor the camera sees directly: light that reaches
+    /// the path from here through stones alone is a caustic that [`caustics`] traces from a
+    /// traced softbox.
+    seen_floor: bool,
 }
 
 /// A facet of stone `g` at distance `t` along `ray`, outward normal `n`: absorption along the

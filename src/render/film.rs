@@ -16,6 +16,7 @@ use std::sync::Arc;
 use rayon::prelude::*;
 
 use super::adaptive::{self, PILOT_SPP, Plan};
+use crate::integrator::caustics::{self, Splat};
 use crate::integrator::{self, PathSamples, PathStats, StokesRgb};
 use crate::sampling::{Rng, mix64, sobol_owen};
 use crate::scene::Scene;
@@ -58,6 +59,8 @@ pub struct BadSample {
 #[derive(Clone, Debug, Default)]
 pub struct WaveStats {
     pub paths: PathStats,
+    /// The light paths' counters ([`integrator::caustics`]).
+    pub light: PathStats,
     pub bad_samples: u64,
     pub first_bad: Option<BadSample>,
 }
@@ -65,6 +68,7 @@ pub struct WaveStats {
 impl WaveStats {
     fn add(&mut self, o: &WaveStats) {
         self.paths += o.paths;
+        self.light += o.light;
         self.bad_samples += o.bad_samples;
         if self.first_bad.is_none() {
             self.first_bad = o.first_bad;
@@ -115,6 +119,11 @@ pub struct Film {
     /// (docs/performance.md, "Film memory"). At most two films' worth: a wave's output and the
     /// one it replaced.
     spare: Vec<TileSums>,
+    /// The light-traced caustics ([`integrator::caustics`]): per pixel, row-major, the sum of
+    /// the splats; empty where the scene traces none.
+    caustics: Vec<[f64; 3]>,
+    /// Light paths traced: `spp` × [`caustics::paths_per_sample`] once any are.
+    light_paths: u64,
     pub stats: WaveStats,
 }
 
@@ -128,6 +137,8 @@ impl Film {
             tiles: tiles(width, height),
             sums: Vec::new(),
             spare: Vec::new(),
+            caustics: Vec::new(),
+            light_paths: 0,
             stats: WaveStats::default(),
         }
     }
@@ -219,9 +230,22 @@ impl Film {
             .collect()
     }
 
-    /// Mean radiance per pixel, row-major from the top-left.
+    /// Mean radiance per pixel, row-major from the top-left: the camera samples' mean and
+    /// the light paths' splats over their number (unpolarized: S0 of each channel).
     pub fn mean(&self) -> Vec<PixelStokes> {
-        self.means(|s| &s.stokes)
+        let mut image = self.means(|s| &s.stokes);
+        if self.light_paths > 0 && self.caustics.len() == image.len() {
+            let k = 1.0 / self.light_paths as f64;
+            image
+                .par_iter_mut()
+                .zip(self.caustics.par_iter())
+                .for_each(|(px, c)| {
+                    for (ch, v) in c.iter().enumerate() {
+                        px[ch * 4] = (f64::from(px[ch * 4]) + v * k) as f32;
+                    }
+                });
+        }
+        image
     }
 
     /// Mean path statistics per pixel and sample, in the order of [`Film::mean`].
@@ -305,12 +329,17 @@ impl Film {
                 Ok(out)
             })
             .collect();
-        if done.iter().any(Result::is_err) {
+        let light = if done.iter().any(Result::is_err) {
+            Err(())
+        } else {
+            light_wave(scene, &self.caustics, first, count, cancelled)
+        };
+        let Ok(light) = light else {
             self.spare
                 .extend(done.into_iter().map(|r| r.map_or_else(|b| b, |(s, _)| s)));
             self.trim_spare();
             return false;
-        }
+        };
         let mut sums = Vec::with_capacity(done.len());
         for (s, stats) in done.into_iter().flatten() {
             sums.push(s);
@@ -319,6 +348,11 @@ impl Film {
         self.spare
             .append(&mut std::mem::replace(&mut self.sums, sums));
         self.trim_spare();
+        if let Some((caustics, paths, stats)) = light {
+            self.caustics = caustics;
+            self.light_paths += paths;
+            self.stats.light += stats;
+        }
         self.spp += count;
         true
     }
@@ -331,6 +365,63 @@ impl Film {
         let sets = if self.sums.is_empty() { 2 } else { 1 };
         self.spare.truncate(sets * self.tiles.len());
     }
+}
+
+/// Light paths per task of a wave: enough to outweigh a task's overhead, few enough that a
+/// restart cancels within a few milliseconds.
+const LIGHT_CHUNK: u64 = 4096;
+
+/// The light paths of nominal samples `first .. first + count`
+/// ([`caustics::paths_per_sample`] each, numbered in sample order), their splats added to a
+/// copy of `sums` in that order: so any split into waves and any thread count give the same
+/// bits, and a wave holds one sample's splats at a time. Returns the new sums, the paths
+/// traced and their counters; `None` if the scene traces no caustics or `cancelled` turned
+/// true (`Err`: cancelled).
+#[allow(clippy::type_complexity)]
+fn light_wave(
+    scene: &Scene,
+    sums: &[[f64; 3]],
+    first: u32,
+    count: u32,
+    cancelled: &(dyn Fn() -> bool + Sync),
+) -> Result<Option<(Vec<[f64; 3]>, u64, PathStats)>, ()> {
+    let Some(emitters) = caustics::Emitters::new(scene) else {
+        return Ok(None);
+    };
+    let pixels = scene.width as usize * scene.height as usize;
+    let per_sample = caustics::paths_per_sample(pixels as u64);
+    let mut out = sums.to_vec();
+    out.resize(pixels, [0.0; 3]);
+    let mut stats = PathStats::default();
+    for s in first..first + count {
+        let (start, end) = (u64::from(s) * per_sample, u64::from(s + 1) * per_sample);
+        let chunks: Vec<u64> = (start..end).step_by(LIGHT_CHUNK as usize).collect();
+        let done: Vec<Option<(Vec<Splat>, PathStats)>> = chunks
+            .par_iter()
+            .map(|&c| {
+                if cancelled() {
+                    return None;
+                }
+                let mut splats = Vec::new();
+                let mut st = PathStats::default();
+                for index in c..(c + LIGHT_CHUNK).min(end) {
+                    caustics::light_path(scene, &emitters, index, &mut splats, &mut st);
+                }
+                Some((splats, st))
+            })
+            .collect();
+        for d in done {
+            let (splats, st) = d.ok_or(())?;
+            stats += st;
+            for sp in splats {
+                let c = &mut out[sp.pixel as usize];
+                for (a, b) in c.iter_mut().zip(sp.rgb) {
+                    *a += b;
+                }
+            }
+        }
+    }
+    Ok(Some((out, u64::from(count) * per_sample, stats)))
 }
 
 /// One tile's sums, its pixels row by row.
@@ -369,7 +460,7 @@ fn render_tile(
             let before = stats.paths;
             let (from, to) = range(x, y);
             for s in from..to {
-                let v = flatten(&sample_pixel(scene, x, y, s, &mut stats.paths));
+                let v = flatten(&sample_pixel(scene, x, y, s, &mut stats.paths, true));
                 if v.iter().all(|x| x.is_finite()) {
                     for (a, b) in acc.iter_mut().zip(v) {
                         *a += b;
@@ -405,13 +496,15 @@ fn pixel_seed(seed: u64, pixel: u64) -> u32 {
 /// the estimate stays unbiased, while a pixel's samples split between the branches in
 /// proportion to their probabilities instead of at random. (Stratifying the position in the
 /// pixel too was tried, with a lattice: the error on the Mitsuba comparison's stone fell by
-/// 2 % only, so the position stays independent.)
+/// 2 % only, so the position stays independent.) `split`: as [`integrator::radiance`] takes
+/// it, true for a film's samples, which light paths complete.
 pub fn sample_pixel(
     scene: &Scene,
     x: u32,
     y: u32,
     sample: u32,
     stats: &mut PathStats,
+    split: bool,
 ) -> StokesRgb {
     let pixel = y as u64 * scene.width as u64 + x as u64;
     let mut rng = Rng::for_sample(scene.seed, pixel, sample as u64);
@@ -429,7 +522,7 @@ pub fn sample_pixel(
         },
         events,
     };
-    integrator::radiance(scene, ray, &samples, &mut rng, stats)
+    integrator::radiance(scene, ray, &samples, &mut rng, stats, split)
 }
 
 /// A coarse image: one sample per `block`×`block` square, drawn from streams that the full
@@ -445,7 +538,7 @@ pub fn preview(scene: &Scene, block: u32, stats: &mut PathStats) -> Image {
             let x = (bx * block + block / 2).min(w - 1);
             let y = (by * block + block / 2).min(h - 1);
             let mut st = PathStats::default();
-            let v = flatten(&sample_pixel(scene, x, y, u32::MAX - block, &mut st));
+            let v = flatten(&sample_pixel(scene, x, y, u32::MAX - block, &mut st, false));
             (
                 if v.iter().all(|x| x.is_finite()) {
                     v
@@ -480,9 +573,10 @@ pub fn preview(scene: &Scene, block: u32, stats: &mut PathStats) -> Image {
 }
 
 /// Bytes a render of one pixel holds at its peak: two sets of tile sums (a wave reads one and
-/// writes the other; Stokes 96, path statistics 24, luminance moments 16 bytes each) and the
+/// writes the other; Stokes 96, path statistics 24, luminance moments 16, light-traced
+/// caustics 24 bytes each) and the
 /// images taken from them (means, the denoised view, display pixels: about 130 bytes).
-pub const PEAK_BYTES_PER_PIXEL: u64 = 2 * (96 + 24 + 16) + 130;
+pub const PEAK_BYTES_PER_PIXEL: u64 = 2 * (96 + 24 + 16 + 24) + 130;
 
 /// Refuses, with the figures, a render that needs more memory than this machine has available
 /// (Linux's MemAvailable; elsewhere nothing is checked): an allocation that fails aborts the
@@ -561,7 +655,7 @@ mod tests {
             for s in 0..3 {
                 for (a, b) in sum
                     .iter_mut()
-                    .zip(flatten(&sample_pixel(&scene, x, y, s, &mut st)))
+                    .zip(flatten(&sample_pixel(&scene, x, y, s, &mut st, true)))
                 {
                     *a += b;
                 }

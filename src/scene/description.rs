@@ -100,6 +100,24 @@ pub struct RenderDesc {
     /// How linear values become display values in PNGs and the viewer (`render::tone`);
     /// display only, like the exposure: EXRs, the probe and every measurement stay linear.
     pub tone: Tone,
+    /// How light reaching the floor through a stone (a caustic) is found
+    /// (`integrator::caustics`).
+    pub caustics: Caustics,
+}
+
+/// How the caustics a camera sees on the floor are sampled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Caustics {
+    /// Only by camera paths: a floor point's diffuse bounce has to happen to leave through
+    /// the stone toward a softbox.
+    Path,
+    /// Also traced from the softboxes through the stones onto the floor and splatted into
+    /// the pixel that sees the floor point; the camera paths leave those paths to them, so
+    /// nothing is counted twice. The default where the camera is a perspective one and a
+    /// softbox is unpolarized (docs/performance.md, "Caustics from the lights").
+    #[default]
+    Light,
 }
 
 /// The display transform (`render::tone`).
@@ -231,6 +249,7 @@ impl Default for RenderDesc {
             absorption: AbsorptionSwitch::Auto,
             sampling: Sampling::Adaptive,
             tone: Tone::Compress,
+            caustics: Caustics::Light,
         }
     }
 }

@@ -136,6 +136,39 @@ impl Camera {
         self.forward
     }
 
+    /// Where a perspective camera sees world point `p`: the camera ray toward it, its length,
+    /// the film position (rendered pixels, as [`Camera::ray`] takes them) and the pixel area
+    /// per unit solid angle there, du/dω = W·H / (4·h_w·h_h·z⁻²·cos³θ) with θ the ray's
+    /// angle from the view axis, h the image plane's half extents at unit distance and z the
+    /// crop's zoom (the film's area element on a plane at unit distance is dω/cos³θ; Veach
+    /// 1997, §10.2, and pbrt-v4 §5.2.3 for the same importance). `None` for the other
+    /// projections, whose pixels see along one direction each (a light path cannot reach
+    /// them), and behind the camera.
+    pub fn look_at_point(&self, p: DVec3) -> Option<FilmPoint> {
+        if self.projection != description::Projection::Perspective {
+            return None;
+        }
+        let v = p - self.origin;
+        let dist = v.length();
+        let d = v / dist;
+        let cos = d.dot(self.forward);
+        if !(cos > 1e-6) {
+            return None;
+        }
+        let (sx, sy) = (d.dot(self.right) / cos, d.dot(self.up) / cos);
+        let full_x = (sx / self.half_w + 1.0) * 0.5 * self.width as f64;
+        let full_y = (1.0 - sy / self.half_h) * 0.5 * self.height as f64;
+        let zoom = 1.0 / self.inv_zoom;
+        Some(FilmPoint {
+            ray: Ray::new(self.origin, d),
+            dist,
+            x: (full_x - self.x0) * zoom,
+            y: (full_y - self.y0) * zoom,
+            pixels_per_sr: self.width as f64 * self.height as f64 * zoom * zoom
+                / (4.0 * self.half_w * self.half_h * cos * cos * cos),
+        })
+    }
+
     /// A world direction in image coordinates: (towards the right, towards the top).
     pub fn project(&self, v: DVec3) -> (f64, f64) {
         (v.dot(self.right), v.dot(self.up))
@@ -155,6 +188,19 @@ impl Camera {
         let axis = (fast - dir * fast.dot(dir)).try_normalize()?;
         Some((nm, axis))
     }
+}
+
+/// A world point as a perspective camera sees it ([`Camera::look_at_point`]).
+#[derive(Clone, Copy, Debug)]
+pub struct FilmPoint {
+    /// From the camera toward the point.
+    pub ray: Ray,
+    pub dist: f64,
+    /// Film position in rendered pixels, (0, 0) the top-left corner.
+    pub x: f64,
+    pub y: f64,
+    /// Rendered pixel area per steradian of camera rays there.
+    pub pixels_per_sr: f64,
 }
 
 #[derive(Clone, Debug)]
@@ -284,8 +330,15 @@ pub struct RectLight {
 impl RectLight {
     /// Distance to the front face along the ray, if the ray hits it within `t_max`.
     pub fn hit(&self, ray: &Ray, t_max: f64) -> Option<f64> {
+        self.hit_side(ray, t_max, true)
+    }
+
+    /// Distance along the ray to the face the ray meets from the side `front` names: a path
+    /// traced from a light meets a softbox from behind exactly where the same path traced
+    /// from the camera meets it from the front.
+    pub fn hit_side(&self, ray: &Ray, t_max: f64, front: bool) -> Option<f64> {
         let denom = ray.dir.dot(self.normal);
-        if denom >= 0.0 {
+        if (denom >= 0.0) == front || denom == 0.0 {
             return None;
         }
         let t = (self.center - ray.origin).dot(self.normal) / denom;
@@ -351,6 +404,9 @@ pub struct Scene {
     pub height: u32,
     pub max_depth: u32,
     pub seed: u64,
+    /// Per softbox: its caustics are traced from it ([`description::Caustics::Light`]), and
+    /// camera paths that see the floor leave to it what reaches it through a stone.
+    pub traced_lights: Vec<bool>,
     /// The physical model this render uses, resolved from the switches.
     pub models: Models,
     /// Why each model was chosen (for the viewer's status).
@@ -382,6 +438,10 @@ impl Scene {
         let coherence_reasons = coherence::set_coherence(&mut gems, desc);
         let (models, mut model_reasons) = resolve_models(desc, &gems, &lights);
         model_reasons.extend(coherence_reasons);
+        let traced_lights = traced_lights(desc, &camera, floor.is_some(), &lights, &gems);
+        if traced_lights.contains(&true) {
+            model_reasons.push("caustics: also traced from the softboxes".into());
+        }
         Ok(Self {
             models,
             model_reasons,
@@ -397,8 +457,28 @@ impl Scene {
             height: r.height,
             max_depth: r.max_depth,
             seed: r.seed,
+            traced_lights,
         })
     }
+}
+
+/// Which softboxes trace their caustics ([`Scene::traced_lights`]): with
+/// `render.caustics = "light"`, a floor, a stone and a perspective camera, every softbox
+/// without a polarizing sheet. A polarized softbox's light needs the whole first
+/// column of the reversed path's Mueller matrix, which the camera-side transport does not
+/// keep: its caustics stay with the camera paths.
+fn traced_lights(
+    desc: &SceneDesc,
+    camera: &Camera,
+    floor: bool,
+    lights: &[RectLight],
+    gems: &[Gem],
+) -> Vec<bool> {
+    let on = desc.render.caustics == description::Caustics::Light
+        && floor
+        && !gems.is_empty()
+        && camera.projection == description::Projection::Perspective;
+    lights.iter().map(|l| on && l.polarizer.is_none()).collect()
 }
 
 /// The stones in world space: each cut at its size, turned by its rotation and the camera's

@@ -1,0 +1,154 @@
+//! Caustics traced from the lights (`integrator::caustics`): over many seeds, a film whose
+//! floor caustics come from light paths has the mean of plain camera path tracing within 4σ in
+//! every block of the image and every channel, on a birefringent, pleochroic stone (polarized
+//! transport) and a dispersive diamond (spectral, unpolarized transport); and the caustic
+//! is many σ bright, so a light tracer off by a sixth of the tourmaline's caustic, or by a
+//! third of the diamond's, would fail (with 48 seeds the diamond's worst block is 2.3σ and
+//! its caustic 24σ).
+
+use gemscope::integrator::PathStats;
+use gemscope::render::film::sample_pixel;
+use gemscope::render::progressive::render_film;
+use gemscope::scene::description::{Caustics, Sampling};
+use gemscope::scene::{DEFAULT_SCENE_TOML, Scene, SceneDesc, default_desc, parse};
+
+const SIZE: u32 = 40;
+const BLOCK: u32 = 8;
+const SEEDS: u64 = 12;
+
+fn pool() -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .expect("pool")
+}
+
+/// Per block and linear-sRGB channel, S0 summed over the block's pixels.
+type Blocks = Vec<[f64; 3]>;
+
+fn blocks(image: &[[f32; 12]]) -> Blocks {
+    let per_side = SIZE / BLOCK;
+    let mut out = vec![[0.0; 3]; (per_side * per_side) as usize];
+    for (i, px) in image.iter().enumerate() {
+        let (x, y) = (i as u32 % SIZE, i as u32 / SIZE);
+        let b = &mut out[(y / BLOCK * per_side + x / BLOCK) as usize];
+        for c in 0..3 {
+            b[c] += f64::from(px[c * 4]);
+        }
+    }
+    out
+}
+
+/// Mean and standard error over the seeds, per block and channel.
+fn stats(runs: &[Blocks]) -> Vec<[(f64, f64); 3]> {
+    let n = runs.len() as f64;
+    (0..runs[0].len())
+        .map(|b| {
+            std::array::from_fn(|c| {
+                let mean = runs.iter().map(|r| r[b][c]).sum::<f64>() / n;
+                let var = runs.iter().map(|r| (r[b][c] - mean).powi(2)).sum::<f64>() / (n - 1.0);
+                (mean, (var / n).sqrt())
+            })
+        })
+        .collect()
+}
+
+fn with(desc: &SceneDesc, caustics: Caustics, seed: u64) -> Scene {
+    let mut d = desc.clone();
+    d.render.width = SIZE;
+    d.render.height = SIZE;
+    d.render.sampling = Sampling::Uniform;
+    d.render.caustics = caustics;
+    d.render.seed = seed;
+    Scene::build(&d).expect("scene")
+}
+
+/// Camera paths that leave the caustics to light paths, and no light paths: the image with
+/// the traced caustics missing.
+fn without_caustics(scene: &Scene, spp: u32) -> Vec<[f32; 12]> {
+    let mut st = PathStats::default();
+    (0..SIZE * SIZE)
+        .map(|i| {
+            let mut acc = [0.0f64; 12];
+            for s in 0..spp {
+                let v = sample_pixel(scene, i % SIZE, i / SIZE, s, &mut st, true);
+                for c in 0..3 {
+                    for k in 0..4 {
+                        acc[c * 4 + k] += v[c][k] / f64::from(spp);
+                    }
+                }
+            }
+            acc.map(|v| v as f32)
+        })
+        .collect()
+}
+
+/// Checks the light-traced film against camera paths alone and returns the largest caustic
+/// (camera-path mean minus the image without the traced caustics) over its σ.
+fn agree(desc: &SceneDesc, path_spp: u32, light_spp: u32) -> f64 {
+    let pool = pool();
+    let (mut path, mut light, mut missing) = (Vec::new(), Vec::new(), Vec::new());
+    for seed in 0..SEEDS {
+        let p = with(desc, Caustics::Path, seed);
+        assert!(!p.traced_lights.contains(&true));
+        path.push(blocks(&render_film(&p, path_spp, &pool).mean()));
+        let l = with(desc, Caustics::Light, seed);
+        assert!(l.traced_lights.contains(&true), "the scene traces caustics");
+        light.push(blocks(&render_film(&l, light_spp, &pool).mean()));
+        missing.push(blocks(&pool.install(|| without_caustics(&l, path_spp))));
+    }
+    let (p, l, m) = (stats(&path), stats(&light), stats(&missing));
+    let mut worst = 0.0f64;
+    let mut caustic = 0.0f64;
+    for b in 0..p.len() {
+        for c in 0..3 {
+            let ((pm, ps), (lm, ls), (mm, ms)) = (p[b][c], l[b][c], m[b][c]);
+            let sigma = (ps * ps + ls * ls).sqrt().max(1e-9 * pm.abs());
+            let z = (pm - lm) / sigma;
+            worst = worst.max(z.abs());
+            assert!(
+                z.abs() < 4.0,
+                "block {b} channel {c}: camera paths {pm:.4} ± {ps:.4}, with light paths \
+                 {lm:.4} ± {ls:.4} ({z:.1}σ)"
+            );
+            caustic = caustic.max((pm - mm) / (ps * ps + ms * ms).sqrt());
+        }
+    }
+    eprintln!("worst block {worst:.2}σ; brightest caustic {caustic:.1}σ");
+    caustic
+}
+
+#[test]
+fn caustics_of_a_pleochroic_birefringent_stone_agree_with_camera_paths() {
+    let caustic = agree(&default_desc(), 192, 24);
+    assert!(
+        caustic > 25.0,
+        "the caustic is {caustic:.1}σ: the test has no power"
+    );
+}
+
+#[test]
+fn caustics_of_a_dispersive_diamond_agree_with_camera_paths() {
+    // The default studio with a diamond cut as the tourmaline is: its fire on the paper.
+    let over = [
+        "gem.0.material.n_o=2.41726",
+        "gem.0.material.n_e=2.41726",
+        "gem.0.material.alpha_o_per_mm=[0.0, 0.0, 0.0]",
+        "gem.0.material.alpha_e_per_mm=[0.0, 0.0, 0.0]",
+        "gem.0.material.dispersion=\"diamond\"",
+        "render.polarization=\"off\"",
+    ]
+    .map(String::from);
+    let desc = parse(DEFAULT_SCENE_TOML, "diamond", &over).expect("diamond");
+    let scene = with(&desc, Caustics::Light, 0);
+    assert!(
+        scene.models.spectral && !scene.models.polarized,
+        "{:?}",
+        scene.models
+    );
+    let caustic = agree(&desc, 192, 16);
+    assert!(
+        caustic > 12.0,
+        "the caustic is {caustic:.1}σ: the test has no power"
+    );
+}
