@@ -152,3 +152,43 @@ fn caustics_of_a_dispersive_diamond_agree_with_camera_paths() {
         "the caustic is {caustic:.1}σ: the test has no power"
     );
 }
+
+/// The film's per-pixel variance, which the denoised view is guided by, counts the light
+/// paths' noise: over the pixels whose light is mostly the traced caustic, its mean is the
+/// seed-to-seed variance of the pixels' mean luminance (0.129 against 0.136; without the light
+/// paths' share it would be 0.036).
+#[test]
+fn the_film_variance_counts_the_caustic_noise() {
+    let pool = pool();
+    let desc = default_desc();
+    let luminance = |p: &[f32; 12]| {
+        0.2126 * f64::from(p[0]) + 0.7152 * f64::from(p[4]) + 0.0722 * f64::from(p[8])
+    };
+    let (mut means, mut estimates, mut camera) = (Vec::new(), Vec::new(), Vec::new());
+    for seed in 0..SEEDS {
+        let scene = with(&desc, Caustics::Light, seed);
+        let film = render_film(&scene, 16, &pool);
+        means.push(film.mean().iter().map(luminance).collect::<Vec<_>>());
+        estimates.push(film.luminance_variance());
+        let alone = pool.install(|| without_caustics(&scene, 16));
+        camera.push(alone.iter().map(luminance).collect::<Vec<_>>());
+    }
+    let n = SEEDS as f64;
+    let avg = |v: &[Vec<f64>], p: usize| v.iter().map(|m| m[p]).sum::<f64>() / n;
+    let (mut seen, mut estimated, mut pixels) = (0.0, 0.0, 0);
+    for p in 0..(SIZE * SIZE) as usize {
+        let mean = avg(&means, p);
+        if mean - avg(&camera, p) < 0.5 * mean {
+            continue;
+        }
+        pixels += 1;
+        seen += means.iter().map(|m| (m[p] - mean).powi(2)).sum::<f64>() / (n - 1.0);
+        estimated += estimates.iter().map(|e| f64::from(e[p])).sum::<f64>() / n;
+    }
+    eprintln!("{pixels} caustic pixels: variance seen {seen:.5}, estimated {estimated:.5}");
+    assert!(pixels >= 20, "{pixels} caustic pixels");
+    assert!(
+        (estimated / seen - 1.0).abs() < 0.3,
+        "seen {seen}, estimated {estimated}"
+    );
+}

@@ -710,7 +710,8 @@ fn export_at_resolution_runs_beside_the_ui_and_a_sequence_can_be_cancelled() {
     h.state_mut().state.export_path = path.display().to_string();
     h.get_by_label("Render and save").click();
     h.run();
-    assert!(h.state().job.is_some(), "the export runs in the background");
+    // So small an export may be done by the next frame on a busy machine; the long sequence
+    // below shows the job running beside the UI.
     for _ in 0..600 {
         if h.state().job.is_none() {
             break;
@@ -728,6 +729,7 @@ fn export_at_resolution_runs_beside_the_ui_and_a_sequence_can_be_cancelled() {
     h.state_mut().state.offline.dir = dir.path().join("frames").display().to_string();
     h.get_by_label("Render sequence").click();
     h.run();
+    assert!(h.state().job.is_some(), "the export runs in the background");
     h.get_by_label("Cancel export").click();
     for _ in 0..600 {
         h.run();

@@ -120,8 +120,9 @@ pub struct Film {
     /// one it replaced.
     spare: Vec<TileSums>,
     /// The light-traced caustics ([`integrator::caustics`]): per pixel, row-major, the sum of
-    /// the splats; empty where the scene traces none.
-    caustics: Vec<[f64; 3]>,
+    /// the splats (linear sRGB) and of their squared luminance (the caustic's own noise, for
+    /// [`Film::luminance_variance`]); empty where the scene traces none.
+    caustics: Vec<[f64; 4]>,
     /// Light paths traced: `spp` × [`caustics::paths_per_sample`] once any are.
     light_paths: u64,
     pub stats: WaveStats,
@@ -221,13 +222,25 @@ impl Film {
             .map(|(i, &[y, y2])| {
                 let (x, row) = (i as u32 % self.width.max(1), i as u32 / self.width.max(1));
                 let n = self.samples_at(x, row) as f32;
-                if n >= 2.0 {
+                let camera = if n >= 2.0 {
                     ((y2 - y * y) / (n - 1.0)).max(0.0)
                 } else {
                     y2
-                }
+                };
+                camera + self.caustic_variance(i)
             })
             .collect()
+    }
+
+    /// The variance of pixel `i`'s light-traced caustic, a mean over N light paths of which
+    /// most add nothing to it: (Σ Y²/N − (ΣY/N)²)/N.
+    fn caustic_variance(&self, i: usize) -> f32 {
+        let Some(c) = self.caustics.get(i) else {
+            return 0.0;
+        };
+        let n = self.light_paths.max(1) as f64;
+        let y = crate::spectrum::colour::luminance([c[0], c[1], c[2]]) / n;
+        ((c[3] / n - y * y).max(0.0) / n) as f32
     }
 
     /// Mean radiance per pixel, row-major from the top-left: the camera samples' mean and
@@ -240,7 +253,7 @@ impl Film {
                 .par_iter_mut()
                 .zip(self.caustics.par_iter())
                 .for_each(|(px, c)| {
-                    for (ch, v) in c.iter().enumerate() {
+                    for (ch, v) in c[..3].iter().enumerate() {
                         px[ch * 4] = (f64::from(px[ch * 4]) + v * k) as f32;
                     }
                 });
@@ -380,18 +393,18 @@ const LIGHT_CHUNK: u64 = 4096;
 #[allow(clippy::type_complexity)]
 fn light_wave(
     scene: &Scene,
-    sums: &[[f64; 3]],
+    sums: &[[f64; 4]],
     first: u32,
     count: u32,
     cancelled: &(dyn Fn() -> bool + Sync),
-) -> Result<Option<(Vec<[f64; 3]>, u64, PathStats)>, ()> {
+) -> Result<Option<(Vec<[f64; 4]>, u64, PathStats)>, ()> {
     let Some(emitters) = caustics::Emitters::new(scene) else {
         return Ok(None);
     };
     let pixels = scene.width as usize * scene.height as usize;
     let per_sample = caustics::paths_per_sample(pixels as u64);
     let mut out = sums.to_vec();
-    out.resize(pixels, [0.0; 3]);
+    out.resize(pixels, [0.0; 4]);
     let mut stats = PathStats::default();
     for s in first..first + count {
         let (start, end) = (u64::from(s) * per_sample, u64::from(s + 1) * per_sample);
@@ -418,6 +431,7 @@ fn light_wave(
                 for (a, b) in c.iter_mut().zip(sp.rgb) {
                     *a += b;
                 }
+                c[3] += crate::spectrum::colour::luminance(sp.rgb).powi(2);
             }
         }
     }
@@ -574,9 +588,9 @@ pub fn preview(scene: &Scene, block: u32, stats: &mut PathStats) -> Image {
 
 /// Bytes a render of one pixel holds at its peak: two sets of tile sums (a wave reads one and
 /// writes the other; Stokes 96, path statistics 24, luminance moments 16, light-traced
-/// caustics 24 bytes each) and the
+/// caustics 32 bytes each) and the
 /// images taken from them (means, the denoised view, display pixels: about 130 bytes).
-pub const PEAK_BYTES_PER_PIXEL: u64 = 2 * (96 + 24 + 16 + 24) + 130;
+pub const PEAK_BYTES_PER_PIXEL: u64 = 2 * (96 + 24 + 16 + 32) + 130;
 
 /// Refuses, with the figures, a render that needs more memory than this machine has available
 /// (Linux's MemAvailable; elsewhere nothing is checked): an allocation that fails aborts the
