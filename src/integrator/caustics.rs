@@ -4,10 +4,11 @@
 //! strategy of bidirectional path tracing; pbrt-v4 §13.4 for the camera's importance).
 //!
 //! A camera path finds such light only when the floor's diffuse bounce happens to leave
-//! through the stone toward a softbox: the green glow under the default tourmaline was most
-//! of its remaining noise (docs/performance.md). A path from the light reaches the floor
+//! through the stone toward a softbox: the green glow under the default tourmaline was the
+//! most concentrated error of its image, speckle that stayed for tens of samples
+//! (docs/performance.md, "Caustics from the lights"). A path from the light reaches the floor
 //! through the stone every time it hits the stone, and one floor point of it lands in one
-//! pixel.
+//! pixel. The formulas with their sources: docs/physics.md §12.
 //!
 //! **Nothing is counted twice.** The two strategies split path space (multiple importance
 //! sampling with weights 0 and 1, which Veach 1997, §9.2, shows unbiased whenever the weights
@@ -38,17 +39,17 @@ use glam::DVec3;
 
 use super::{
     Channels, Hit, PathSamples, PathState, PathStats, Polarized, STRATIFIED_EVENTS, Scalar,
-    Transport, nearest, nearest_on, stone_event, survives_roulette,
+    Transport, nearest, segment_end, stone_event, survives_roulette,
 };
 use crate::geometry::Ray;
 use crate::sampling::{Rng, mix64};
 use crate::scene::Scene;
 use crate::spectrum::PathSpectrum;
 
-/// Light paths per pixel and nominal sample. On the default tourmaline at 800×800 an eighth
-/// costs 0–12 % more time per sample and a quarter 30–45 %, for RMS ΔE 2.04 and 2.00 at
-/// 8 spp (camera paths alone: 2.26), so an eighth reaches a given error soonest
-/// (docs/performance.md, "Caustics from the lights").
+/// Light paths per pixel and nominal sample. On the default tourmaline an eighth costs 0–12 %
+/// more time per sample at 800×800 and a quarter 30–45 %, for RMS ΔE 2.02–2.06 and 1.98–2.02
+/// at 8 spp and 400×400 (camera paths alone: 2.26–2.27), so an eighth reaches a given error
+/// soonest (docs/performance.md, "Caustics from the lights").
 pub const PATHS_PER_PIXEL: f64 = 0.125;
 
 /// Light paths per nominal sample on a `pixels`-pixel film.
@@ -264,16 +265,7 @@ fn follow<T: Transport>(
         seen_floor: false,
     };
     for depth in 0..scene.max_depth.saturating_sub(1) {
-        stats.segments += 1;
-        let hit = match path.inside {
-            Some((g, _)) => {
-                stats.stone_inner += 1;
-                let h = scene.gems[g].solid.exit(&ray)?;
-                Hit::Gem(g, h.t, h.normal)
-            }
-            None => nearest_on(scene, &ray, path.skip_stone, false),
-        };
-        match hit {
+        match segment_end(scene, &path, &ray, false, stats)? {
             Hit::Escaped | Hit::Light(_) => return None,
             Hit::Gem(g, t, n) => {
                 if path.inside.is_none() {

@@ -300,27 +300,8 @@ fn trace<T: Transport>(
     };
     stats.paths += 1;
     for depth in 0..scene.max_depth {
-        // Find where the segment ends: inside a stone at its own exit, outside at the
-        // nearest surface.
-        stats.segments += 1;
-        let hit = match path.inside {
-            Some((g, state)) => {
-                stats.stone_inner += 1;
-                if matches!(
-                    state,
-                    Inside::Mode {
-                        mode: CrystalMode::E,
-                        ..
-                    }
-                ) {
-                    stats.e_segments += 1;
-                }
-                match scene.gems[g].solid.exit(&ray) {
-                    Some(h) => Hit::Gem(g, h.t, h.normal),
-                    None => break,
-                }
-            }
-            None => nearest(scene, &ray, path.skip_stone),
+        let Some(hit) = segment_end(scene, &path, &ray, true, stats) else {
+            break;
         };
         match hit {
             // Escaped: the dome, or the background where the camera looks straight at it.
@@ -372,6 +353,34 @@ fn trace<T: Transport>(
         }
     }
     channels.into_rgb(l)
+}
+
+/// Where a path's segment along `ray` ends, counted in `stats`: inside a stone at its own
+/// exit (None where the ray cannot leave: a degenerate hit), outside at the nearest surface,
+/// meeting the softboxes from the side `front` names ([`nearest_on`]).
+fn segment_end(
+    scene: &Scene,
+    path: &PathState,
+    ray: &Ray,
+    front: bool,
+    stats: &mut PathStats,
+) -> Option<Hit> {
+    stats.segments += 1;
+    let Some((g, state)) = path.inside else {
+        return Some(nearest_on(scene, ray, path.skip_stone, front));
+    };
+    stats.stone_inner += 1;
+    if matches!(
+        state,
+        Inside::Mode {
+            mode: CrystalMode::E,
+            ..
+        }
+    ) {
+        stats.e_segments += 1;
+    }
+    let h = scene.gems[g].solid.exit(ray)?;
+    Some(Hit::Gem(g, h.t, h.normal))
 }
 
 /// What a path remembers between its segments.

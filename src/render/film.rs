@@ -387,9 +387,10 @@ const LIGHT_CHUNK: u64 = 4096;
 /// The light paths of nominal samples `first .. first + count`
 /// ([`caustics::paths_per_sample`] each, numbered in sample order), their splats added to a
 /// copy of `sums` in that order: so any split into waves and any thread count give the same
-/// bits, and a wave holds one sample's splats at a time. Returns the new sums, the paths
-/// traced and their counters; `None` if the scene traces no caustics or `cancelled` turned
-/// true (`Err`: cancelled).
+/// bits, and a wave holds one sample's splats at a time (the copy, 32 bytes a pixel, is what
+/// keeps a cancelled wave from changing the film). Returns the new sums, the paths traced and
+/// their counters; `Ok(None)` where the scene traces no caustics, `Err` if `cancelled` turned
+/// true.
 #[allow(clippy::type_complexity)]
 fn light_wave(
     scene: &Scene,
