@@ -579,6 +579,25 @@ fn pick(h: &mut Harness<'static, GemscopeApp>, combo: &str, item: &str) {
 }
 
 #[test]
+fn the_caustics_switch_restarts_with_or_without_light_paths() {
+    use gemscope::scene::description::Caustics;
+    let mut h = harness();
+    h.run();
+    assert!(h.state().scene().traced_lights.iter().all(|&t| t));
+    // The switch sits low in the panel: bring it into view before opening it.
+    h.get_by_role_and_label(Role::ComboBox, "Caustics")
+        .scroll_to_me();
+    h.run();
+    pick(&mut h, "Caustics", "camera paths only");
+    assert_eq!(h.state().state.desc.render.caustics, Caustics::Path);
+    assert_eq!(h.state().restarts, 1);
+    assert!(!h.state().scene().traced_lights.contains(&true));
+    pick(&mut h, "Caustics", "also traced from the softboxes");
+    assert_eq!(h.state().restarts, 2);
+    assert!(h.state().scene().traced_lights.iter().all(|&t| t));
+}
+
+#[test]
 fn instrument_controls_drive_the_scene() {
     let mut h = harness();
     h.run();
