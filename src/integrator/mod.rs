@@ -5,6 +5,8 @@
 //!   stones treated as opaque occluders for those shadow rays;
 //! - emission reached by a path is counted only when no shadow ray could have counted it:
 //!   after the camera or after a specular event (a stone), never straight after the floor;
+//!   and not where the floor the camera sees is lit through stones alone by a softbox whose
+//!   caustics light paths trace ([`caustics`]);
 //! - the dome has no next-event estimation, so escaped paths always collect it;
 //! - at a stone the material chooses one branch (reflected; refracted, o or e in a crystal)
 //!   and returns its Mueller matrix and 1/probability ([`crate::materials`]); absorption acts
