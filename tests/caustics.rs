@@ -161,9 +161,8 @@ fn caustics_of_a_dispersive_diamond_agree_with_camera_paths() {
 fn the_film_variance_counts_the_caustic_noise() {
     let pool = pool();
     let desc = default_desc();
-    let luminance = |p: &[f32; 12]| {
-        0.2126 * f64::from(p[0]) + 0.7152 * f64::from(p[4]) + 0.0722 * f64::from(p[8])
-    };
+    let luminance =
+        |p: &[f32; 12]| gemscope::spectrum::colour::luminance([p[0], p[4], p[8]].map(f64::from));
     let (mut means, mut estimates, mut camera) = (Vec::new(), Vec::new(), Vec::new());
     for seed in 0..SEEDS {
         let scene = with(&desc, Caustics::Light, seed);

@@ -89,7 +89,7 @@ impl Emitters {
             if !scene.traced_lights.get(i).copied().unwrap_or(false) {
                 continue;
             }
-            let y = luminance(l.radiance);
+            let y = crate::spectrum::colour::luminance(l.radiance.to_array());
             for (g, gem) in scene.gems.iter().enumerate() {
                 let (c, r) = gem.solid.bounding_sphere();
                 let v = c - l.center;
@@ -142,11 +142,6 @@ impl Emitters {
         }
         pdf
     }
-}
-
-/// Rec. 709 luminance of linear sRGB.
-fn luminance(rgb: DVec3) -> f64 {
-    0.2126 * rgb.x + 0.7152 * rgb.y + 0.0722 * rgb.z
 }
 
 /// The cone of directions a sphere of radius `r` fills at distance `dist`: cos of its
