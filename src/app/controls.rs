@@ -503,6 +503,18 @@ fn light_and_render(ui: &mut egui::Ui, d: &mut SceneDesc) -> bool {
             (Caustics::Path, "camera paths only"),
         ],
     );
+    changed |= ui
+        .add(slider(
+            &mut d.render.wavelength_paths,
+            1..=4,
+            "Wavelengths past dispersion",
+        ))
+        .on_hover_text(
+            "How many of a path's four wavelengths go on past a dispersive refraction, \
+             each as its own path: 4 makes a diamond's fire clean sooner, 1 is the cheapest \
+             per sample",
+        )
+        .changed();
     changed |= combo(
         ui,
         "Dome",

@@ -267,7 +267,15 @@ fn follow<T: Transport>(
                     stats.stone_entries += 1;
                 }
                 let dir = stone_event(
-                    scene, &channels, &mut path, &mut beta, &ray, g, t, n, samples, rng,
+                    scene,
+                    &channels,
+                    &mut path,
+                    &mut beta,
+                    &ray,
+                    (g, t, n),
+                    samples,
+                    rng,
+                    None,
                 )?;
                 ray = Ray::new(ray.at(t), dir);
             }

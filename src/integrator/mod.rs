@@ -10,7 +10,8 @@
 //! - the dome has no next-event estimation, so escaped paths always collect it;
 //! - at a stone the material chooses one branch (reflected; refracted, o or e in a crystal)
 //!   and returns its Mueller matrix and 1/probability ([`crate::materials`]); absorption acts
-//!   along each segment inside;
+//!   along each segment inside; at a spectral path's first dispersive refraction its
+//!   wavelengths part into sub-paths, each followed on its own ([`Forks`]);
 //! - Russian roulette after three events (pbrt-v4 §13.1.1), survival ∝ the throughput.
 
 use glam::{DVec3, DVec4};
@@ -259,19 +260,17 @@ impl Channels {
     }
 }
 
-/// The path loop (pbrt-v4's `PathIntegrator::Li`, for camera paths through stones over a
-/// Lambertian floor). Each pass of the loop follows one segment to its end and handles what
-/// is there.
+/// A camera path: its start (the compensator on the camera side), then the path loop
+/// [`follow_camera`] for it and for each of its wavelength sub-paths ([`Forks`]).
 fn trace<T: Transport>(
     scene: &Scene,
-    mut ray: Ray,
+    ray: Ray,
     mut beta: T,
     samples: &PathSamples,
     rng: &mut Rng,
     stats: &mut PathStats,
     split: bool,
 ) -> StokesRgb {
-    let mut l: StokesCh = [[0.0; 4]; CHANNELS];
     let models = &scene.models;
     let channels = Channels(
         models
@@ -291,7 +290,7 @@ fn trace<T: Transport>(
         };
         beta.absorb(&plate, -ray.dir);
     }
-    let mut path = PathState {
+    let path = PathState {
         events: 0,
         spectral_stone: None,
         secondaries: models.spectral,
@@ -301,11 +300,129 @@ fn trace<T: Transport>(
         seen_floor: false,
     };
     stats.paths += 1;
-    for depth in 0..scene.max_depth {
-        let Some(hit) = segment_end(scene, &path, &ray, true, stats) else {
-            break;
+    let mut forks = Forks::new(scene.wavelength_paths);
+    let start = Walk {
+        depth: 0,
+        ray,
+        hit: None,
+        beta,
+        path,
+        channels,
+    };
+    let mut out = follow_camera(scene, start, samples, rng, stats, split, &mut forks);
+    while let Some(sub) = forks.pop() {
+        let part = follow_camera(scene, sub, samples, rng, stats, split, &mut forks);
+        for (o, p) in out.iter_mut().zip(part) {
+            for (a, b) in o.iter_mut().zip(p) {
+                *a += b;
+            }
+        }
+    }
+    out
+}
+
+/// A camera path from segment `depth` on, or one of its wavelength sub-paths from the event
+/// where it parted ([`Forks`]), whose facet `hit` it meets again at its own wavelength.
+struct Walk<T> {
+    depth: u32,
+    ray: Ray,
+    hit: Option<(usize, f64, DVec3)>,
+    beta: T,
+    path: PathState,
+    channels: Channels,
+}
+
+/// The wavelength sub-paths of one camera path. At its first dispersive refraction the
+/// path's wavelengths part; pbrt-v4 keeps the hero alone, ×4 (`TerminateSecondary`), so a
+/// dispersive stone is seen at one wavelength per path, and its colour noise is that of a
+/// one-sample spectral estimate. Here `paths` of the four wavelengths go on, each as the
+/// hero of its own sub-path (the same path up to that event, then its own refraction and
+/// branch choices), ×4/`paths`. Each of the four wavelengths is uniform on the spectrum on
+/// its own (Wilkie et al., CGF 33(4) 2014), so any fixed set of them, so weighted, is an
+/// unbiased estimate (docs/physics.md §13).
+struct Forks<T> {
+    /// How many wavelengths go on past a dispersive refraction (1–4; 1 is pbrt's rule).
+    paths: usize,
+    /// The segment the walk being followed is on.
+    depth: u32,
+    waiting: [Option<Walk<T>>; CHANNELS - 1],
+}
+
+impl<T: Transport> Forks<T> {
+    fn new(paths: u32) -> Self {
+        Self {
+            paths: (paths as usize).clamp(1, CHANNELS),
+            depth: 0,
+            waiting: [None, None, None],
+        }
+    }
+
+    /// Parts the path, about to refract at facet (`g`, `t`, `n`) along `ray` with throughput
+    /// `beta` and state `path` (its secondaries ended, its event count from before this
+    /// event): the sub-paths of the other kept wavelengths wait; returns the hero's weight.
+    #[allow(clippy::too_many_arguments)]
+    fn part(
+        &mut self,
+        beta: &T,
+        path: &PathState,
+        channels: &Channels,
+        ray: &Ray,
+        g: usize,
+        t: f64,
+        n: DVec3,
+    ) -> f64 {
+        let weight = CHANNELS as f64 / self.paths as f64;
+        for j in 1..self.paths {
+            let c = j * CHANNELS / self.paths;
+            let mut beta = beta.clone();
+            beta.keep_channel(c, weight);
+            self.waiting[j - 1] = Some(Walk {
+                depth: self.depth,
+                ray: *ray,
+                hit: Some((g, t, n)),
+                beta,
+                path: path.clone(),
+                channels: Channels(channels.0.map(|s| s.rotated(c))),
+            });
+        }
+        weight
+    }
+
+    fn pop(&mut self) -> Option<Walk<T>> {
+        self.waiting.iter_mut().find_map(Option::take)
+    }
+}
+
+/// The path loop (pbrt-v4's `PathIntegrator::Li`, for camera paths through stones over a
+/// Lambertian floor) of one [`Walk`]. Each pass of the loop follows one segment to its end
+/// and handles what is there.
+fn follow_camera<T: Transport>(
+    scene: &Scene,
+    walk: Walk<T>,
+    samples: &PathSamples,
+    rng: &mut Rng,
+    stats: &mut PathStats,
+    split: bool,
+    forks: &mut Forks<T>,
+) -> StokesRgb {
+    let Walk {
+        depth: first,
+        mut ray,
+        mut hit,
+        mut beta,
+        mut path,
+        channels,
+    } = walk;
+    let mut l: StokesCh = [[0.0; 4]; CHANNELS];
+    for depth in first..scene.max_depth {
+        let end = match hit.take() {
+            Some((g, t, n)) => Hit::Gem(g, t, n),
+            None => match segment_end(scene, &path, &ray, true, stats) {
+                Some(end) => end,
+                None => break,
+            },
         };
-        match hit {
+        match end {
             // Escaped: the dome, or the background where the camera looks straight at it.
             Hit::Escaped => {
                 let sky = match scene.background {
@@ -328,8 +445,17 @@ fn trace<T: Transport>(
                 if path.inside.is_none() {
                     stats.stone_entries += 1;
                 }
+                forks.depth = depth;
                 let Some(dir) = stone_event(
-                    scene, &channels, &mut path, &mut beta, &ray, g, t, n, samples, rng,
+                    scene,
+                    &channels,
+                    &mut path,
+                    &mut beta,
+                    &ray,
+                    (g, t, n),
+                    samples,
+                    rng,
+                    Some(&mut *forks),
                 ) else {
                     break;
                 };
@@ -386,6 +512,7 @@ fn segment_end(
 }
 
 /// What a path remembers between its segments.
+#[derive(Clone)]
 struct PathState {
     /// Stone events so far (the first [`STRATIFIED_EVENTS`] take stratified samples).
     events: usize,
@@ -406,20 +533,40 @@ struct PathState {
     seen_floor: bool,
 }
 
+impl PathState {
+    /// The state a wavelength sub-path takes at the event where its path parts: as it was
+    /// before that event's branch choice (which the sub-path makes again, with the same
+    /// sample, at its own wavelength), its secondaries ended, the stone still to be seen at
+    /// its wavelengths.
+    fn before_parting(&self) -> Self {
+        Self {
+            events: self.events - 1,
+            spectral_stone: None,
+            secondaries: false,
+            count_emission: self.count_emission,
+            inside: self.inside,
+            skip_stone: self.skip_stone,
+            seen_floor: self.seen_floor,
+        }
+    }
+}
+
 /// A facet of stone `g` at distance `t` along `ray`, outward normal `n`: absorption along the
 /// segment (from inside), the stone's choice of branch and its matrices, the spectral
-/// channels' share of it. Returns the direction the path goes on in, or `None` where it ends.
+/// channels' share of it (parting a camera path's wavelengths into `forks` at its first
+/// dispersive refraction; without, the hero goes on alone). Returns the direction the path
+/// goes on in, or `None` where it ends.
+#[allow(clippy::too_many_arguments)]
 fn stone_event<T: Transport>(
     scene: &Scene,
     channels: &Channels,
     path: &mut PathState,
     beta: &mut T,
     ray: &Ray,
-    g: usize,
-    t: f64,
-    n: DVec3,
+    (g, t, n): (usize, f64, DVec3),
     samples: &PathSamples,
     rng: &mut Rng,
+    forks: Option<&mut Forks<T>>,
 ) -> Option<DVec3> {
     let models = &scene.models;
     let gem = &scene.gems[g];
@@ -456,7 +603,11 @@ fn stone_event<T: Transport>(
         ChannelMatrices::Shared => beta.interact(&it, std::slice::from_ref(&it.mueller), -ray.dir),
         ChannelMatrices::EndSecondaries => {
             path.secondaries = false;
-            beta.terminate_secondary();
+            let weight = match forks {
+                Some(f) => f.part(beta, &path.before_parting(), channels, ray, g, t, n),
+                None => CHANNELS as f64,
+            };
+            beta.keep_channel(0, weight);
             beta.interact(&it, std::slice::from_ref(&it.mueller), -ray.dir);
         }
     }

@@ -31,9 +31,11 @@ pub trait Transport: Clone {
     /// between this event and the camera side (−camera ray).
     /// `m` holds one matrix shared by all channels, or one per channel.
     fn interact(&mut self, it: &Interaction, m: &[Mueller], light_dir: DVec3);
-    /// Drops the secondary wavelengths after a dispersive refraction (pbrt-v4,
-    /// `SampledWavelengths::TerminateSecondary`): the hero carries the estimate alone, ×4.
-    fn terminate_secondary(&mut self);
+    /// Keeps channel `c` alone, times `weight`, as channel 0 (the hero), the others zero: at
+    /// a dispersive refraction the wavelengths' paths part (pbrt-v4's
+    /// `SampledWavelengths::TerminateSecondary` is `keep_channel(0, 4)`; a wavelength
+    /// sub-path of [`super`] keeps its own channel).
+    fn keep_channel(&mut self, c: usize, weight: f64);
     fn absorb(&mut self, a: &Absorption, light_dir: DVec3);
     /// A Lambertian bounce with albedo (per channel), already divided by its pdf.
     fn diffuse(&mut self, albedo: DVec4);
@@ -75,8 +77,8 @@ impl Transport for Scalar {
         }
     }
 
-    fn terminate_secondary(&mut self) {
-        self.beta = DVec4::new(CHANNELS as f64 * self.beta.x, 0.0, 0.0, 0.0);
+    fn keep_channel(&mut self, c: usize, weight: f64) {
+        self.beta = DVec4::new(weight * self.beta[c], 0.0, 0.0, 0.0);
     }
 
     fn absorb(&mut self, a: &Absorption, _: DVec3) {
@@ -228,13 +230,13 @@ impl Transport for Polarized {
         self.depolarized = false;
     }
 
-    fn terminate_secondary(&mut self) {
+    fn keep_channel(&mut self, c: usize, weight: f64) {
         match &mut self.m {
             Matrices::Shared { scale, .. } => {
-                *scale = DVec4::new(CHANNELS as f64 * scale.x, 0.0, 0.0, 0.0);
+                *scale = DVec4::new(weight * scale[c], 0.0, 0.0, 0.0);
             }
             Matrices::PerChannel(ms) => {
-                ms[0] = ms[0].scaled(CHANNELS as f64);
+                ms[0] = ms[c].scaled(weight);
                 for m in &mut ms[1..] {
                     *m = Mueller([[0.0; 4]; 4]);
                 }
@@ -471,7 +473,7 @@ mod tests {
                 &|t| t.scale(3.0),
                 &|t| t.diffuse(DVec4::new(0.8, 0.6, 0.4, 0.2)),
                 &|t| t.interact(&event(m1, x, Frame::Mode, 1.2), &[m1], DVec3::Z),
-                &|t| t.terminate_secondary(),
+                &|t| t.keep_channel(2, 4.0),
             ];
             for step in steps {
                 step(&mut shared);

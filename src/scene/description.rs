@@ -103,6 +103,9 @@ pub struct RenderDesc {
     /// How light reaching the floor through a stone (a caustic) is found
     /// (`integrator::caustics`).
     pub caustics: Caustics,
+    /// How many of a path's four wavelengths go on past its first dispersive refraction, each
+    /// as its own sub-path (`integrator::Forks`); 1 keeps the hero alone (pbrt-v4's rule).
+    pub wavelength_paths: u32,
 }
 
 /// How the caustics a camera sees on the floor are sampled.
@@ -250,6 +253,7 @@ impl Default for RenderDesc {
             sampling: Sampling::Adaptive,
             tone: Tone::Compress,
             caustics: Caustics::Light,
+            wavelength_paths: 4,
         }
     }
 }

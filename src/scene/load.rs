@@ -337,6 +337,11 @@ fn render(p: &mut Problems, r: &RenderDesc) {
         "must be 1 to 100000",
     );
     p.need(
+        (1..=4).contains(&r.wavelength_paths),
+        "render.wavelength_paths".into(),
+        "must be 1 to 4",
+    );
+    p.need(
         r.exposure_ev.is_finite() && r.exposure_ev.abs() <= 30.0,
         "render.exposure_ev".into(),
         "must be within ±30 stops",

@@ -404,6 +404,8 @@ pub struct Scene {
     pub height: u32,
     pub max_depth: u32,
     pub seed: u64,
+    /// Wavelength sub-paths past a dispersive refraction (`render.wavelength_paths`).
+    pub wavelength_paths: u32,
     /// Per softbox: its caustics are traced from it ([`description::Caustics::Light`]), and
     /// camera paths that see the floor leave to it what reaches it through a stone.
     pub traced_lights: Vec<bool>,
@@ -457,6 +459,7 @@ impl Scene {
             height: r.height,
             max_depth: r.max_depth,
             seed: r.seed,
+            wavelength_paths: r.wavelength_paths,
             traced_lights,
         })
     }

@@ -109,6 +109,18 @@ impl PathSpectrum {
         s
     }
 
+    /// The same wavelengths with channel `c` first: the hero of a wavelength sub-path that
+    /// goes on at `λ_c` after a dispersive refraction (`integrator`'s `Forks`).
+    pub fn rotated(&self, c: usize) -> Self {
+        let mut s = *self;
+        s.wavelengths.lambda.rotate_left(c);
+        s.wavelengths.pdf.rotate_left(c);
+        s.basis.rotate_left(c);
+        s.white.rotate_left(c);
+        s.srgb.rotate_left(c);
+        s
+    }
+
     /// `m + Σ_c (x_c − m)·b_c(λ)`, as `rgb_basis::combine`.
     fn combine(&self, x: [f64; 3], i: usize) -> f64 {
         let b = self.basis[i];
@@ -182,6 +194,36 @@ mod tests {
         [0.05, 0.05, 0.05],
         [0.75, 0.75, 0.72],
     ];
+
+    /// A rotated spectrum is the same four wavelengths in another order: channel `c` first,
+    /// and every conversion follows its wavelength.
+    #[test]
+    fn rotated_wavelengths_keep_their_conversions() {
+        let p = PathSpectrum::sample(0.3);
+        let radiance = [0.3, 1.7, 0.9, 2.5];
+        for c in 0..N_LAMBDA {
+            let r = p.rotated(c);
+            assert_eq!(r.wavelengths.lambda[0], p.wavelengths.lambda[c]);
+            let mut moved = radiance;
+            moved.rotate_left(c);
+            let (a, b) = (p.to_linear_srgb(radiance), r.to_linear_srgb(moved));
+            for k in 0..3 {
+                assert!(
+                    (a[k] - b[k]).abs() < 1e-12 * a[k].abs().max(1.0),
+                    "{a:?} {b:?}"
+                );
+            }
+            let (e, f) = (
+                p.reflectance([0.9, 0.25, 0.8]),
+                r.reflectance([0.9, 0.25, 0.8]),
+            );
+            assert_eq!(f[0], e[c]);
+            assert_eq!(
+                r.radiance([1.0, 0.5, 0.2])[0],
+                p.radiance([1.0, 0.5, 0.2])[c]
+            );
+        }
+    }
 
     #[test]
     fn conversions_equal_the_pointwise_ones() {
