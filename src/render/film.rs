@@ -616,11 +616,17 @@ pub fn check_memory(width: u32, height: u32) -> Result<(), String> {
     }
 }
 
-/// Samples per wave after a restart: 1, 1, 2, 4, then `cap` per wave, never past `target`.
+/// Samples per wave after a restart: 1, 1, 2, 2, 2, then `cap` per wave (at most 2 before
+/// 8), never past `target`. The viewer shows a snapshot after each wave, at 1, 2, 4, 6 and
+/// 8 spp: a young image changes most, and the default tourmaline's denoised view crosses
+/// RMS ΔE 1 between 4 and 8 spp (docs/performance.md, "Time to a clean image"), where a
+/// snapshot at 6 costs less than the two samples it spares.
 pub fn wave_size(done: u32, target: u32, cap: u32) -> u32 {
+    let cap = cap.max(1);
     let n = match done {
         0 | 1 => 1,
-        d => d.min(cap.max(1)),
+        2..=7 => 2.min(cap),
+        d => d.min(cap),
     };
     n.min(target.saturating_sub(done))
 }

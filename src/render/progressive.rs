@@ -3,7 +3,7 @@
 //! all render through [`render`], so the same scene, seed and sample count give the same
 //! pixels everywhere.
 //!
-//! Waves follow the viewer's schedule ([`film::wave_size`]: 1, 1, 2, 4 … samples per pixel,
+//! Waves follow the viewer's schedule ([`film::wave_size`]: 1, 1, 2, 2, 2, 4 … samples per pixel,
 //! at most `wave_cap`). The film adds samples in order whatever the wave sizes
 //! (`Film::add_wave`), so the schedule changes when pixels appear, never their values.
 
