@@ -386,6 +386,50 @@ fn compare_reports_the_error_of_one_render_against_another() {
     assert!(e.contains("m.jpg"), "{e}");
 }
 
+/// `compare --regions SCENE` says where the error is: the regions' shares of the mean square
+/// add up to the whole; a scene that cannot be read is named.
+#[test]
+fn compare_splits_the_error_over_the_regions_of_a_scene() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let render = |name: &str, seed: &str| {
+        let out = dir.path().join(name);
+        let o = gemscope()
+            .args(["render", "default", "--spp", "2", "--width", "24"])
+            .args(["--height", "16", "--quiet", "--seed", seed, "--out"])
+            .arg(&out)
+            .output()
+            .expect("run");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        out
+    };
+    let (a, b) = (render("a.exr", "1"), render("b.exr", "2"));
+    let compare = |extra: &[&str]| {
+        gemscope()
+            .arg("compare")
+            .arg(&a)
+            .arg(&b)
+            .args(extra)
+            .output()
+            .expect("run")
+    };
+    let o = compare(&["--json", "--regions", "default"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+    let regions = v["regions"].as_array().expect("regions");
+    let share: f64 = regions
+        .iter()
+        .map(|r| r["share"].as_f64().expect("share"))
+        .sum();
+    assert!((share - 1.0).abs() < 1e-9, "{v}");
+    assert_eq!(regions[0]["region"], "stone", "{v}");
+    let o = compare(&["--regions", "default"]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("region Stone"));
+    let o = compare(&["--regions", "missing.toml"]);
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("missing.toml"), "{e}");
+}
+
 /// `render` and `bench` say what model `auto` resolved to, and why, as the viewer does.
 #[test]
 fn render_and_bench_print_the_resolved_model() {

@@ -11,4 +11,5 @@ pub mod clean;
 pub mod metrics;
 pub mod plot;
 pub mod reference;
+pub mod regions;
 pub mod stability;

@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 
 use crate::accuracy::metrics;
+use crate::accuracy::regions::{self, RegionError};
 use crate::render::output::{self, LinearImage};
 
 /// ΔE2000 at the top of the map's colour ramp.
@@ -32,6 +33,11 @@ pub struct CompareArgs {
     /// exposure it was written with).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub exposure_ev: f64,
+    /// Also split the RMS ΔE over what this scene's pixels see (its stone, the floor behind
+    /// the stone from a softbox, the rest of the floor, the rest), the scene taken at the
+    /// images' size: where the error is.
+    #[arg(long, value_name = "SCENE")]
+    pub regions: Option<PathBuf>,
 }
 
 /// What `gemscope compare` reports; `--json` prints it as is.
@@ -45,12 +51,15 @@ pub struct CompareReport {
     pub rel_rmse: f64,
     /// [`metrics::stokes_rmse`] (S1, S2, S3), when both images have Stokes channels.
     pub stokes_rmse: Option<[f64; 3]>,
-    /// The 99th percentile and the largest of the 8×8 blocks' relative luminance difference
+    /// The 99th percentile and the largest of the 4×4 blocks' ([`metrics::BLOCK`]) relative luminance difference
     /// ([`metrics::block_errors`]): a difference on a few facets that the means hide.
     pub block_p99: f64,
     pub block_max: f64,
     pub width: u32,
     pub height: u32,
+    /// With `--regions`: the error's share in each region of the scene's image.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub regions: Option<Vec<RegionError>>,
 }
 
 /// The metrics of `test` against `reference` (same size) shown at `2^exposure_ev`.
@@ -84,6 +93,7 @@ pub fn compare(
         stokes_rmse,
         width: reference.width,
         height: reference.height,
+        regions: None,
     })
 }
 
@@ -135,13 +145,25 @@ pub fn compare_cmd(args: &CompareArgs) -> Result<()> {
             reference.height
         );
     }
-    let report = compare(&test, &reference, args.exposure_ev).with_context(|| {
+    let mut report = compare(&test, &reference, args.exposure_ev).with_context(|| {
         format!(
             "cannot compare {} with {}",
             args.a.display(),
             args.b.display()
         )
     })?;
+    if let Some(path) = &args.regions {
+        let size = [
+            format!("render.width={}", reference.width),
+            format!("render.height={}", reference.height),
+        ];
+        let desc = crate::scene::load_desc(path, &size)?;
+        let scene = crate::scene::Scene::build(&desc)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        let split = regions::split(&scene, &test.linear, &reference.linear, args.exposure_ev)
+            .with_context(|| format!("cannot split the error over {}", path.display()))?;
+        report.regions = Some(split);
+    }
     if let Some(map) = &args.map {
         write_map(map, &test, &reference, args.exposure_ev)?;
     }
@@ -216,8 +238,18 @@ fn print_report(args: &CompareArgs, r: &CompareReport) {
         None => println!("Stokes RMSE           n/a (needs two EXRs with Stokes channels)"),
     }
     println!(
-        "8×8 blocks            {:.2} % at the 99th percentile, {:.2} % at most  (relative luminance)",
+        "{b}×{b} blocks            {:.2} % at the 99th percentile, {:.2} % at most  (relative luminance)",
         100.0 * r.block_p99,
-        100.0 * r.block_max
+        100.0 * r.block_max,
+        b = metrics::BLOCK
     );
+    for e in r.regions.iter().flatten() {
+        println!(
+            "region {:<20} {:5.1} % of the pixels, {:5.1} % of the mean square ΔE, RMS ΔE {:.3}",
+            format!("{:?}", e.region),
+            100.0 * e.pixels,
+            100.0 * e.share,
+            e.rms_delta_e
+        );
+    }
 }

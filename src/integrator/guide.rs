@@ -96,6 +96,50 @@ pub fn guide(scene: &Scene, x: u32, y: u32) -> Guide {
     }
 }
 
+/// Where a pixel's centre looks, for splitting an image's error by region
+/// ([`crate::accuracy::regions`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Region {
+    /// A stone: its facets, the softboxes and the dome reflected in them and seen through it.
+    Stone,
+    /// The floor where a stone stands between it and a softbox's centre: where light through
+    /// the stone (the caustic) lands, and the stone's shadow.
+    FloorThroughStone,
+    /// The rest of the floor, lit by the softboxes directly and by the dome.
+    Floor,
+    /// A softbox seen directly, the dome or the background.
+    Other,
+}
+
+/// The region pixel (x, y)'s centre sees.
+pub fn region(scene: &Scene, x: u32, y: u32) -> Region {
+    let Some(ray) = scene.camera.ray(x as f64 + 0.5, y as f64 + 0.5) else {
+        return Region::Other;
+    };
+    match nearest(scene, &ray, None) {
+        Hit::Gem(..) => Region::Stone,
+        Hit::Floor(t) => {
+            let p = ray.at(t);
+            let behind_a_stone = scene.lights.iter().any(|l| {
+                let d = l.center - p;
+                let dist = d.length();
+                let towards = Ray::new(p, d / dist);
+                scene
+                    .gems
+                    .iter()
+                    .any(|g| g.solid.enter(&towards, dist).is_some())
+            });
+            if behind_a_stone {
+                Region::FloorThroughStone
+            } else {
+                Region::Floor
+            }
+        }
+        Hit::Light(_) | Hit::Escaped => Region::Other,
+    }
+}
+
 /// Follows `ray`'s main chain: its signature, the first hit's normal (zero where there is no
 /// surface) and the floor albedo where a chain through a stone lands (1 elsewhere).
 fn chain(scene: &Scene, ray: &Ray) -> (u64, DVec3, DVec3) {

@@ -598,6 +598,12 @@ impl DeltaEField {
     /// Mean over pixels of q(a − b): the mean square linearised ΔE2000 between two linear
     /// images (a test and the reference, or two independent halves).
     pub fn mean_square(&self, a: &[[f32; 3]], b: &[[f32; 3]]) -> Result<f64, MetricError> {
+        let q = self.per_pixel(a, b)?;
+        Ok(q.iter().sum::<f64>() / q.len() as f64)
+    }
+
+    /// q(a − b) at each pixel: where in the image the mean square comes from.
+    pub fn per_pixel(&self, a: &[[f32; 3]], b: &[[f32; 3]]) -> Result<Vec<f64>, MetricError> {
         if a.len() != b.len() || a.len() != self.xyz.len() {
             return Err(MetricError::LengthMismatch {
                 test: a.len(),
@@ -616,7 +622,7 @@ impl DeltaEField {
         let white = d65_white();
         // A small step keeps ΔE00 in its quadratic regime; relative to white (Y = 1).
         const S: f64 = 1e-5;
-        let sum: f64 = self
+        Ok(self
             .xyz
             .iter()
             .zip(&self.lab)
@@ -626,8 +632,7 @@ impl DeltaEField {
                 let de = ciede2000(*lab, xyz_to_lab(moved, white)) / S;
                 de * de
             })
-            .sum();
-        Ok(sum / self.xyz.len() as f64)
+            .collect())
     }
 }
 
