@@ -6,6 +6,8 @@
 //! third of the diamond's, would fail (with 48 seeds the diamond's worst block is 2.3σ and
 //! its caustic 24σ).
 
+mod common;
+
 use gemscope::integrator::PathStats;
 use gemscope::render::film::sample_pixel;
 use gemscope::render::progressive::render_film;
@@ -16,27 +18,11 @@ const SIZE: u32 = 40;
 const BLOCK: u32 = 8;
 const SEEDS: u64 = 12;
 
-fn pool() -> rayon::ThreadPool {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .expect("pool")
-}
-
 /// Per block and linear-sRGB channel, S0 summed over the block's pixels.
 type Blocks = Vec<[f64; 3]>;
 
 fn blocks(image: &[[f32; 12]]) -> Blocks {
-    let per_side = SIZE / BLOCK;
-    let mut out = vec![[0.0; 3]; (per_side * per_side) as usize];
-    for (i, px) in image.iter().enumerate() {
-        let (x, y) = (i as u32 % SIZE, i as u32 / SIZE);
-        let b = &mut out[(y / BLOCK * per_side + x / BLOCK) as usize];
-        for c in 0..3 {
-            b[c] += f64::from(px[c * 4]);
-        }
-    }
-    out
+    common::block_sums(image, SIZE, BLOCK)
 }
 
 /// Mean and standard error over the seeds, per block and channel.
@@ -86,7 +72,7 @@ fn without_caustics(scene: &Scene, spp: u32) -> Vec<[f32; 12]> {
 /// Checks the light-traced film against camera paths alone and returns the largest caustic
 /// (camera-path mean minus the image without the traced caustics) over its σ.
 fn agree(desc: &SceneDesc, path_spp: u32, light_spp: u32) -> f64 {
-    let pool = pool();
+    let pool = common::pool();
     let (mut path, mut light, mut missing) = (Vec::new(), Vec::new(), Vec::new());
     for seed in 0..SEEDS {
         let p = with(desc, Caustics::Path, seed);
@@ -159,7 +145,7 @@ fn caustics_of_a_dispersive_diamond_agree_with_camera_paths() {
 /// paths' share it would be 0.036).
 #[test]
 fn the_film_variance_counts_the_caustic_noise() {
-    let pool = pool();
+    let pool = common::pool();
     let desc = default_desc();
     let luminance =
         |p: &[f32; 12]| gemscope::spectrum::colour::luminance([p[0], p[4], p[8]].map(f64::from));

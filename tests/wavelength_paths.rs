@@ -4,6 +4,8 @@
 //! the image and every channel, with scalar and with polarized transport; and its colour noise
 //! is several times lower at the same sample count, which is what the sub-paths are for.
 
+mod common;
+
 use gemscope::render::progressive::render_film;
 use gemscope::scene::description::{Caustics, Sampling};
 use gemscope::scene::{DEFAULT_SCENE_TOML, Scene, SceneDesc, parse};
@@ -11,13 +13,6 @@ use gemscope::scene::{DEFAULT_SCENE_TOML, Scene, SceneDesc, parse};
 const SIZE: u32 = 40;
 const BLOCK: u32 = 8;
 const SEEDS: u64 = 12;
-
-fn pool() -> rayon::ThreadPool {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .expect("pool")
-}
 
 /// The default studio with a diamond cut as the tourmaline is, framed on the stone.
 fn diamond(polarization: &str) -> SceneDesc {
@@ -47,20 +42,6 @@ fn with(desc: &SceneDesc, wavelength_paths: u32, seed: u64) -> Scene {
     Scene::build(&d).expect("scene")
 }
 
-/// Per block and linear-sRGB channel, S0 summed over the block's pixels.
-fn blocks(image: &[[f32; 12]]) -> Vec<[f64; 3]> {
-    let per_side = SIZE / BLOCK;
-    let mut out = vec![[0.0; 3]; (per_side * per_side) as usize];
-    for (i, px) in image.iter().enumerate() {
-        let (x, y) = (i as u32 % SIZE, i as u32 / SIZE);
-        let b = &mut out[(y / BLOCK * per_side + x / BLOCK) as usize];
-        for c in 0..3 {
-            b[c] += f64::from(px[c * 4]);
-        }
-    }
-    out
-}
-
 /// The films of every seed, each with its blocks and its per-pixel chroma (r − g, b − g).
 struct Runs {
     blocks: Vec<Vec<[f64; 3]>>,
@@ -68,7 +49,7 @@ struct Runs {
 }
 
 fn runs(desc: &SceneDesc, wavelength_paths: u32, spp: u32) -> Runs {
-    let pool = pool();
+    let pool = common::pool();
     let mut r = Runs {
         blocks: Vec::new(),
         chroma: Vec::new(),
@@ -77,7 +58,7 @@ fn runs(desc: &SceneDesc, wavelength_paths: u32, spp: u32) -> Runs {
         let scene = with(desc, wavelength_paths, seed);
         assert!(scene.models.spectral, "{:?}", scene.models);
         let mean = render_film(&scene, spp, &pool).mean();
-        r.blocks.push(blocks(&mean));
+        r.blocks.push(common::block_sums(&mean, SIZE, BLOCK));
         r.chroma.push(
             mean.iter()
                 .map(|p| [f64::from(p[0] - p[4]), f64::from(p[8] - p[4])])
@@ -85,13 +66,6 @@ fn runs(desc: &SceneDesc, wavelength_paths: u32, spp: u32) -> Runs {
         );
     }
     r
-}
-
-fn mean_and_error(v: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
-    let n = v.clone().count() as f64;
-    let mean = v.clone().sum::<f64>() / n;
-    let var = v.map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
-    (mean, (var / n).sqrt())
 }
 
 /// Seed-to-seed variance of the pixels' chroma, summed over the image.
@@ -117,8 +91,9 @@ fn agree(polarization: &str) -> f64 {
     let mut worst = 0.0f64;
     for b in 0..one.blocks[0].len() {
         for c in 0..3 {
-            let (m1, s1) = mean_and_error(one.blocks.iter().map(|r| r[b][c]));
-            let (m4, s4) = mean_and_error(four.blocks.iter().map(|r| r[b][c]));
+            let seeds = |r: &Runs| r.blocks.iter().map(|s| s[b][c]).collect::<Vec<_>>();
+            let (m1, s1) = common::mean_and_sigma(&seeds(&one));
+            let (m4, s4) = common::mean_and_sigma(&seeds(&four));
             let z = (m1 - m4) / (s1 * s1 + s4 * s4).sqrt().max(1e-9 * m1.abs());
             worst = worst.max(z.abs());
             assert!(

@@ -15,9 +15,14 @@ use crate::spectrum::PathSpectrum;
 /// every channel's indices (to tell whether a refraction separates them).
 #[derive(Clone, Debug)]
 pub struct SpectralMaterial {
+    /// The stone at the hero's wavelength. Its indices are evaluated, so it carries no
+    /// dispersion model: a path takes this once per stone it meets (and once more per
+    /// wavelength sub-path), and the models' coefficient lists would be copied each time.
     pub hero: Material,
     pub n_o: [f64; 4],
     pub n_e: [f64; 4],
+    /// The stone's index depends on the wavelength.
+    pub dispersive: bool,
 }
 
 /// How the channels of a spectral path take one chosen event.
@@ -58,12 +63,15 @@ impl Material {
             hero: Material {
                 n_o: n_o[0],
                 n_e: n_e[0],
+                axis: self.axis,
                 alpha_o: spec(self.alpha_o),
                 alpha_e: spec(self.alpha_e),
-                ..self.clone()
+                dispersion: None,
+                coherence: self.coherence,
             },
             n_o,
             n_e,
+            dispersive: self.dispersive(),
         }
     }
 
@@ -92,7 +100,7 @@ impl SpectralMaterial {
         d: DVec3,
         n_out: DVec3,
     ) -> ChannelMatrices {
-        if !self.hero.dispersive() {
+        if !self.dispersive {
             return ChannelMatrices::Shared;
         }
         // Inside a birefringent crystal (model `Full`) a reflected eigenwave's direction

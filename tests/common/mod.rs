@@ -15,10 +15,7 @@ pub fn render(toml: &str, spp: u32) -> (Scene, Vec<[f32; 12]>) {
 pub fn render_view(toml: &str, spp: u32, denoised: bool) -> (Scene, Vec<[f32; 12]>) {
     let desc = parse(toml, "test.toml", &[]).unwrap_or_else(|e| panic!("{e}"));
     let scene = Scene::build(&desc).expect("build");
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .expect("pool");
+    let pool = pool();
     let film = render_film(&scene, spp, &pool);
     assert_eq!(film.stats.bad_samples, 0, "NaN samples");
     let mean = film.mean();
@@ -27,6 +24,29 @@ pub fn render_view(toml: &str, spp: u32, denoised: bool) -> (Scene, Vec<[f32; 12
         return (scene, view);
     }
     (scene, mean)
+}
+
+/// The two render threads every test film is rendered on.
+pub fn pool() -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .expect("pool")
+}
+
+/// Per `block`×`block` block of a `size`×`size` film and linear-sRGB channel, S0 summed over
+/// the block's pixels: the unit the seed-to-seed agreement tests compare.
+pub fn block_sums(image: &[[f32; 12]], size: u32, block: u32) -> Vec<[f64; 3]> {
+    let per_side = size / block;
+    let mut out = vec![[0.0; 3]; (per_side * per_side) as usize];
+    for (i, px) in image.iter().enumerate() {
+        let (x, y) = (i as u32 % size, i as u32 / size);
+        let b = &mut out[(y / block * per_side + x / block) as usize];
+        for c in 0..3 {
+            b[c] += f64::from(px[c * 4]);
+        }
+    }
+    out
 }
 
 /// Mean and standard error of the mean of independent values (pixels).
