@@ -17,6 +17,7 @@
 use glam::{DVec3, DVec4};
 
 pub mod caustics;
+mod forks;
 pub mod guide;
 pub mod transport;
 
@@ -26,6 +27,7 @@ use crate::optics::uniaxial::CrystalMode;
 use crate::sampling::Rng;
 use crate::scene::{RectLight, Scene};
 use crate::spectrum::PathSpectrum;
+use forks::{Forks, Walk};
 pub use transport::{CHANNELS, Polarized, Scalar, StokesCh, StokesRgb, Transport};
 
 /// Counters a render accumulates per tile (and, per pixel, for the path-statistics views).
@@ -319,78 +321,6 @@ fn trace<T: Transport>(
         }
     }
     out
-}
-
-/// A camera path from segment `depth` on, or one of its wavelength sub-paths from the event
-/// where it parted ([`Forks`]), whose facet `hit` it meets again at its own wavelength.
-struct Walk<T> {
-    depth: u32,
-    ray: Ray,
-    hit: Option<(usize, f64, DVec3)>,
-    beta: T,
-    path: PathState,
-    channels: Channels,
-}
-
-/// The wavelength sub-paths of one camera path. At its first dispersive refraction the
-/// path's wavelengths part; pbrt-v4 keeps the hero alone, ×4 (`TerminateSecondary`), so a
-/// dispersive stone is seen at one wavelength per path, and its colour noise is that of a
-/// one-sample spectral estimate. Here `paths` of the four wavelengths go on, each as the
-/// hero of its own sub-path (the same path up to that event, then its own refraction and
-/// branch choices), ×4/`paths`. Each of the four wavelengths is uniform on the spectrum on
-/// its own (Wilkie et al., CGF 33(4) 2014), so any fixed set of them, so weighted, is an
-/// unbiased estimate (docs/physics.md §13).
-struct Forks<T> {
-    /// How many wavelengths go on past a dispersive refraction (1–4; 1 is pbrt's rule).
-    paths: usize,
-    /// The segment the walk being followed is on.
-    depth: u32,
-    waiting: [Option<Walk<T>>; CHANNELS - 1],
-}
-
-impl<T: Transport> Forks<T> {
-    fn new(paths: u32) -> Self {
-        Self {
-            paths: (paths as usize).clamp(1, CHANNELS),
-            depth: 0,
-            waiting: [None, None, None],
-        }
-    }
-
-    /// Parts the path, about to refract at facet (`g`, `t`, `n`) along `ray` with throughput
-    /// `beta` and state `path` (its secondaries ended, its event count from before this
-    /// event): the sub-paths of the other kept wavelengths wait; returns the hero's weight.
-    #[allow(clippy::too_many_arguments)]
-    fn part(
-        &mut self,
-        beta: &T,
-        path: &PathState,
-        channels: &Channels,
-        ray: &Ray,
-        g: usize,
-        t: f64,
-        n: DVec3,
-    ) -> f64 {
-        let weight = CHANNELS as f64 / self.paths as f64;
-        for j in 1..self.paths {
-            let c = j * CHANNELS / self.paths;
-            let mut beta = beta.clone();
-            beta.keep_channel(c, weight);
-            self.waiting[j - 1] = Some(Walk {
-                depth: self.depth,
-                ray: *ray,
-                hit: Some((g, t, n)),
-                beta,
-                path: path.clone(),
-                channels: Channels(channels.0.map(|s| s.rotated(c))),
-            });
-        }
-        weight
-    }
-
-    fn pop(&mut self) -> Option<Walk<T>> {
-        self.waiting.iter_mut().find_map(Option::take)
-    }
 }
 
 /// The path loop (pbrt-v4's `PathIntegrator::Li`, for camera paths through stones over a
