@@ -597,6 +597,24 @@ fn the_caustics_switch_restarts_with_or_without_light_paths() {
     assert!(h.state().scene().traced_lights.iter().all(|&t| t));
 }
 
+/// The slider for the wavelengths that go on past a dispersive refraction restarts the
+/// render with the scene's new setting.
+#[test]
+fn the_wavelength_paths_slider_restarts_the_render() {
+    let mut h = harness();
+    h.run();
+    assert_eq!(h.state().scene().wavelength_paths, 4);
+    let slider = h.get_by_role_and_label(Role::Slider, "Wavelengths past dispersion");
+    slider.scroll_to_me();
+    h.run();
+    h.get_by_role_and_label(Role::Slider, "Wavelengths past dispersion")
+        .set_value_accesskit(1.0);
+    h.run();
+    assert_eq!(h.state().state.desc.render.wavelength_paths, 1);
+    assert_eq!(h.state().restarts, 1);
+    assert_eq!(h.state().scene().wavelength_paths, 1);
+}
+
 #[test]
 fn instrument_controls_drive_the_scene() {
     let mut h = harness();
