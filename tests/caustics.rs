@@ -12,7 +12,7 @@ use gemscope::integrator::PathStats;
 use gemscope::render::film::sample_pixel;
 use gemscope::render::progressive::render_film;
 use gemscope::scene::description::{Caustics, Sampling};
-use gemscope::scene::{DEFAULT_SCENE_TOML, Scene, SceneDesc, default_desc, parse};
+use gemscope::scene::{Scene, SceneDesc, default_desc};
 
 const SIZE: u32 = 40;
 const BLOCK: u32 = 8;
@@ -115,17 +115,7 @@ fn caustics_of_a_pleochroic_birefringent_stone_agree_with_camera_paths() {
 
 #[test]
 fn caustics_of_a_dispersive_diamond_agree_with_camera_paths() {
-    // The default studio with a diamond cut as the tourmaline is: its fire on the paper.
-    let over = [
-        "gem.0.material.n_o=2.41726",
-        "gem.0.material.n_e=2.41726",
-        "gem.0.material.alpha_o_per_mm=[0.0, 0.0, 0.0]",
-        "gem.0.material.alpha_e_per_mm=[0.0, 0.0, 0.0]",
-        "gem.0.material.dispersion=\"diamond\"",
-        "render.polarization=\"off\"",
-    ]
-    .map(String::from);
-    let desc = parse(DEFAULT_SCENE_TOML, "diamond", &over).expect("diamond");
+    let desc = common::diamond_in_studio(&["render.polarization=\"off\"".into()]);
     let scene = with(&desc, Caustics::Light, 0);
     assert!(
         scene.models.spectral && !scene.models.polarized,

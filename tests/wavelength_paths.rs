@@ -16,17 +16,10 @@ const SEEDS: u64 = 12;
 
 /// The default studio with a diamond cut as the tourmaline is, framed on the stone.
 fn diamond(polarization: &str) -> SceneDesc {
-    let over = [
-        "gem.0.material.n_o=2.41726",
-        "gem.0.material.n_e=2.41726",
-        "gem.0.material.alpha_o_per_mm=[0.0, 0.0, 0.0]",
-        "gem.0.material.alpha_e_per_mm=[0.0, 0.0, 0.0]",
-        "gem.0.material.dispersion=\"diamond\"",
-        "camera.fov_deg=10.0",
-        &format!("render.polarization=\"{polarization}\""),
-    ]
-    .map(String::from);
-    parse(DEFAULT_SCENE_TOML, "diamond", &over).expect("diamond")
+    common::diamond_in_studio(&[
+        "camera.fov_deg=10.0".into(),
+        format!("render.polarization=\"{polarization}\""),
+    ])
 }
 
 fn with(desc: &SceneDesc, wavelength_paths: u32, seed: u64) -> Scene {

@@ -26,6 +26,22 @@ pub fn render_view(toml: &str, spp: u32, denoised: bool) -> (Scene, Vec<[f32; 12
     (scene, mean)
 }
 
+/// The default studio with a clear dispersive diamond cut as the tourmaline is (its fire on
+/// the paper), and `extra` overrides.
+pub fn diamond_in_studio(extra: &[String]) -> gemscope::scene::SceneDesc {
+    let mut over: Vec<String> = [
+        "gem.0.material.n_o=2.41726",
+        "gem.0.material.n_e=2.41726",
+        "gem.0.material.alpha_o_per_mm=[0.0, 0.0, 0.0]",
+        "gem.0.material.alpha_e_per_mm=[0.0, 0.0, 0.0]",
+        "gem.0.material.dispersion=\"diamond\"",
+    ]
+    .map(String::from)
+    .to_vec();
+    over.extend_from_slice(extra);
+    parse(gemscope::scene::DEFAULT_SCENE_TOML, "diamond", &over).expect("diamond")
+}
+
 /// The two render threads every test film is rendered on.
 pub fn pool() -> rayon::ThreadPool {
     rayon::ThreadPoolBuilder::new()
