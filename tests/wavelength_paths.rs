@@ -1,5 +1,5 @@
 //! Wavelength sub-paths past a dispersive refraction (`render.wavelength_paths`,
-//! `integrator::Forks`): over many seeds, a dispersive diamond rendered with every wavelength
+//! `integrator::forks`): over many seeds, a dispersive diamond rendered with every wavelength
 //! going on has the mean of the pbrt rule (the hero alone, ×4) within 4σ in every block of
 //! the image and every channel, with scalar and with polarized transport; and its colour noise
 //! is several times lower at the same sample count, which is what the sub-paths are for.

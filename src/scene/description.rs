@@ -104,7 +104,7 @@ pub struct RenderDesc {
     /// (`integrator::caustics`).
     pub caustics: Caustics,
     /// How many of a path's four wavelengths go on past its first dispersive refraction, each
-    /// as its own sub-path (`integrator::Forks`); 1 keeps the hero alone (pbrt-v4's rule).
+    /// as its own sub-path (`integrator::forks`); 1 keeps the hero alone (pbrt-v4's rule).
     pub wavelength_paths: u32,
 }
 

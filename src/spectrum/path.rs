@@ -110,7 +110,7 @@ impl PathSpectrum {
     }
 
     /// The same wavelengths with channel `c` first: the hero of a wavelength sub-path that
-    /// goes on at `λ_c` after a dispersive refraction (`integrator`'s `Forks`).
+    /// goes on at `λ_c` after a dispersive refraction (`integrator::forks`).
     pub fn rotated(&self, c: usize) -> Self {
         let mut s = *self;
         s.wavelengths.lambda.rotate_left(c);
