@@ -615,6 +615,23 @@ fn the_wavelength_paths_slider_restarts_the_render() {
     assert_eq!(h.state().scene().wavelength_paths, 1);
 }
 
+/// The checkbox for the first facet's reflection restarts the render with the scene's new
+/// setting.
+#[test]
+fn the_first_reflection_checkbox_restarts_the_render() {
+    let mut h = harness();
+    h.run();
+    assert!(h.state().scene().split_reflection);
+    h.get_by_label("Follow the first reflection too")
+        .scroll_to_me();
+    h.run();
+    h.get_by_label("Follow the first reflection too").click();
+    h.run();
+    assert!(!h.state().state.desc.render.split_reflection);
+    assert_eq!(h.state().restarts, 1);
+    assert!(!h.state().scene().split_reflection);
+}
+
 #[test]
 fn instrument_controls_drive_the_scene() {
     let mut h = harness();

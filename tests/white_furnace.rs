@@ -71,6 +71,14 @@ fn the_default_bounce_cap_leaves_a_clear_diamond_white() {
 /// A lossless stone in an unpolarized dome must return unpolarized light: S1, S2 and S3 of
 /// every pixel average to 0 over many seeds. (S0 alone cannot catch a wrong Mueller matrix in a
 /// crystal: the branch choice follows M00, so every path returns exactly 1 whatever the rest.)
+///
+/// With the first reflection split off (`render.split_reflection`) each sample of such a
+/// pixel is ±0.9 in S2, o or e, chosen by the pixel's stratified first sample: eight samples
+/// split four and four, and now and then five and three, so a seed's mean is nearly fixed
+/// with rare jumps, and the spread over seeds no longer measures its error (200 000 samples
+/// of the worst pixel average to 0 within 0.002 either way). So this test chooses one branch
+/// at the first facet as at every other; the split's own mean is checked, S1 included, in
+/// `tests/split_reflection.rs`.
 #[test]
 fn a_clear_crystal_in_an_unpolarized_dome_returns_unpolarized_light() {
     const SEEDS: u64 = 48;
@@ -91,6 +99,7 @@ fn a_clear_crystal_in_an_unpolarized_dome_returns_unpolarized_light() {
     for seed in 0..SEEDS {
         let mut desc = base.clone();
         desc.render.seed = 1000 + seed;
+        desc.render.split_reflection = false;
         let scene = gemscope::scene::Scene::build(&desc).expect("build");
         assert!(scene.models.polarized);
         let film = gemscope::render::render_film(&scene, 8, &pool);

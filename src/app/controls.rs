@@ -515,6 +515,17 @@ fn light_and_render(ui: &mut egui::Ui, d: &mut SceneDesc) -> bool {
              per sample",
         )
         .changed();
+    changed |= ui
+        .checkbox(
+            &mut d.render.split_reflection,
+            "Follow the first reflection too",
+        )
+        .on_hover_text(
+            "Where the camera first sees a facet, follow both its reflection and its \
+             refraction: the softboxes' reflections on the table are clean after a few \
+             samples",
+        )
+        .changed();
     changed |= combo(
         ui,
         "Dome",

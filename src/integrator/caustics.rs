@@ -38,8 +38,8 @@
 use glam::DVec3;
 
 use super::{
-    Channels, Hit, PathSamples, PathState, PathStats, Polarized, STRATIFIED_EVENTS, Scalar,
-    Transport, nearest, segment_end, stone_event, survives_roulette,
+    Channels, FirstFacet, Hit, PathSamples, PathState, PathStats, Polarized, STRATIFIED_EVENTS,
+    Scalar, Transport, nearest, segment_end, stone_event, survives_roulette,
 };
 use crate::geometry::Ray;
 use crate::sampling::{Rng, mix64};
@@ -258,6 +258,7 @@ fn follow<T: Transport>(
         inside: None,
         skip_stone: None,
         seen_floor: false,
+        first_facet: FirstFacet::Choose,
     };
     for depth in 0..scene.max_depth.saturating_sub(1) {
         match segment_end(scene, &path, &ray, false, stats)? {

@@ -1,6 +1,7 @@
-//! A camera path's wavelengths parted at its first dispersive refraction: the sub-paths that
-//! wait while the path before them is followed ([`Forks`]), each a [`Walk`] that resumes
-//! at the facet where it parted (docs/physics.md §13).
+//! The sub-paths of one camera path that wait while the path before them is followed
+//! ([`Forks`]), each a [`Walk`]: its wavelengths parted at its first dispersive refraction,
+//! each resuming at the facet where it parted (docs/physics.md §13), and the reflection of
+//! the camera's first facet, followed beside its refraction (§14).
 
 use glam::DVec3;
 
@@ -31,15 +32,20 @@ pub(super) struct Forks<T> {
     paths: usize,
     /// The segment the walk being followed is on.
     pub depth: u32,
-    waiting: [Option<Walk<T>>; CHANNELS - 1],
+    waiting: [Option<Walk<T>>; WAITING],
 }
+
+/// Sub-paths one camera path can ever make: a walk parts at most once (a parted sub-path
+/// carries one wavelength), and only the path itself and its first facet's reflection can
+/// part (the reflection is split off once, from the path itself): 1 + 2 × 3.
+const WAITING: usize = 1 + 2 * (CHANNELS - 1);
 
 impl<T: Transport> Forks<T> {
     pub fn new(paths: u32) -> Self {
         Self {
             paths: (paths as usize).clamp(1, CHANNELS),
             depth: 0,
-            waiting: [None, None, None],
+            waiting: std::array::from_fn(|_| None),
         }
     }
 
@@ -62,7 +68,7 @@ impl<T: Transport> Forks<T> {
             let c = j * CHANNELS / self.paths;
             let mut beta = beta.clone();
             beta.keep_channel(c, weight);
-            self.waiting[j - 1] = Some(Walk {
+            self.push(Walk {
                 depth: self.depth,
                 ray: *ray,
                 hit: Some((g, t, n)),
@@ -72,6 +78,16 @@ impl<T: Transport> Forks<T> {
             });
         }
         weight
+    }
+
+    /// A sub-path to follow once the walk being followed ends. There is always room
+    /// ([`WAITING`] counts every sub-path a camera path can make).
+    pub fn push(&mut self, walk: Walk<T>) {
+        let free = self.waiting.iter_mut().find(|w| w.is_none());
+        debug_assert!(free.is_some(), "more sub-paths than a camera path can make");
+        if let Some(slot) = free {
+            *slot = Some(walk);
+        }
     }
 
     pub fn pop(&mut self) -> Option<Walk<T>> {

@@ -28,13 +28,30 @@ pub struct Guide {
     /// Unit normal at the first hit (zero where the ray escapes or meets a light).
     pub normal: [f32; 3],
     /// The floor's albedo where the pixel sees the floor, averaged over
-    /// [`ALBEDO_RAYS`]² positions in the pixel where 2×2 of them disagree (where the pixel
-    /// sees a stone: at the floor point its main chain leaves toward, else 1).
+    /// [`ALBEDO_RAYS`]² positions in the pixel where 2×2 of them disagree
+    /// ([`FLOOR_ALBEDO_RAYS`]² where the pixel sees nothing but the floor; where it sees a
+    /// stone: at the floor point its main chain leaves toward, else 1).
     pub albedo: [f32; 3],
+    /// The pixel sees the floor alone, at its centre and its corners: its radiance is the
+    /// albedo times the light the floor receives, which the denoiser filters apart from the
+    /// print (`render::denoise`).
+    pub floor_only: bool,
 }
 
-/// Rays per pixel side for the albedo.
+/// Rays per pixel side for the albedo of a pixel that sees more than the floor.
 pub const ALBEDO_RAYS: u32 = 4;
+/// Rays for the albedo of a pixel that sees the floor alone, at the points of a Hammersley
+/// set (a (0, 6, 2)-net in base 2: every elementary box of area 1/64 holds one point, so an
+/// edge along either axis of the pixel is placed to 1/64; Niederreiter, *Random Number
+/// Generation and Quasi-Monte Carlo Methods*, SIAM 1992, §4.1). Only the floor's plane is
+/// met, so they cost little. This albedo is the coverage the denoised view shows: a regular
+/// 8×8 grid put a line a fifth of a pixel wide at 0 or 1/8.
+pub const FLOOR_ALBEDO_RAYS: u32 = 64;
+
+/// The signature of a pixel whose centre sees the floor.
+fn floor_signature() -> u64 {
+    fold(1, 0)
+}
 
 /// Folds a value into a hash (splitmix64's finaliser).
 fn fold(h: u64, v: u64) -> u64 {
@@ -65,35 +82,73 @@ pub fn guide(scene: &Scene, x: u32, y: u32) -> Guide {
             signature: fold(8, 0),
             normal: [0.0; 3],
             albedo: [1.0; 3],
+            floor_only: false,
         };
     };
     let (signature, normal, through) = chain(scene, &centre);
-    let seen = |n: u32, i: u32| {
+    let ray_at = |n: u32, i: u32| {
         let u = (f64::from(i % n) + 0.5) / f64::from(n);
         let v = (f64::from(i / n) + 0.5) / f64::from(n);
-        let Some(ray) = scene.camera.ray(x as f64 + u, y as f64 + v) else {
-            return through;
-        };
-        match (nearest(scene, &ray, None), &scene.floor) {
-            (Hit::Floor(t), Some(f)) => f.albedo_at(ray.at(t)),
-            _ => through,
-        }
+        scene.camera.ray(x as f64 + u, y as f64 + v)
+    };
+    let floor_seen = |ray: &Ray| match (nearest(scene, ray, None), &scene.floor) {
+        (Hit::Floor(t), Some(f)) => Some(f.albedo_at(ray.at(t))),
+        _ => None,
+    };
+    let mean = |n: u32, seen: &dyn Fn(u32) -> DVec3| {
+        (0..n * n).map(seen).sum::<DVec3>() / f64::from(n * n)
     };
     // 2×2 first; the full grid only where those disagree (an edge of the print or of a stone).
-    let corners: Vec<DVec3> = (0..4).map(|i| seen(2, i)).collect();
-    let albedo = if corners.iter().all(|&c| c == corners[0]) {
+    let corners: Vec<Option<DVec3>> = (0..4)
+        .map(|i| ray_at(2, i).and_then(|r| floor_seen(&r)))
+        .collect();
+    let floor_only = signature == floor_signature() && corners.iter().all(Option::is_some);
+    let corners: Vec<DVec3> = corners.iter().map(|c| c.unwrap_or(through)).collect();
+    let albedo = if floor_only {
+        floor_albedo(scene, x, y).unwrap_or(through)
+    } else if corners.iter().all(|&c| c == corners[0]) {
         corners[0]
     } else {
-        (0..ALBEDO_RAYS * ALBEDO_RAYS)
-            .map(|i| seen(ALBEDO_RAYS, i))
-            .sum::<DVec3>()
-            / f64::from(ALBEDO_RAYS * ALBEDO_RAYS)
+        mean(ALBEDO_RAYS, &|i| {
+            ray_at(ALBEDO_RAYS, i)
+                .and_then(|r| floor_seen(&r))
+                .unwrap_or(through)
+        })
     };
     Guide {
         signature,
         normal: normal.as_vec3().to_array(),
         albedo: albedo.as_vec3().to_array(),
+        floor_only,
     }
+}
+
+/// The mean albedo of the floor's plane over pixel (x, y): the paper's where the pixel's
+/// footprint (the box around where its corners' rays meet the plane) holds no print, else
+/// the mean over [`FLOOR_ALBEDO_RAYS`] points of a Hammersley set.
+fn floor_albedo(scene: &Scene, x: u32, y: u32) -> Option<DVec3> {
+    let floor = scene.floor.as_ref()?;
+    let at = |u: f64, v: f64| scene.camera.ray(x as f64 + u, y as f64 + v);
+    let mut lo = [f64::INFINITY; 2];
+    let mut hi = [f64::NEG_INFINITY; 2];
+    for (u, v) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)] {
+        let p = floor.point_along(&at(u, v)?)?;
+        for (k, c) in [p.x, p.y].into_iter().enumerate() {
+            lo[k] = lo[k].min(c);
+            hi[k] = hi[k].max(c);
+        }
+    }
+    if !floor.print_within(lo, hi) {
+        return Some(floor.albedo);
+    }
+    let n = FLOOR_ALBEDO_RAYS;
+    let mut sum = DVec3::ZERO;
+    for i in 0..n {
+        let u = (f64::from(i) + 0.5) / f64::from(n);
+        let v = f64::from(i.reverse_bits()) / 4_294_967_296.0 + 0.5 / f64::from(n);
+        sum += floor.albedo_along(&at(u, v)?)?;
+    }
+    Some(sum / f64::from(n))
 }
 
 /// Where a pixel's centre looks, for splitting an image's error by region
@@ -145,7 +200,7 @@ pub fn region(scene: &Scene, x: u32, y: u32) -> Region {
 fn chain(scene: &Scene, ray: &Ray) -> (u64, DVec3, DVec3) {
     let (g, t, n) = match nearest(scene, ray, None) {
         Hit::Gem(g, t, n) => (g, t, n),
-        Hit::Floor(_) => return (fold(1, 0), DVec3::Z, DVec3::ONE),
+        Hit::Floor(_) => return (floor_signature(), DVec3::Z, DVec3::ONE),
         Hit::Light(i) => return (fold(2, i as u64), DVec3::ZERO, DVec3::ONE),
         Hit::Escaped => return (fold(3, 0), DVec3::ZERO, DVec3::ONE),
     };

@@ -300,6 +300,11 @@ fn trace<T: Transport>(
         inside: None,
         skip_stone: None,
         seen_floor: false,
+        first_facet: if scene.split_reflection {
+            FirstFacet::Split
+        } else {
+            FirstFacet::Choose
+        },
     };
     stats.paths += 1;
     let mut forks = Forks::new(scene.wavelength_paths);
@@ -403,6 +408,7 @@ fn follow_camera<T: Transport>(
                 path.skip_stone = None;
                 path.count_emission = false;
                 path.seen_floor = depth == 0;
+                path.first_facet = FirstFacet::Choose;
             }
         }
         // Russian roulette, from the fourth event on.
@@ -461,14 +467,30 @@ struct PathState {
     /// the path from here through stones alone is a caustic that [`caustics`] traces from a
     /// traced softbox.
     seen_floor: bool,
+    /// How the next stone event, if from outside, takes its branches: a camera path's first
+    /// event, when that is a facet, can follow its reflection beside its refraction.
+    first_facet: FirstFacet,
+}
+
+/// How an event from outside takes its branches (`render.split_reflection`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum FirstFacet {
+    /// One branch, chosen by its probability.
+    Choose,
+    /// The reflection and a refracted branch, both followed (a camera path's first facet).
+    Split,
+    /// The refracted branch of a split event alone: a wavelength sub-path re-taking the event
+    /// where its path parted, whose reflection the path has followed already.
+    Refract,
 }
 
 impl PathState {
     /// The state a wavelength sub-path takes at the event where its path parts: as it was
     /// before that event's branch choice (which the sub-path makes again, with the same
-    /// sample, at its own wavelength), its secondaries ended, the stone still to be seen at
+    /// sample, at its own wavelength; among the refracted branches alone where the event,
+    /// taken as `facet`, was split), its secondaries ended, the stone still to be seen at
     /// its wavelengths.
-    fn before_parting(&self) -> Self {
+    fn before_parting(&self, facet: FirstFacet) -> Self {
         Self {
             events: self.events - 1,
             spectral_stone: None,
@@ -477,6 +499,10 @@ impl PathState {
             inside: self.inside,
             skip_stone: self.skip_stone,
             seen_floor: self.seen_floor,
+            first_facet: match facet {
+                FirstFacet::Choose => FirstFacet::Choose,
+                FirstFacet::Split | FirstFacet::Refract => FirstFacet::Refract,
+            },
         }
     }
 }
@@ -498,10 +524,33 @@ fn stone_event<T: Transport>(
     rng: &mut Rng,
     forks: Option<&mut Forks<T>>,
 ) -> Option<DVec3> {
+    // The stone at the path's wavelengths is kept aside while the path's state changes.
+    let mut cache = path.spectral_stone.take();
+    let spectral = stone_at_wavelengths(&mut cache, channels, scene, g);
+    let at = (g, t, n);
+    let dir = branch_at(
+        scene, spectral, channels, path, beta, ray, at, samples, rng, forks,
+    );
+    path.spectral_stone = cache;
+    dir
+}
+
+/// [`stone_event`] with the stone at the path's wavelengths at hand (`spectral`).
+#[allow(clippy::too_many_arguments)]
+fn branch_at<T: Transport>(
+    scene: &Scene,
+    spectral: Option<&SpectralMaterial>,
+    channels: &Channels,
+    path: &mut PathState,
+    beta: &mut T,
+    ray: &Ray,
+    (g, t, n): (usize, f64, DVec3),
+    samples: &PathSamples,
+    rng: &mut Rng,
+    mut forks: Option<&mut Forks<T>>,
+) -> Option<DVec3> {
     let models = &scene.models;
-    let gem = &scene.gems[g];
-    let spectral = stone_at_wavelengths(&mut path.spectral_stone, channels, scene, g);
-    let stone = spectral.map_or(&gem.material, |s| &s.hero);
+    let stone = spectral.map_or(&scene.gems[g].material, |s| &s.hero);
     if let Some((_, state)) = path.inside {
         let wavelengths = channels.wavelengths(scene);
         beta.absorb(
@@ -510,13 +559,82 @@ fn stone_event<T: Transport>(
         );
     }
     let u = event_sample(samples, &mut path.events, rng);
+    let facet = match std::mem::replace(&mut path.first_facet, FirstFacet::Choose) {
+        f if path.inside.is_none() && forks.is_some() => f,
+        _ => FirstFacet::Choose,
+    };
     let it = match path.inside {
         Some((_, state)) => stone.from_inside(models, state, ray.dir, n, u),
-        None if enters_as_one_wave(scene, g, stone, ray.dir, ray.at(t), n) => {
-            stone.from_outside_as_one_wave(models, ray.dir, n, u)
+        None => {
+            let one_wave = enters_as_one_wave(scene, g, stone, ray.dir, ray.at(t), n);
+            match forks {
+                Some(ref mut f) if facet != FirstFacet::Choose => {
+                    let importance = beta.importance();
+                    let [reflected, refracted] = stone.from_outside_split(
+                        models,
+                        ray.dir,
+                        n,
+                        u,
+                        importance.as_ref(),
+                        one_wave,
+                    );
+                    if let Some(r) = reflected.filter(|_| facet == FirstFacet::Split) {
+                        let (mut beta, mut path) = (beta.clone(), path.clone());
+                        let hit = (g, t, n);
+                        let dir = take_branch(
+                            scene,
+                            spectral,
+                            channels,
+                            &mut path,
+                            &mut beta,
+                            &r,
+                            ray,
+                            hit,
+                            FirstFacet::Choose,
+                            None,
+                        );
+                        f.push(Walk {
+                            depth: f.depth + 1,
+                            ray: Ray::new(ray.at(t), dir),
+                            hit: None,
+                            beta,
+                            path,
+                            channels: *channels,
+                        });
+                    }
+                    refracted
+                }
+                _ if one_wave => stone.from_outside_as_one_wave(models, ray.dir, n, u),
+                _ => stone.from_outside(models, ray.dir, n, u, beta.importance().as_ref()),
+            }
         }
-        None => stone.from_outside(models, ray.dir, n, u, beta.importance().as_ref()),
     }?;
+    let at = (g, t, n);
+    Some(take_branch(
+        scene, spectral, channels, path, beta, &it, ray, at, facet, forks,
+    ))
+}
+
+/// The path takes branch `it` of its event at stone `g` (`spectral`: the stone at its
+/// wavelengths): the branch's matrices per channel, the parting of its wavelengths where the
+/// branch disperses them (into `forks`, each sub-path to re-take the event as `facet` took
+/// it; without, the hero goes on alone), and what the path
+/// remembers of the stone at distance `t` along `ray`, facet normal `n`. Returns the
+/// direction it goes on in.
+#[allow(clippy::too_many_arguments)]
+fn take_branch<T: Transport>(
+    scene: &Scene,
+    spectral: Option<&SpectralMaterial>,
+    channels: &Channels,
+    path: &mut PathState,
+    beta: &mut T,
+    it: &crate::materials::Interaction,
+    ray: &Ray,
+    (g, t, n): (usize, f64, DVec3),
+    facet: FirstFacet,
+    forks: Option<&mut Forks<T>>,
+) -> DVec3 {
+    let models = &scene.models;
     // A mirror reflection has the same direction at every wavelength.
     let mirror = match path.inside {
         Some((_, state)) => matches!((state, it.inside), (Inside::Iso, Some(Inside::Iso))),
@@ -524,31 +642,31 @@ fn stone_event<T: Transport>(
     };
     let matrices = match spectral {
         Some(s) if path.secondaries => {
-            s.channel_matrices(models, &it, mirror, path.inside.is_some(), ray.dir, n)
+            s.channel_matrices(models, it, mirror, path.inside.is_some(), ray.dir, n)
         }
         _ => ChannelMatrices::Shared,
     };
     match &matrices {
-        ChannelMatrices::PerChannel(m) => beta.interact(&it, m, -ray.dir),
-        ChannelMatrices::Shared => beta.interact(&it, std::slice::from_ref(&it.mueller), -ray.dir),
+        ChannelMatrices::PerChannel(m) => beta.interact(it, m, -ray.dir),
+        ChannelMatrices::Shared => beta.interact(it, std::slice::from_ref(&it.mueller), -ray.dir),
         ChannelMatrices::EndSecondaries => {
             path.secondaries = false;
             let weight = match forks {
-                Some(f) => f.part(beta, &path.before_parting(), channels, ray, g, t, n),
+                Some(f) => f.part(beta, &path.before_parting(facet), channels, ray, g, t, n),
                 None => CHANNELS as f64,
             };
             beta.keep_channel(0, weight);
-            beta.interact(&it, std::slice::from_ref(&it.mueller), -ray.dir);
+            beta.interact(it, std::slice::from_ref(&it.mueller), -ray.dir);
         }
     }
     if it.inside.is_none() {
         // A convex stone cannot be met again; a concave mesh can (its own queries step past
         // the point just left).
-        path.skip_stone = gem.solid.is_convex().then_some(g);
+        path.skip_stone = scene.gems[g].solid.is_convex().then_some(g);
     }
     path.inside = it.inside.map(|state| (g, state));
     path.count_emission = true;
-    Some(it.dir)
+    it.dir
 }
 
 /// Whether a camera ray along `d` meeting stone `g` at `p` (facet normal `n`) stays one

@@ -87,6 +87,24 @@ impl Material {
         self.outside_branch(&rev, FROM_OUTSIDE[b], p)
     }
 
+    /// [`Material::from_outside_split`] for a splitting crystal: the reflected branch (weight
+    /// 1) and o or e, chosen by `u` in proportion to their probabilities.
+    pub(super) fn crystal_split_outside(
+        &self,
+        d: DVec3,
+        n: DVec3,
+        u: f64,
+        importance: Option<&Importance>,
+    ) -> [Option<Interaction>; 2] {
+        let Some((rev, probs)) = self.reversed_outside(d, n, importance) else {
+            return [None, None];
+        };
+        let reflected = self.outside_branch(&rev, FromOutside::Reflected, 1.0);
+        let refracted = pick(&probs[1..], u)
+            .and_then(|(b, q)| self.outside_branch(&rev, FROM_OUTSIDE[b + 1], q));
+        [reflected, refracted]
+    }
+
     /// The chosen branch of an event from outside, read off the time-reversed solution.
     ///
     /// The physical incident wave of each branch is the time reverse of one outgoing wave of

@@ -276,6 +276,27 @@ impl Material {
         self.enter(models, d, n, u, None, false)
     }
 
+    /// [`Self::from_outside`] (with `one_wave`, [`Self::from_outside_as_one_wave`]) with its
+    /// reflection split off (docs/physics.md §14): the reflected branch and the refracted one
+    /// are both followed. The reflected has weight 1; the refracted is chosen by `u` among the
+    /// refracted branches alone (o or e) and weighted by 1/its probability among them, so the
+    /// two together estimate the sum over every branch without bias.
+    pub fn from_outside_split(
+        &self,
+        models: &Models,
+        d: DVec3,
+        n: DVec3,
+        u: f64,
+        importance: Option<&Importance>,
+        one_wave: bool,
+    ) -> [Option<Interaction>; 2] {
+        if !one_wave && self.splits(models) {
+            return self.crystal_split_outside(d, n, u, importance);
+        }
+        let (reflected, refracted, _) = self.iso_entry(models, d, n);
+        [Some(reflected), refracted]
+    }
+
     fn enter(
         &self,
         models: &Models,
@@ -288,39 +309,55 @@ impl Material {
         if split {
             return self.crystal_from_outside(d, n, u, importance);
         }
+        let (mut reflected, refracted, r) = self.iso_entry(models, d, n);
+        match refracted {
+            Some(mut t) if u >= r => {
+                t.weight = 1.0 / (1.0 - r);
+                Some(t)
+            }
+            _ => {
+                reflected.weight = 1.0 / r.max(f64::MIN_POSITIVE);
+                Some(reflected)
+            }
+        }
+    }
+
+    /// Both branches of an isotropic entry, each with weight 1: the reflected, the refracted
+    /// (none where Snell's law has no solution), and the unpolarized reflectance R.
+    fn iso_entry(
+        &self,
+        models: &Models,
+        d: DVec3,
+        n: DVec3,
+    ) -> (Interaction, Option<Interaction>, f64) {
         let eta = self.isotropic_index(models.crystal);
         let wo = -d;
         let cos_o = wo.dot(n).clamp(0.0, 1.0);
         let r = fresnel::reflectance_unpolarized(cos_o, eta);
         let out_frame = frame(models, wo, n);
-        match fresnel::refract(wo, n, eta) {
-            Some(t) if u >= r => {
-                let cos_in = (-t).dot(n).clamp(0.0, 1.0);
-                Some(Interaction {
-                    dir: t,
-                    inside: Some(Inside::Iso),
-                    mueller: mueller_for_transport(models, 1.0 - r, || {
-                        fresnel::mueller_transmission(cos_in, 1.0 / eta)
-                    }),
-                    in_frame: frame(models, -t, n),
-                    out_frame,
-                    weight: 1.0 / (1.0 - r),
-                })
+        let refracted = fresnel::refract(wo, n, eta).map(|t| {
+            let cos_in = (-t).dot(n).clamp(0.0, 1.0);
+            Interaction {
+                dir: t,
+                inside: Some(Inside::Iso),
+                mueller: mueller_for_transport(models, 1.0 - r, || {
+                    fresnel::mueller_transmission(cos_in, 1.0 / eta)
+                }),
+                in_frame: frame(models, -t, n),
+                out_frame,
+                weight: 1.0,
             }
-            _ => {
-                let dir = fresnel::reflect(wo, n);
-                Some(Interaction {
-                    dir,
-                    inside: None,
-                    mueller: mueller_for_transport(models, r, || {
-                        fresnel::mueller_reflection(cos_o, eta)
-                    }),
-                    in_frame: frame(models, -dir, n),
-                    out_frame,
-                    weight: 1.0 / r.max(f64::MIN_POSITIVE),
-                })
-            }
-        }
+        });
+        let dir = fresnel::reflect(wo, n);
+        let reflected = Interaction {
+            dir,
+            inside: None,
+            mueller: mueller_for_transport(models, r, || fresnel::mueller_reflection(cos_o, eta)),
+            in_frame: frame(models, -dir, n),
+            out_frame,
+            weight: 1.0,
+        };
+        (reflected, refracted, r)
     }
 
     /// The camera ray, inside, travelling along `d`, meets the facet with outward normal `n_out`.

@@ -70,6 +70,55 @@ fn isotropic_stone_branches_conserve_energy() {
     }
 }
 
+/// The split entry (reflection always followed) against the chosen one: the reflection is the
+/// chosen reflection's physical matrix with weight 1; the refracted branches are the chosen
+/// refracted ones, each with its probability among them (their 1/weight sum to one); so the
+/// two estimate the same sum over branches.
+fn assert_split_matches_chosen(stone: &Material, d: DVec3, importance: Option<&Importance>) {
+    let m = &Models::FULL;
+    let chosen = branches(|u| stone.from_outside(m, d, DVec3::Z, u, importance));
+    let split: Vec<[Option<Interaction>; 2]> = (0..2000)
+        .map(|i| {
+            stone.from_outside_split(m, d, DVec3::Z, (i as f64 + 0.5) / 2000.0, importance, false)
+        })
+        .collect();
+    let reflected = chosen
+        .iter()
+        .find(|b| b.inside.is_none())
+        .expect("a reflection");
+    for [r, _] in &split {
+        let r = r.as_ref().expect("the reflection is always there");
+        assert_eq!(r.weight, 1.0);
+        assert!(r.dir.distance(reflected.dir) < 1e-12);
+        assert!(r.mueller.max_abs_diff(&reflected.mueller) < 1e-12);
+    }
+    let refracted = branches(|u| split[((u * 2000.0) as usize).min(1999)][1]);
+    let want: Vec<_> = chosen.iter().filter(|b| b.inside.is_some()).collect();
+    assert_eq!(refracted.len(), want.len());
+    let total: f64 = refracted.iter().map(|b| 1.0 / b.weight).sum();
+    assert!((total - 1.0).abs() < 1e-12, "{total}");
+    for b in &refracted {
+        let w = want
+            .iter()
+            .find(|w| w.dir.distance(b.dir) < 1e-12)
+            .expect("the same refracted branch");
+        assert!(b.mueller.max_abs_diff(&w.mueller) < 1e-12);
+    }
+}
+
+#[test]
+fn a_split_entry_follows_the_reflection_and_chooses_among_the_refractions() {
+    let d = unit(DVec3::new(0.3, -0.2, -1.0));
+    assert_split_matches_chosen(&Material::isotropic(1.5, DVec3::ZERO), d, None);
+    let stone = calcite(DVec3::new(0.7, 0.2, 0.6));
+    assert_split_matches_chosen(&stone, d, None);
+    let importance = Importance {
+        stokes: [1.0, 0.6, 0.3, 0.0],
+        frame_x: unit(DVec3::new(1.0, 0.2, 0.3).cross(d)),
+    };
+    assert_split_matches_chosen(&stone, d, Some(&importance));
+}
+
 fn calcite(axis: DVec3) -> Material {
     Material {
         n_o: 1.65834,

@@ -13,6 +13,10 @@
 //! averaged over a small box first and filtered with the squared weights, as SVGF does. All twelve Stokes channels are filtered with the same weights, so the camera's
 //! polarizer can still be applied at display time.
 //!
+//! A pixel that sees nothing but the floor is filtered demodulated ([`denoise`]): its radiance
+//! over the mean albedo its own samples met, multiplied back by the guide's finer albedo, so
+//! the print's coverage noise (two samples on a grid line's edge) leaves with the light's.
+//!
 //! The filter trades noise for a bias that shrinks as the noise does (the luminance term
 //! tightens as Var falls); on top of that the view fades to the raw image as samples
 //! accumulate ([`blend_weight`]), so a long render shows the unbiased image. Written by hand:
@@ -84,6 +88,7 @@ impl Denoiser {
             mean,
             &film.luminance_variance(),
             guides,
+            &film.sample_albedo(),
             film.spp,
         )
     }
@@ -101,19 +106,37 @@ fn luminance(p: &PixelStokes) -> f64 {
 /// The B3-spline's 3-tap kernel (1/4, 1/2, 1/4).
 const KERNEL: [f64; 3] = [0.25, 0.5, 0.25];
 
+/// Sample albedo below which a floor pixel is filtered as it is (a print that black leaves
+/// nothing to divide out).
+const MIN_ALBEDO: f32 = 1e-3;
+
 /// The denoised image of `stokes` (row-major, `width`×`height`), with `variance` the variance
-/// of each pixel's mean luminance and `guides` its guide, blended with the raw image by
+/// of each pixel's mean luminance, `guides` its guide and `sample_albedo` the mean floor
+/// albedo its samples met ([`Film::sample_albedo`]), blended with the raw image by
 /// [`blend_weight`]`(spp)`.
+///
+/// A pixel that sees the floor alone is filtered *demodulated* (SVGF §4.1): its radiance over
+/// its samples' mean albedo is the light the floor receives there, which the print does not
+/// change, so the filter averages it across the grid's lines and the text; the result is
+/// multiplied by the guide's albedo, the pixel's coverage measured on 8×8 rays. So the few
+/// samples that happen to fall on a line no longer make its edge ragged.
 pub fn denoise(
     width: u32,
     height: u32,
     stokes: &[PixelStokes],
     variance: &[f32],
     guides: &[Guide],
+    sample_albedo: &[[f32; 3]],
     spp: u32,
 ) -> Vec<PixelStokes> {
     let n = width as usize * height as usize;
-    if stokes.len() != n || variance.len() != n || guides.len() != n || n == 0 {
+    let sizes = [
+        stokes.len(),
+        variance.len(),
+        guides.len(),
+        sample_albedo.len(),
+    ];
+    if sizes.iter().any(|&s| s != n) || n == 0 {
         return stokes.to_vec();
     }
     if !is_active(spp) {
@@ -121,11 +144,39 @@ pub fn denoise(
         return stokes.to_vec();
     }
     let beta = blend_weight(spp) as f32;
+    let demodulated: Vec<bool> = guides
+        .par_iter()
+        .zip(sample_albedo)
+        .map(|(g, a)| g.floor_only && a.iter().all(|&a| a >= MIN_ALBEDO))
+        .collect();
     let mut image = stokes.to_vec();
-    let mut var = box_variance(width, height, variance, guides);
+    let mut var = variance.to_vec();
+    image
+        .par_iter_mut()
+        .zip(var.par_iter_mut())
+        .zip(sample_albedo.par_iter().zip(&demodulated))
+        .filter(|(_, (_, d))| **d)
+        .for_each(|((px, v), (a, _))| {
+            for (i, x) in px.iter_mut().enumerate() {
+                *x /= a[i / 4];
+            }
+            let y = crate::spectrum::colour::luminance(a.map(f64::from)) as f32;
+            *v /= y * y;
+        });
+    let mut var = box_variance(width, height, &var, guides);
     for level in 0..LEVELS {
-        (image, var) = a_trous_level(width, height, &image, &var, guides, 1 << level);
+        let step = 1 << level;
+        (image, var) = a_trous_level(width, height, &image, &var, guides, &demodulated, step);
     }
+    image
+        .par_iter_mut()
+        .zip(guides.par_iter().zip(&demodulated))
+        .filter(|(_, (_, d))| **d)
+        .for_each(|(px, (g, _))| {
+            for (i, x) in px.iter_mut().enumerate() {
+                *x *= g.albedo[i / 4];
+            }
+        });
     image
         .iter_mut()
         .zip(stokes)
@@ -166,6 +217,7 @@ fn a_trous_level(
     image: &[PixelStokes],
     var: &[f32],
     guides: &[Guide],
+    demodulated: &[bool],
     step: i64,
 ) -> (Vec<PixelStokes>, Vec<f32>) {
     let (w, h) = (i64::from(width), i64::from(height));
@@ -195,7 +247,7 @@ fn a_trous_level(
                         }
                         let q = (qy * w + qx) as usize;
                         let wq = (ky * kx) as f32
-                            * guide_weight(gp, &guides[q])
+                            * guide_weight(gp, &guides[q], demodulated[p] && demodulated[q])
                             * falloff((lum[p] - lum[q]).abs() * inv_scale);
                         if wq < 1e-6 {
                             continue;
@@ -216,8 +268,9 @@ fn a_trous_level(
 }
 
 /// The weight the guides give neighbour q of pixel p: 0 across signatures, falling with the
-/// angle between the normals and with the albedo difference.
-fn guide_weight(p: &Guide, q: &Guide) -> f32 {
+/// angle between the normals and with the albedo difference (unless both are `demodulated`,
+/// when the albedo is divided out of both).
+fn guide_weight(p: &Guide, q: &Guide, demodulated: bool) -> f32 {
     if p.signature != q.signature {
         return 0.0;
     }
@@ -230,7 +283,7 @@ fn guide_weight(p: &Guide, q: &Guide) -> f32 {
     let da = (0..3)
         .map(|i| (p.albedo[i] - q.albedo[i]).abs())
         .fold(0.0f32, f32::max);
-    if da == 0.0 {
+    if da == 0.0 || demodulated {
         w_n
     } else {
         w_n * falloff(da / SIGMA_ALBEDO)
@@ -259,6 +312,7 @@ mod tests {
             signature,
             normal: [0.0, 0.0, 1.0],
             albedo: [0.5; 3],
+            floor_only: false,
         }
     }
 
@@ -284,7 +338,8 @@ mod tests {
         let guides: Vec<Guide> = (0..n)
             .map(|i| guide(u64::from(i as u32 % w < w / 2)))
             .collect();
-        let out = denoise(w, h, &stokes, &variance, &guides, 1);
+        let ones = vec![[1.0f32; 3]; n];
+        let out = denoise(w, h, &stokes, &variance, &guides, &ones, 1);
         let rms = |img: &[PixelStokes]| {
             (img.iter()
                 .enumerate()
@@ -314,7 +369,82 @@ mod tests {
             assert!((mean_in(&out) - mean_in(&stokes)).abs() < 0.01 * mean_in(&stokes));
         }
         // Fully faded: the raw image.
-        assert_eq!(denoise(w, h, &stokes, &variance, &guides, u32::MAX), stokes);
+        assert_eq!(
+            denoise(w, h, &stokes, &variance, &guides, &ones, u32::MAX),
+            stokes
+        );
         assert!(blend_weight(FADE_SPP) == 1.0 && blend_weight(4 * FADE_SPP) == 0.25);
+    }
+
+    /// A printed floor under even light, two samples per pixel: each sample lands on a line
+    /// (albedo 0.1) or on the paper (0.8) by the pixel's coverage, so the raw pixels along the
+    /// lines are as ragged as two samples make them. Filtered demodulated, the image is
+    /// several times closer to the truth than the same filter with the albedo as a guide
+    /// only, and the paper and the lines keep their brightness.
+    #[test]
+    fn a_floor_pixel_is_filtered_with_its_print_divided_out() {
+        let (w, h) = (64u32, 64u32);
+        let n = (w * h) as usize;
+        let light = 1.0f32;
+        // A vertical line 2.5 pixels wide every 16 pixels: coverage per pixel column.
+        let coverage = |x: u32| {
+            let x0 = f64::from(x % 16);
+            ((x0 + 1.0).min(6.75) - x0.max(4.25)).clamp(0.0, 1.0) as f32
+        };
+        let albedo = |c: f32| 0.8 - 0.7 * c;
+        let mut rng = crate::sampling::Rng::for_sample(5, 6, 7);
+        let (mut stokes, mut sample_albedo) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        for i in 0..n {
+            let c = coverage(i as u32 % w);
+            let a: f32 = (0..2)
+                .map(|_| {
+                    if (rng.next_f64() as f32) < c {
+                        0.1
+                    } else {
+                        0.8
+                    }
+                })
+                .sum::<f32>()
+                / 2.0;
+            let v = a * light * (0.9 + 0.2 * rng.next_f64() as f32);
+            let mut p = [0.0; 12];
+            for ch in 0..3 {
+                p[ch * 4] = v;
+            }
+            stokes.push(p);
+            sample_albedo.push([a; 3]);
+        }
+        let variance: Vec<f32> = stokes.iter().map(|p| 0.05 * p[0] * p[0]).collect();
+        let floor = |only: bool| -> Vec<Guide> {
+            (0..n)
+                .map(|i| Guide {
+                    albedo: [albedo(coverage(i as u32 % w)); 3],
+                    floor_only: only,
+                    ..guide(1)
+                })
+                .collect()
+        };
+        let rms = |img: &[PixelStokes]| {
+            let se: f64 = img
+                .iter()
+                .enumerate()
+                .map(|(i, p)| f64::from(p[0] - albedo(coverage(i as u32 % w)) * light).powi(2))
+                .sum();
+            (se / n as f64).sqrt()
+        };
+        let demodulated = denoise(w, h, &stokes, &variance, &floor(true), &sample_albedo, 2);
+        let guided = denoise(w, h, &stokes, &variance, &floor(false), &sample_albedo, 2);
+        let (raw, d, g) = (rms(&stokes), rms(&demodulated), rms(&guided));
+        assert!(
+            d < 0.25 * g && d < 0.1 * raw,
+            "raw {raw:.4}, guided {g:.4}, demodulated {d:.4}"
+        );
+        // The paper (coverage 0) keeps its brightness.
+        let paper: Vec<f64> = (0..n)
+            .filter(|&i| coverage(i as u32 % w) == 0.0)
+            .map(|i| f64::from(demodulated[i][0]))
+            .collect();
+        let mean = paper.iter().sum::<f64>() / paper.len() as f64;
+        assert!((mean - 0.8).abs() < 0.01, "paper {mean:.4}");
     }
 }

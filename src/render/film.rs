@@ -13,10 +13,10 @@
 
 use std::sync::Arc;
 
+use glam::DVec3;
 use rayon::prelude::*;
 
 use super::adaptive::{self, PILOT_SPP, Plan};
-use crate::integrator::caustics::{self, Splat};
 use crate::integrator::{self, PathSamples, PathStats, StokesRgb};
 use crate::sampling::{Rng, mix64, sobol_owen};
 use crate::scene::Scene;
@@ -123,7 +123,7 @@ pub struct Film {
     /// the splats (linear sRGB) and of their squared luminance (the caustic's own noise, for
     /// [`Film::luminance_variance`]); empty where the scene traces none.
     caustics: Vec<[f64; 4]>,
-    /// Light paths traced: `spp` × [`caustics::paths_per_sample`] once any are.
+    /// Light paths traced: `spp` × [`crate::integrator::caustics::paths_per_sample`] once any are.
     light_paths: u64,
     pub stats: WaveStats,
 }
@@ -261,6 +261,13 @@ impl Film {
         image
     }
 
+    /// Mean albedo of the floor's plane where each pixel's samples meet it (1 where they do
+    /// not), in the order of [`Film::mean`]: a floor pixel's radiance over it is the light
+    /// the floor receives, with the print's coverage noise divided out.
+    pub fn sample_albedo(&self) -> Vec<[f32; 3]> {
+        self.means(|s| &s.albedo)
+    }
+
     /// Mean path statistics per pixel and sample, in the order of [`Film::mean`].
     pub fn mean_paths(&self) -> Vec<PixelPaths> {
         self.means(|s| &s.paths)
@@ -345,7 +352,7 @@ impl Film {
         let light = if done.iter().any(Result::is_err) {
             Err(())
         } else {
-            light_wave(scene, &self.caustics, first, count, cancelled)
+            super::light_wave::light_wave(scene, &self.caustics, first, count, cancelled)
         };
         let Ok(light) = light else {
             self.spare
@@ -380,65 +387,6 @@ impl Film {
     }
 }
 
-/// Light paths per task of a wave: enough to outweigh a task's overhead, few enough that a
-/// restart cancels within a few milliseconds.
-const LIGHT_CHUNK: u64 = 4096;
-
-/// The light paths of nominal samples `first .. first + count`
-/// ([`caustics::paths_per_sample`] each, numbered in sample order), their splats added to a
-/// copy of `sums` in that order: so any split into waves and any thread count give the same
-/// bits, and a wave holds one sample's splats at a time (the copy, 32 bytes a pixel, is what
-/// keeps a cancelled wave from changing the film). Returns the new sums, the paths traced and
-/// their counters; `Ok(None)` where the scene traces no caustics, `Err` if `cancelled` turned
-/// true.
-#[allow(clippy::type_complexity)]
-fn light_wave(
-    scene: &Scene,
-    sums: &[[f64; 4]],
-    first: u32,
-    count: u32,
-    cancelled: &(dyn Fn() -> bool + Sync),
-) -> Result<Option<(Vec<[f64; 4]>, u64, PathStats)>, ()> {
-    let Some(emitters) = caustics::Emitters::new(scene) else {
-        return Ok(None);
-    };
-    let pixels = scene.width as usize * scene.height as usize;
-    let per_sample = caustics::paths_per_sample(pixels as u64);
-    let mut out = sums.to_vec();
-    out.resize(pixels, [0.0; 4]);
-    let mut stats = PathStats::default();
-    for s in first..first + count {
-        let (start, end) = (u64::from(s) * per_sample, u64::from(s + 1) * per_sample);
-        let chunks: Vec<u64> = (start..end).step_by(LIGHT_CHUNK as usize).collect();
-        let done: Vec<Option<(Vec<Splat>, PathStats)>> = chunks
-            .par_iter()
-            .map(|&c| {
-                if cancelled() {
-                    return None;
-                }
-                let mut splats = Vec::new();
-                let mut st = PathStats::default();
-                for index in c..(c + LIGHT_CHUNK).min(end) {
-                    caustics::light_path(scene, &emitters, index, &mut splats, &mut st);
-                }
-                Some((splats, st))
-            })
-            .collect();
-        for d in done {
-            let (splats, st) = d.ok_or(())?;
-            stats += st;
-            for sp in splats {
-                let c = &mut out[sp.pixel as usize];
-                for (a, b) in c.iter_mut().zip(sp.rgb) {
-                    *a += b;
-                }
-                c[3] += crate::spectrum::colour::luminance(sp.rgb).powi(2);
-            }
-        }
-    }
-    Ok(Some((out, u64::from(count) * per_sample, stats)))
-}
-
 /// One tile's sums, its pixels row by row.
 #[derive(Clone, Debug, Default)]
 struct TileSums {
@@ -447,6 +395,9 @@ struct TileSums {
     /// Σ Y and Σ Y² of the clipped sample luminance ([`adaptive::clipped_luminance`]): the
     /// adaptive pilot's noise and the denoiser's variance.
     moments: Vec<[f64; 2]>,
+    /// Σ of the floor's albedo where each sample's camera ray meets the floor's plane (1
+    /// where it does not): what the denoiser divides a floor pixel's radiance by.
+    albedo: Vec<[f64; 3]>,
 }
 
 /// Renders samples `range(x, y)` of every pixel of `tile` onto its sums so far (`old`; none:
@@ -463,22 +414,29 @@ fn render_tile(
     out.stokes.clear();
     out.paths.clear();
     out.moments.clear();
+    out.albedo.clear();
     out.stokes.reserve(n);
     out.paths.reserve(n);
     out.moments.reserve(n);
+    out.albedo.reserve(n);
     let mut stats = WaveStats::default();
     for y in tile.y0..tile.y0 + tile.h {
         for x in tile.x0..tile.x0 + tile.w {
             let pixel = out.stokes.len();
             let mut acc = old.map_or([0.0; 12], |o| o.stokes[pixel]);
             let mut moments = old.map_or([0.0; 2], |o| o.moments[pixel]);
+            let mut albedo = old.map_or([0.0; 3], |o| o.albedo[pixel]);
             let before = stats.paths;
             let (from, to) = range(x, y);
             for s in from..to {
-                let v = flatten(&sample_pixel(scene, x, y, s, &mut stats.paths, true));
+                let (v, a) = sample_and_albedo(scene, x, y, s, &mut stats.paths, true);
+                let v = flatten(&v);
                 if v.iter().all(|x| x.is_finite()) {
                     for (a, b) in acc.iter_mut().zip(v) {
                         *a += b;
+                    }
+                    for (sum, a) in albedo.iter_mut().zip(a.to_array()) {
+                        *sum += a;
                     }
                     let y = adaptive::clipped_luminance([v[0], v[4], v[8]]);
                     moments[0] += y;
@@ -490,6 +448,7 @@ fn render_tile(
             }
             out.stokes.push(acc);
             out.moments.push(moments);
+            out.albedo.push(albedo);
             let mut p = old.map_or([0.0; 3], |o| o.paths[pixel]);
             for (a, b) in p.iter_mut().zip(path_sum(stats.paths - before)) {
                 *a += b;
@@ -521,13 +480,27 @@ pub fn sample_pixel(
     stats: &mut PathStats,
     split: bool,
 ) -> StokesRgb {
+    sample_and_albedo(scene, x, y, sample, stats, split).0
+}
+
+/// [`sample_pixel`], and the floor's albedo where the sample's camera ray meets the floor's
+/// plane (1 where it does not; see [`crate::scene::Floor::albedo_along`]).
+fn sample_and_albedo(
+    scene: &Scene,
+    x: u32,
+    y: u32,
+    sample: u32,
+    stats: &mut PathStats,
+    split: bool,
+) -> (StokesRgb, DVec3) {
     let pixel = y as u64 * scene.width as u64 + x as u64;
     let mut rng = Rng::for_sample(scene.seed, pixel, sample as u64);
     let (u, v) = (rng.next_f64(), rng.next_f64());
     let Some(ray) = scene.camera.ray(x as f64 + u, y as f64 + v) else {
         stats.paths += 1;
-        return [[0.0; 4]; 3];
+        return ([[0.0; 4]; 3], DVec3::ONE);
     };
+    let albedo = scene.floor.as_ref().and_then(|f| f.albedo_along(&ray));
     let [lambda, events @ ..] = sobol_owen(sample, pixel_seed(scene.seed, pixel));
     let samples = PathSamples {
         u_lambda: if scene.models.spectral {
@@ -537,7 +510,8 @@ pub fn sample_pixel(
         },
         events,
     };
-    integrator::radiance(scene, ray, &samples, &mut rng, stats, split)
+    let l = integrator::radiance(scene, ray, &samples, &mut rng, stats, split);
+    (l, albedo.unwrap_or(DVec3::ONE))
 }
 
 /// A coarse image: one sample per `block`×`block` square, drawn from streams that the full
@@ -588,10 +562,10 @@ pub fn preview(scene: &Scene, block: u32, stats: &mut PathStats) -> Image {
 }
 
 /// Bytes a render of one pixel holds at its peak: two sets of tile sums (a wave reads one and
-/// writes the other; Stokes 96, path statistics 24, luminance moments 16, light-traced
-/// caustics 32 bytes each) and the
+/// writes the other; Stokes 96, path statistics 24, luminance moments 16, sample albedo 24,
+/// light-traced caustics 32 bytes each) and the
 /// images taken from them (means, the denoised view, display pixels: about 130 bytes).
-pub const PEAK_BYTES_PER_PIXEL: u64 = 2 * (96 + 24 + 16 + 32) + 130;
+pub const PEAK_BYTES_PER_PIXEL: u64 = 2 * (96 + 24 + 16 + 24 + 32) + 130;
 
 /// Refuses, with the figures, a render that needs more memory than this machine has available
 /// (Linux's MemAvailable; elsewhere nothing is checked): an allocation that fails aborts the

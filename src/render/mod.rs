@@ -3,6 +3,7 @@
 pub mod adaptive;
 pub mod denoise;
 pub mod film;
+mod light_wave;
 pub mod offline;
 pub mod output;
 pub mod progressive;

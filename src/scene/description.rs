@@ -106,6 +106,9 @@ pub struct RenderDesc {
     /// How many of a path's four wavelengths go on past its first dispersive refraction, each
     /// as its own sub-path (`integrator::forks`); 1 keeps the hero alone (pbrt-v4's rule).
     pub wavelength_paths: u32,
+    /// Where a camera ray first meets a facet, its reflection is followed beside its
+    /// refraction (`integrator::stone_event`), instead of one of them chosen by Fresnel.
+    pub split_reflection: bool,
 }
 
 /// How the caustics a camera sees on the floor are sampled.
@@ -254,6 +257,7 @@ impl Default for RenderDesc {
             tone: Tone::Compress,
             caustics: Caustics::Light,
             wavelength_paths: 4,
+            split_reflection: true,
         }
     }
 }

@@ -261,6 +261,15 @@ impl PrintedText {
         })
     }
 
+    /// Whether the text block's rectangle meets the floor's box from `lo` to `hi`.
+    fn overlaps(&self, lo: [f64; 2], hi: [f64; 2]) -> bool {
+        let cols = self.lines.iter().map(Vec::len).max().unwrap_or(0) * 8;
+        let rows = self.lines.len() * LINE_PITCH;
+        let (x0, y1) = (self.top_left[0], self.top_left[1]);
+        let (x1, y0) = (x0 + cols as f64 * self.dot, y1 - rows as f64 * self.dot);
+        lo[0] <= x1 && hi[0] >= x0 && lo[1] <= y1 && hi[1] >= y0
+    }
+
     /// Whether the floor point (x, y) is inked.
     pub fn inked(&self, x: f64, y: f64) -> bool {
         let col = (x - self.top_left[0]) / self.dot;
@@ -292,6 +301,34 @@ fn floor(w: f64) -> f64 {
 }
 
 impl Floor {
+    /// Where `ray` meets the floor's plane, whatever stands before it; `None` where it never
+    /// does.
+    pub fn point_along(&self, ray: &Ray) -> Option<DVec3> {
+        (ray.dir.z < 0.0 && ray.origin.z > self.z)
+            .then(|| ray.at((self.z - ray.origin.z) / ray.dir.z))
+    }
+
+    /// The albedo where `ray` meets the floor's plane ([`Self::point_along`]).
+    pub fn albedo_along(&self, ray: &Ray) -> Option<DVec3> {
+        self.point_along(ray).map(|p| self.albedo_at(p))
+    }
+
+    /// Whether the print (a grid line or the text) may lie in the floor's box from `lo` to
+    /// `hi` (x and y, mm): false only where all of the box is plain paper. A grid line is the
+    /// stripe |x − k·grid| < line_width/2 (and the same in y), so it meets [a, b] where some
+    /// integer k lies in [(a − w/2)/grid, (b + w/2)/grid].
+    pub fn print_within(&self, lo: [f64; 2], hi: [f64; 2]) -> bool {
+        if self.text.as_ref().is_some_and(|t| t.overlaps(lo, hi)) {
+            return true;
+        }
+        if !(self.grid > 0.0 && self.line_width > 0.0) {
+            return false;
+        }
+        let half = 0.5 * self.line_width;
+        let meets = |a: f64, b: f64| ((a - half) / self.grid).ceil() <= (b + half) / self.grid;
+        meets(lo[0], hi[0]) || meets(lo[1], hi[1])
+    }
+
     pub fn albedo_at(&self, p: DVec3) -> DVec3 {
         if self.text.as_ref().is_some_and(|t| t.inked(p.x, p.y)) {
             return self.line_albedo;
@@ -406,6 +443,8 @@ pub struct Scene {
     pub seed: u64,
     /// Wavelength sub-paths past a dispersive refraction (`render.wavelength_paths`).
     pub wavelength_paths: u32,
+    /// The camera's first facet follows its reflection too (`render.split_reflection`).
+    pub split_reflection: bool,
     /// Per softbox: its caustics are traced from it ([`description::Caustics::Light`]), and
     /// camera paths that see the floor leave to it what reaches it through a stone.
     pub traced_lights: Vec<bool>,
@@ -460,6 +499,7 @@ impl Scene {
             max_depth: r.max_depth,
             seed: r.seed,
             wavelength_paths: r.wavelength_paths,
+            split_reflection: r.split_reflection,
             traced_lights,
         })
     }

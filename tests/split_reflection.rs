@@ -1,0 +1,121 @@
+//! The camera's first facet followed both ways (`render.split_reflection`,
+//! `integrator::stone_event`): over many seeds, a stone rendered with its first reflection
+//! split off has the mean of the one-branch rule within 4σ in every block and channel (S0 of
+//! each channel, S1 and S2 of green), for the birefringent, pleochroic tourmaline with polarized
+//! transport (o or e chosen after the split) and for a dispersive diamond whose refraction
+//! then parts its wavelengths; and the stone's noise is lower at the same sample count.
+
+mod common;
+
+use gemscope::render::progressive::render_film;
+use gemscope::scene::description::{Caustics, Sampling};
+use gemscope::scene::{DEFAULT_SCENE_TOML, Scene, SceneDesc, parse};
+
+const SIZE: u32 = 40;
+const BLOCK: u32 = 8;
+const SEEDS: u64 = 12;
+const SPP: u32 = 16;
+
+fn with(desc: &SceneDesc, split: bool, seed: u64) -> Scene {
+    let mut d = desc.clone();
+    d.render.width = SIZE;
+    d.render.height = SIZE;
+    d.render.sampling = Sampling::Uniform;
+    d.render.caustics = Caustics::Path;
+    d.render.split_reflection = split;
+    d.render.seed = seed;
+    Scene::build(&d).expect("scene")
+}
+
+/// Per seed: the block sums of S0 (three channels) and of green's S1 and S2, and each pixel's
+/// luminance.
+struct Runs {
+    blocks: Vec<Vec<[f64; 5]>>,
+    luminance: Vec<Vec<f64>>,
+}
+
+fn runs(desc: &SceneDesc, split: bool) -> Runs {
+    let pool = common::pool();
+    let mut r = Runs {
+        blocks: Vec::new(),
+        luminance: Vec::new(),
+    };
+    for seed in 0..SEEDS {
+        let scene = with(desc, split, seed);
+        let film = render_film(&scene, SPP, &pool);
+        assert_eq!(film.stats.bad_samples, 0);
+        let mean = film.mean();
+        let per_side = SIZE / BLOCK;
+        let mut blocks = vec![[0.0; 5]; (per_side * per_side) as usize];
+        for (i, px) in mean.iter().enumerate() {
+            let (x, y) = (i as u32 % SIZE, i as u32 / SIZE);
+            let b = &mut blocks[(y / BLOCK * per_side + x / BLOCK) as usize];
+            for (k, ch) in [0, 4, 8, 5, 6].into_iter().enumerate() {
+                b[k] += f64::from(px[ch]);
+            }
+        }
+        r.blocks.push(blocks);
+        r.luminance.push(
+            mean.iter()
+                .map(|p| {
+                    0.2126 * f64::from(p[0]) + 0.7152 * f64::from(p[4]) + 0.0722 * f64::from(p[8])
+                })
+                .collect(),
+        );
+    }
+    r
+}
+
+/// Seed-to-seed variance of the pixels' luminance, summed over the image.
+fn noise(r: &Runs) -> f64 {
+    let n = r.luminance.len() as f64;
+    (0..r.luminance[0].len())
+        .map(|p| {
+            let m = r.luminance.iter().map(|l| l[p]).sum::<f64>() / n;
+            r.luminance.iter().map(|l| (l[p] - m).powi(2)).sum::<f64>() / (n - 1.0)
+        })
+        .sum()
+}
+
+/// Every block and channel of the two rules' means within 4σ; returns the noise of the
+/// one-branch rule over that of the split.
+fn agree(name: &str, desc: &SceneDesc) -> f64 {
+    let (one, split) = (runs(desc, false), runs(desc, true));
+    let mut worst = 0.0f64;
+    for b in 0..one.blocks[0].len() {
+        for c in 0..5 {
+            let seeds = |r: &Runs| r.blocks.iter().map(|s| s[b][c]).collect::<Vec<_>>();
+            let (m1, s1) = common::mean_and_sigma(&seeds(&one));
+            let (m2, s2) = common::mean_and_sigma(&seeds(&split));
+            let z = (m1 - m2) / (s1 * s1 + s2 * s2).sqrt().max(1e-9 * m1.abs().max(1e-9));
+            worst = worst.max(z.abs());
+            assert!(
+                z.abs() < 4.0,
+                "{name} block {b} channel {c}: one branch {m1:.4} ± {s1:.4}, split \
+                 {m2:.4} ± {s2:.4} ({z:.1}σ)"
+            );
+        }
+    }
+    let ratio = noise(&one) / noise(&split);
+    eprintln!("{name}: worst block {worst:.2}σ; luminance variance ÷{ratio:.2}");
+    ratio
+}
+
+#[test]
+fn a_split_first_reflection_keeps_the_mean_of_a_birefringent_stone() {
+    let desc = parse(
+        DEFAULT_SCENE_TOML,
+        "tourmaline",
+        &["camera.fov_deg=10.0".into()],
+    )
+    .expect("tourmaline");
+    let ratio = agree("tourmaline", &desc);
+    assert!(ratio > 1.08, "noise ÷{ratio:.2}");
+}
+
+#[test]
+fn a_split_first_reflection_keeps_the_mean_of_a_dispersive_stone() {
+    let desc = common::diamond_in_studio(&["camera.fov_deg=10.0".into()]);
+    let ratio = agree("diamond", &desc);
+    assert!(ratio > 1.12, "noise ÷{ratio:.2}");
+}
