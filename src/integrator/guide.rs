@@ -29,7 +29,7 @@ pub struct Guide {
     pub normal: [f32; 3],
     /// The floor's albedo where the pixel sees the floor, averaged over
     /// [`ALBEDO_RAYS`]² positions in the pixel where 2×2 of them disagree
-    /// ([`FLOOR_ALBEDO_RAYS`]² where the pixel sees nothing but the floor; where it sees a
+    /// ([`FLOOR_ALBEDO_POINTS`] where the pixel sees nothing but the floor; where it sees a
     /// stone: at the floor point its main chain leaves toward, else 1).
     pub albedo: [f32; 3],
     /// The pixel sees the floor alone, at its centre and its corners: its radiance is the
@@ -40,13 +40,12 @@ pub struct Guide {
 
 /// Rays per pixel side for the albedo of a pixel that sees more than the floor.
 pub const ALBEDO_RAYS: u32 = 4;
-/// Rays for the albedo of a pixel that sees the floor alone, at the points of a Hammersley
+/// Points for the albedo of a pixel that sees the floor alone, those of a Hammersley
 /// set (a (0, 6, 2)-net in base 2: every elementary box of area 1/64 holds one point, so an
 /// edge along either axis of the pixel is placed to 1/64; Niederreiter, *Random Number
-/// Generation and Quasi-Monte Carlo Methods*, SIAM 1992, §4.1). Only the floor's plane is
-/// met, so they cost little. This albedo is the coverage the denoised view shows: a regular
+/// Generation and Quasi-Monte Carlo Methods*, SIAM 1992, §4.1). This albedo is the coverage the denoised view shows: a regular
 /// 8×8 grid put a line a fifth of a pixel wide at 0 or 1/8.
-pub const FLOOR_ALBEDO_RAYS: u32 = 64;
+pub const FLOOR_ALBEDO_POINTS: u32 = 64;
 
 /// The signature of a pixel whose centre sees the floor.
 fn floor_signature() -> u64 {
@@ -125,28 +124,36 @@ pub fn guide(scene: &Scene, x: u32, y: u32) -> Guide {
 
 /// The mean albedo of the floor's plane over pixel (x, y): the paper's where the pixel's
 /// footprint (the box around where its corners' rays meet the plane) holds no print, else
-/// the mean over [`FLOOR_ALBEDO_RAYS`] points of a Hammersley set.
+/// the mean over [`FLOOR_ALBEDO_POINTS`] points of a Hammersley set. The points are placed
+/// bilinearly between the corners' floor points, not by a ray each: the footprint is the
+/// projective image of the pixel, and across one pixel its departure from bilinear is a
+/// thousandth of the pixel or less, while a camera ray each was a tenth of the guides' time.
 fn floor_albedo(scene: &Scene, x: u32, y: u32) -> Option<DVec3> {
     let floor = scene.floor.as_ref()?;
     let at = |u: f64, v: f64| scene.camera.ray(x as f64 + u, y as f64 + v);
-    let mut lo = [f64::INFINITY; 2];
-    let mut hi = [f64::NEG_INFINITY; 2];
-    for (u, v) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)] {
-        let p = floor.point_along(&at(u, v)?)?;
-        for (k, c) in [p.x, p.y].into_iter().enumerate() {
-            lo[k] = lo[k].min(c);
-            hi[k] = hi[k].max(c);
-        }
+    let mut corners = [DVec3::ZERO; 4];
+    for (c, (u, v)) in corners
+        .iter_mut()
+        .zip([(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)])
+    {
+        *c = floor.point_along(&at(u, v)?)?;
     }
+    let lo = corners
+        .iter()
+        .fold([f64::INFINITY; 2], |m, p| [m[0].min(p.x), m[1].min(p.y)]);
+    let hi = corners.iter().fold([f64::NEG_INFINITY; 2], |m, p| {
+        [m[0].max(p.x), m[1].max(p.y)]
+    });
     if !floor.print_within(lo, hi) {
         return Some(floor.albedo);
     }
-    let n = FLOOR_ALBEDO_RAYS;
+    let [p00, p10, p01, p11] = corners;
+    let n = FLOOR_ALBEDO_POINTS;
     let mut sum = DVec3::ZERO;
     for i in 0..n {
         let u = (f64::from(i) + 0.5) / f64::from(n);
         let v = f64::from(i.reverse_bits()) / 4_294_967_296.0 + 0.5 / f64::from(n);
-        sum += floor.albedo_along(&at(u, v)?)?;
+        sum += floor.albedo_at(p00.lerp(p10, u).lerp(p01.lerp(p11, u), v));
     }
     Some(sum / f64::from(n))
 }

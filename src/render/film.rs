@@ -115,7 +115,7 @@ pub struct Film {
     sums: Vec<TileSums>,
     /// Tile buffers no longer read (a replaced wave's, or those of the film this one was
     /// recycled from), which the next wave writes into: their pages are already faulted in.
-    /// A fresh 800×800 film is 77 MB, and faulting it in was about 35 ms of a first pass
+    /// A fresh 800×800 film is 102 MB, and faulting 77 MB of it in was about 35 ms of a first pass
     /// (docs/performance.md, "Film memory"). At most two films' worth: a wave's output and the
     /// one it replaced.
     spare: Vec<TileSums>,
