@@ -1,11 +1,10 @@
 #!/usr/bin/env bash
 # docs/time-to-clean.png: the real viewer (Xvfb) 1, 2 and 5 s after a slider change, with the
-# sampler before this means (uniform, caustics from the camera paths alone, raw; top
-# row) and as the viewer runs by default (adaptive, light paths, denoised while young; bottom
-# row). Each tile is a 400×400
-# crop of the window at one screen pixel per rendered pixel. Needs xvfb, xauth,
-# mesa-vulkan-drivers and imagemagick. Run from the repository root after
-# `cargo build --release`.
+# sampler before this means (uniform, caustics from the camera paths alone, one branch
+# at the first facet, raw; top row) and as the viewer runs by default (adaptive, light paths,
+# the first facet split, denoised while young; bottom row). Each tile is a 400×400 crop of the
+# window at one screen pixel per rendered pixel. Needs xvfb, xauth, mesa-vulkan-drivers and
+# imagemagick. Run from the repository root after `cargo build --release`.
 set -euo pipefail
 bin=target/release/gemscope
 export XDG_RUNTIME_DIR
@@ -14,7 +13,7 @@ chmod 700 "$XDG_RUNTIME_DIR"
 tmp=$(mktemp -d)
 export HOME="$tmp/home"
 mkdir -p "$HOME"
-sed 's/^\[render\]$/[render]\nsampling = "uniform"\ncaustics = "path"/' scenes/tourmaline.toml > "$tmp/uniform.toml"
+sed 's/^\[render\]$/[render]\nsampling = "uniform"\ncaustics = "path"\nsplit_reflection = false/' scenes/tourmaline.toml > "$tmp/uniform.toml"
 shot() { # out.png seconds scene [raw]; prints what was on screen
   env ${4:+SMOKE_RAW=1} SMOKE_AFTER_CHANGE=$2 SMOKE_SCREENSHOT="$1" timeout 300 \
     xvfb-run -a -s "-screen 0 1280x1024x24" "$bin" "$3" 2>/dev/null |

@@ -40,11 +40,11 @@ pub struct Guide {
 
 /// Rays per pixel side for the albedo of a pixel that sees more than the floor.
 pub const ALBEDO_RAYS: u32 = 4;
-/// Points for the albedo of a pixel that sees the floor alone, those of a Hammersley
-/// set (a (0, 6, 2)-net in base 2: every elementary box of area 1/64 holds one point, so an
-/// edge along either axis of the pixel is placed to 1/64; Niederreiter, *Random Number
-/// Generation and Quasi-Monte Carlo Methods*, SIAM 1992, §4.1). This albedo is the coverage the denoised view shows: a regular
-/// 8×8 grid put a line a fifth of a pixel wide at 0 or 1/8.
+/// Points for the albedo of a pixel that sees the floor alone, those of a Hammersley set (a
+/// (0, 6, 2)-net in base 2: every elementary box of area 1/64 holds one point, so an edge
+/// along either axis of the pixel is placed to 1/64; Niederreiter, *Random Number Generation
+/// and Quasi-Monte Carlo Methods*, SIAM 1992, §4.1). This albedo is the coverage the denoised
+/// view shows: a regular 8×8 grid put a line a fifth of a pixel wide at 0 or 1/8.
 pub const FLOOR_ALBEDO_POINTS: u32 = 64;
 
 /// The signature of a pixel whose centre sees the floor.

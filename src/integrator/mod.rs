@@ -17,16 +17,18 @@
 use glam::{DVec3, DVec4};
 
 pub mod caustics;
+mod event;
 mod forks;
 pub mod guide;
 pub mod transport;
 
 use crate::geometry::Ray;
-use crate::materials::{ChannelMatrices, Coherence, Inside, SpectralMaterial};
+use crate::materials::{Inside, SpectralMaterial};
 use crate::optics::uniaxial::CrystalMode;
 use crate::sampling::Rng;
 use crate::scene::{RectLight, Scene};
 use crate::spectrum::PathSpectrum;
+use event::{FirstFacet, stone_event};
 use forks::{Forks, Walk};
 pub use transport::{CHANNELS, Polarized, Scalar, StokesCh, StokesRgb, Transport};
 
@@ -472,18 +474,6 @@ struct PathState {
     first_facet: FirstFacet,
 }
 
-/// How an event from outside takes its branches (`render.split_reflection`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum FirstFacet {
-    /// One branch, chosen by its probability.
-    Choose,
-    /// The reflection and a refracted branch, both followed (a camera path's first facet).
-    Split,
-    /// The refracted branch of a split event alone: a wavelength sub-path re-taking the event
-    /// where its path parted, whose reflection the path has followed already.
-    Refract,
-}
-
 impl PathState {
     /// The state a wavelength sub-path takes at the event where its path parts: as it was
     /// before that event's branch choice (which the sub-path makes again, with the same
@@ -504,202 +494,6 @@ impl PathState {
                 FirstFacet::Split | FirstFacet::Refract => FirstFacet::Refract,
             },
         }
-    }
-}
-
-/// A facet of stone `g` at distance `t` along `ray`, outward normal `n`: absorption along the
-/// segment (from inside), the stone's choice of branch and its matrices, the spectral
-/// channels' share of it (parting a camera path's wavelengths into `forks` at its first
-/// dispersive refraction; without, the hero goes on alone). Returns the direction the path
-/// goes on in, or `None` where it ends.
-#[allow(clippy::too_many_arguments)]
-fn stone_event<T: Transport>(
-    scene: &Scene,
-    channels: &Channels,
-    path: &mut PathState,
-    beta: &mut T,
-    ray: &Ray,
-    (g, t, n): (usize, f64, DVec3),
-    samples: &PathSamples,
-    rng: &mut Rng,
-    forks: Option<&mut Forks<T>>,
-) -> Option<DVec3> {
-    // The stone at the path's wavelengths is kept aside while the path's state changes.
-    let mut cache = path.spectral_stone.take();
-    let spectral = stone_at_wavelengths(&mut cache, channels, scene, g);
-    let at = (g, t, n);
-    let dir = branch_at(
-        scene, spectral, channels, path, beta, ray, at, samples, rng, forks,
-    );
-    path.spectral_stone = cache;
-    dir
-}
-
-/// [`stone_event`] with the stone at the path's wavelengths at hand (`spectral`).
-#[allow(clippy::too_many_arguments)]
-fn branch_at<T: Transport>(
-    scene: &Scene,
-    spectral: Option<&SpectralMaterial>,
-    channels: &Channels,
-    path: &mut PathState,
-    beta: &mut T,
-    ray: &Ray,
-    (g, t, n): (usize, f64, DVec3),
-    samples: &PathSamples,
-    rng: &mut Rng,
-    mut forks: Option<&mut Forks<T>>,
-) -> Option<DVec3> {
-    let models = &scene.models;
-    let stone = spectral.map_or(&scene.gems[g].material, |s| &s.hero);
-    if let Some((_, state)) = path.inside {
-        let wavelengths = channels.wavelengths(scene);
-        beta.absorb(
-            &stone.absorb(models, state, ray.dir, t, n, &wavelengths),
-            -ray.dir,
-        );
-    }
-    let u = event_sample(samples, &mut path.events, rng);
-    let facet = match std::mem::replace(&mut path.first_facet, FirstFacet::Choose) {
-        f if path.inside.is_none() && forks.is_some() => f,
-        _ => FirstFacet::Choose,
-    };
-    let it = match path.inside {
-        Some((_, state)) => stone.from_inside(models, state, ray.dir, n, u),
-        None => {
-            let one_wave = enters_as_one_wave(scene, g, stone, ray.dir, ray.at(t), n);
-            match forks {
-                Some(ref mut f) if facet != FirstFacet::Choose => {
-                    let importance = beta.importance();
-                    let [reflected, refracted] = stone.from_outside_split(
-                        models,
-                        ray.dir,
-                        n,
-                        u,
-                        importance.as_ref(),
-                        one_wave,
-                    );
-                    if let Some(r) = reflected.filter(|_| facet == FirstFacet::Split) {
-                        let (mut beta, mut path) = (beta.clone(), path.clone());
-                        let hit = (g, t, n);
-                        let dir = take_branch(
-                            scene,
-                            spectral,
-                            channels,
-                            &mut path,
-                            &mut beta,
-                            &r,
-                            ray,
-                            hit,
-                            FirstFacet::Choose,
-                            None,
-                        );
-                        f.push(Walk {
-                            depth: f.depth + 1,
-                            ray: Ray::new(ray.at(t), dir),
-                            hit: None,
-                            beta,
-                            path,
-                            channels: *channels,
-                        });
-                    }
-                    refracted
-                }
-                _ if one_wave => stone.from_outside_as_one_wave(models, ray.dir, n, u),
-                _ => stone.from_outside(models, ray.dir, n, u, beta.importance().as_ref()),
-            }
-        }
-    }?;
-    let at = (g, t, n);
-    Some(take_branch(
-        scene, spectral, channels, path, beta, &it, ray, at, facet, forks,
-    ))
-}
-
-/// The path takes branch `it` of its event at stone `g` (`spectral`: the stone at its
-/// wavelengths): the branch's matrices per channel, the parting of its wavelengths where the
-/// branch disperses them (into `forks`, each sub-path to re-take the event as `facet` took
-/// it; without, the hero goes on alone), and what the path
-/// remembers of the stone at distance `t` along `ray`, facet normal `n`. Returns the
-/// direction it goes on in.
-#[allow(clippy::too_many_arguments)]
-fn take_branch<T: Transport>(
-    scene: &Scene,
-    spectral: Option<&SpectralMaterial>,
-    channels: &Channels,
-    path: &mut PathState,
-    beta: &mut T,
-    it: &crate::materials::Interaction,
-    ray: &Ray,
-    (g, t, n): (usize, f64, DVec3),
-    facet: FirstFacet,
-    forks: Option<&mut Forks<T>>,
-) -> DVec3 {
-    let models = &scene.models;
-    // A mirror reflection has the same direction at every wavelength.
-    let mirror = match path.inside {
-        Some((_, state)) => matches!((state, it.inside), (Inside::Iso, Some(Inside::Iso))),
-        None => it.inside.is_none(),
-    };
-    let matrices = match spectral {
-        Some(s) if path.secondaries => {
-            s.channel_matrices(models, it, mirror, path.inside.is_some(), ray.dir, n)
-        }
-        _ => ChannelMatrices::Shared,
-    };
-    match &matrices {
-        ChannelMatrices::PerChannel(m) => beta.interact(it, m, -ray.dir),
-        ChannelMatrices::Shared => beta.interact(it, std::slice::from_ref(&it.mueller), -ray.dir),
-        ChannelMatrices::EndSecondaries => {
-            path.secondaries = false;
-            let weight = match forks {
-                Some(f) => f.part(beta, &path.before_parting(facet), channels, ray, g, t, n),
-                None => CHANNELS as f64,
-            };
-            beta.keep_channel(0, weight);
-            beta.interact(it, std::slice::from_ref(&it.mueller), -ray.dir);
-        }
-    }
-    if it.inside.is_none() {
-        // A convex stone cannot be met again; a concave mesh can (its own queries step past
-        // the point just left).
-        path.skip_stone = scene.gems[g].solid.is_convex().then_some(g);
-    }
-    path.inside = it.inside.map(|state| (g, state));
-    path.count_emission = true;
-    it.dir
-}
-
-/// Whether a camera ray along `d` meeting stone `g` at `p` (facet normal `n`) stays one
-/// coherent o+e wave on its first segment inside ([`Coherence::PerSegment`]): that segment,
-/// found by following the o direction to the stone's exit, is short of both the coherence
-/// retardation and the pixel footprint.
-fn enters_as_one_wave(
-    scene: &Scene,
-    g: usize,
-    stone: &crate::materials::Material,
-    d: DVec3,
-    p: DVec3,
-    n: DVec3,
-) -> bool {
-    let Coherence::PerSegment {
-        footprint_mm,
-        min_cos_axis,
-    } = stone.coherence
-    else {
-        return false;
-    };
-    if !stone.splits(&scene.models) {
-        return false;
-    }
-    let Some(d_o) = crate::optics::fresnel::refract(-d, n, stone.n_o) else {
-        return false;
-    };
-    if d_o.dot(stone.axis).abs() <= min_cos_axis {
-        return false;
-    }
-    match scene.gems[g].solid.exit(&Ray::new(p, d_o)) {
-        Some(h) => stone.segment_is_coherent(d, d_o, n, h.t, h.normal, footprint_mm),
-        None => false,
     }
 }
 
@@ -778,20 +572,6 @@ fn survives_roulette<T: Transport>(beta: &mut T, rng: &mut Rng) -> bool {
         beta.scale(1.0 / q);
     }
     true
-}
-
-/// Stone `g` at the path's wavelengths (spectral model only), from `cache` when that holds it.
-fn stone_at_wavelengths<'a>(
-    cache: &'a mut Option<(usize, SpectralMaterial)>,
-    channels: &Channels,
-    scene: &Scene,
-    g: usize,
-) -> Option<&'a SpectralMaterial> {
-    let w = channels.0.as_ref()?;
-    if !matches!(cache, Some((i, _)) if *i == g) {
-        *cache = Some((g, scene.gems[g].material.at_wavelengths(w)));
-    }
-    cache.as_ref().map(|(_, s)| s)
 }
 
 #[cfg(test)]

@@ -115,10 +115,11 @@ const MIN_ALBEDO: f32 = 1e-3;
 /// albedo its samples met ([`Film::sample_albedo`]), blended with the raw image by
 /// [`blend_weight`]`(spp)`.
 ///
-/// A pixel that sees the floor alone is filtered *demodulated*, as SVGF filters the light with the albedo divided out (Schied et al. 2017): its radiance over
-/// its samples' mean albedo is the light the floor receives there, which the print does not
-/// change, so the filter averages it across the grid's lines and the text; the result is
-/// multiplied by the guide's albedo, the pixel's coverage measured on 8×8 rays. So the few
+/// A pixel that sees the floor alone is filtered *demodulated*, as SVGF filters the light
+/// with the albedo divided out (Schied et al. 2017): its radiance over its samples' mean
+/// albedo is the light the floor receives there, which the print does not change, so the
+/// filter averages it across the grid's lines and the text; the result is multiplied by the
+/// guide's albedo, the pixel's coverage measured on 64 points of a Hammersley set. So the few
 /// samples that happen to fall on a line no longer make its edge ragged.
 pub fn denoise(
     width: u32,
