@@ -11,7 +11,7 @@ mod common;
 use gemscope::integrator::PathStats;
 use gemscope::render::film::sample_pixel;
 use gemscope::render::progressive::render_film;
-use gemscope::scene::description::{Caustics, Sampling};
+use gemscope::scene::description::Caustics;
 use gemscope::scene::{Scene, SceneDesc, default_desc};
 
 const SIZE: u32 = 40;
@@ -40,13 +40,7 @@ fn stats(runs: &[Blocks]) -> Vec<[(f64, f64); 3]> {
 }
 
 fn with(desc: &SceneDesc, caustics: Caustics, seed: u64) -> Scene {
-    let mut d = desc.clone();
-    d.render.width = SIZE;
-    d.render.height = SIZE;
-    d.render.sampling = Sampling::Uniform;
-    d.render.caustics = caustics;
-    d.render.seed = seed;
-    Scene::build(&d).expect("scene")
+    common::seeded_scene(desc, SIZE, seed, |d| d.render.caustics = caustics)
 }
 
 /// Camera paths that leave the caustics to light paths, and no light paths: the image with

@@ -8,24 +8,12 @@
 mod common;
 
 use gemscope::render::progressive::render_film;
-use gemscope::scene::description::{Caustics, Sampling};
-use gemscope::scene::{DEFAULT_SCENE_TOML, Scene, SceneDesc, parse};
+use gemscope::scene::{DEFAULT_SCENE_TOML, SceneDesc, parse};
 
 const SIZE: u32 = 40;
 const BLOCK: u32 = 8;
 const SEEDS: u64 = 12;
 const SPP: u32 = 16;
-
-fn with(desc: &SceneDesc, split: bool, seed: u64) -> Scene {
-    let mut d = desc.clone();
-    d.render.width = SIZE;
-    d.render.height = SIZE;
-    d.render.sampling = Sampling::Uniform;
-    d.render.caustics = Caustics::Path;
-    d.render.split_reflection = split;
-    d.render.seed = seed;
-    Scene::build(&d).expect("scene")
-}
 
 /// Per seed: the block sums of S0 (three channels) and of green's S1 and S2, and each pixel's
 /// luminance.
@@ -41,7 +29,9 @@ fn runs(desc: &SceneDesc, split: bool) -> Runs {
         luminance: Vec::new(),
     };
     for seed in 0..SEEDS {
-        let scene = with(desc, split, seed);
+        let scene = common::seeded_scene(desc, SIZE, seed, |d| {
+            d.render.split_reflection = split;
+        });
         let film = render_film(&scene, SPP, &pool);
         assert_eq!(film.stats.bad_samples, 0);
         let mean = film.mean();
@@ -81,21 +71,7 @@ fn noise(r: &Runs) -> f64 {
 /// one-branch rule over that of the split.
 fn agree(name: &str, desc: &SceneDesc) -> f64 {
     let (one, split) = (runs(desc, false), runs(desc, true));
-    let mut worst = 0.0f64;
-    for b in 0..one.blocks[0].len() {
-        for c in 0..5 {
-            let seeds = |r: &Runs| r.blocks.iter().map(|s| s[b][c]).collect::<Vec<_>>();
-            let (m1, s1) = common::mean_and_sigma(&seeds(&one));
-            let (m2, s2) = common::mean_and_sigma(&seeds(&split));
-            let z = (m1 - m2) / (s1 * s1 + s2 * s2).sqrt().max(1e-9 * m1.abs().max(1e-9));
-            worst = worst.max(z.abs());
-            assert!(
-                z.abs() < 4.0,
-                "{name} block {b} channel {c}: one branch {m1:.4} ± {s1:.4}, split \
-                 {m2:.4} ± {s2:.4} ({z:.1}σ)"
-            );
-        }
-    }
+    let worst = common::assert_blocks_agree(&one.blocks, &split.blocks, ["one branch", "split"]);
     let ratio = noise(&one) / noise(&split);
     eprintln!("{name}: worst block {worst:.2}σ; luminance variance ÷{ratio:.2}");
     ratio

@@ -7,8 +7,8 @@
 mod common;
 
 use gemscope::render::progressive::render_film;
-use gemscope::scene::description::{Caustics, Sampling};
-use gemscope::scene::{DEFAULT_SCENE_TOML, Scene, SceneDesc, parse};
+
+use gemscope::scene::{DEFAULT_SCENE_TOML, SceneDesc, parse};
 
 const SIZE: u32 = 40;
 const BLOCK: u32 = 8;
@@ -20,19 +20,6 @@ fn diamond(polarization: &str) -> SceneDesc {
         "camera.fov_deg=10.0".into(),
         format!("render.polarization=\"{polarization}\""),
     ])
-}
-
-fn with(desc: &SceneDesc, wavelength_paths: u32, seed: u64) -> Scene {
-    let mut d = desc.clone();
-    d.render.width = SIZE;
-    d.render.height = SIZE;
-    d.render.sampling = Sampling::Uniform;
-    // The light paths keep the hero alone either way; left out, the test sees the camera
-    // paths' sub-paths only.
-    d.render.caustics = Caustics::Path;
-    d.render.wavelength_paths = wavelength_paths;
-    d.render.seed = seed;
-    Scene::build(&d).expect("scene")
 }
 
 /// The films of every seed, each with its blocks and its per-pixel chroma (r − g, b − g).
@@ -48,7 +35,11 @@ fn runs(desc: &SceneDesc, wavelength_paths: u32, spp: u32) -> Runs {
         chroma: Vec::new(),
     };
     for seed in 0..SEEDS {
-        let scene = with(desc, wavelength_paths, seed);
+        // The light paths keep the hero alone either way; left out (the helper's camera-path
+        // caustics), the test sees the camera paths' sub-paths only.
+        let scene = common::seeded_scene(desc, SIZE, seed, |d| {
+            d.render.wavelength_paths = wavelength_paths;
+        });
         assert!(scene.models.spectral, "{:?}", scene.models);
         let mean = render_film(&scene, spp, &pool).mean();
         r.blocks.push(common::block_sums(&mean, SIZE, BLOCK));
@@ -81,21 +72,8 @@ fn chroma_variance(r: &Runs) -> f64 {
 fn agree(polarization: &str) -> f64 {
     let desc = diamond(polarization);
     let (one, four) = (runs(&desc, 1, 32), runs(&desc, 4, 32));
-    let mut worst = 0.0f64;
-    for b in 0..one.blocks[0].len() {
-        for c in 0..3 {
-            let seeds = |r: &Runs| r.blocks.iter().map(|s| s[b][c]).collect::<Vec<_>>();
-            let (m1, s1) = common::mean_and_sigma(&seeds(&one));
-            let (m4, s4) = common::mean_and_sigma(&seeds(&four));
-            let z = (m1 - m4) / (s1 * s1 + s4 * s4).sqrt().max(1e-9 * m1.abs());
-            worst = worst.max(z.abs());
-            assert!(
-                z.abs() < 4.0,
-                "block {b} channel {c}: the hero alone {m1:.4} ± {s1:.4}, four wavelengths \
-                 {m4:.4} ± {s4:.4} ({z:.1}σ)"
-            );
-        }
-    }
+    let names = ["the hero alone", "four wavelengths"];
+    let worst = common::assert_blocks_agree(&one.blocks, &four.blocks, names);
     let ratio = chroma_variance(&one) / chroma_variance(&four);
     eprintln!("{polarization}: worst block {worst:.2}σ; colour variance ÷{ratio:.1}");
     ratio

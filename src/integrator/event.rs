@@ -25,7 +25,8 @@ pub(super) enum FirstFacet {
 }
 
 /// A facet of stone `g` at distance `t` along `ray`, outward normal `n`: absorption along the
-/// segment (from inside), the stone's choice of branch and its matrices, the spectral
+/// segment (from inside), the stone's choice of branch (at a camera path's first facet, its
+/// reflection too, as a sub-path waiting in `forks`) and its matrices, the spectral
 /// channels' share of it (parting a camera path's wavelengths into `forks` at its first
 /// dispersive refraction; without, the hero goes on alone). Returns the direction the path
 /// goes on in, or `None` where it ends.

@@ -98,11 +98,10 @@ pub fn guide(scene: &Scene, x: u32, y: u32) -> Guide {
         (0..n * n).map(seen).sum::<DVec3>() / f64::from(n * n)
     };
     // 2×2 first; the full grid only where those disagree (an edge of the print or of a stone).
-    let corners: Vec<Option<DVec3>> = (0..4)
-        .map(|i| ray_at(2, i).and_then(|r| floor_seen(&r)))
-        .collect();
+    let corners: [Option<DVec3>; 4] =
+        std::array::from_fn(|i| ray_at(2, i as u32).and_then(|r| floor_seen(&r)));
     let floor_only = signature == floor_signature() && corners.iter().all(Option::is_some);
-    let corners: Vec<DVec3> = corners.iter().map(|c| c.unwrap_or(through)).collect();
+    let corners = corners.map(|c| c.unwrap_or(through));
     let albedo = if floor_only {
         floor_albedo(scene, x, y).unwrap_or(through)
     } else if corners.iter().all(|&c| c == corners[0]) {
@@ -127,7 +126,7 @@ pub fn guide(scene: &Scene, x: u32, y: u32) -> Guide {
 /// the mean over [`FLOOR_ALBEDO_POINTS`] points of a Hammersley set. The points are placed
 /// bilinearly between the corners' floor points, not by a ray each: the footprint is the
 /// projective image of the pixel, and across one pixel its departure from bilinear is a
-/// thousandth of the pixel or less, while a camera ray each was a tenth of the guides' time.
+/// thousandth of the pixel or less, where a camera ray per point costs more than the lookup.
 fn floor_albedo(scene: &Scene, x: u32, y: u32) -> Option<DVec3> {
     let floor = scene.floor.as_ref()?;
     let at = |u: f64, v: f64| scene.camera.ray(x as f64 + u, y as f64 + v);

@@ -65,6 +65,51 @@ pub fn block_sums(image: &[[f32; 12]], size: u32, block: u32) -> Vec<[f64; 3]> {
     out
 }
 
+/// `desc` as the seed-agreement tests render it: `size`×`size`, uniform sampling, caustics
+/// from the camera paths alone, sampling seed `seed`, and then `set`, the change under test.
+pub fn seeded_scene(
+    desc: &gemscope::scene::SceneDesc,
+    size: u32,
+    seed: u64,
+    set: impl FnOnce(&mut gemscope::scene::SceneDesc),
+) -> Scene {
+    let mut d = desc.clone();
+    d.render.width = size;
+    d.render.height = size;
+    d.render.sampling = gemscope::scene::description::Sampling::Uniform;
+    d.render.caustics = gemscope::scene::description::Caustics::Path;
+    d.render.seed = seed;
+    set(&mut d);
+    Scene::build(&d).expect("scene")
+}
+
+/// Over seeds (`a[seed][block][channel]`, the same for `b`), every block and channel of two
+/// estimators' means within 4σ of each other; `name` labels the two in a failure. Returns the
+/// largest |z|.
+pub fn assert_blocks_agree<const N: usize>(
+    a: &[Vec<[f64; N]>],
+    b: &[Vec<[f64; N]>],
+    name: [&str; 2],
+) -> f64 {
+    let mut worst = 0.0f64;
+    for block in 0..a[0].len() {
+        for c in 0..N {
+            let seeds = |r: &[Vec<[f64; N]>]| r.iter().map(|s| s[block][c]).collect::<Vec<_>>();
+            let (ma, sa) = mean_and_sigma(&seeds(a));
+            let (mb, sb) = mean_and_sigma(&seeds(b));
+            let z = (ma - mb) / (sa * sa + sb * sb).sqrt().max(1e-9 * ma.abs().max(1e-9));
+            worst = worst.max(z.abs());
+            assert!(
+                z.abs() < 4.0,
+                "block {block} channel {c}: {} {ma:.4} ± {sa:.4}, {} {mb:.4} ± {sb:.4} ({z:.1}σ)",
+                name[0],
+                name[1]
+            );
+        }
+    }
+    worst
+}
+
 /// Mean and standard error of the mean of independent values (pixels).
 pub fn mean_and_sigma(v: &[f64]) -> (f64, f64) {
     let n = v.len() as f64;
