@@ -293,8 +293,7 @@ impl Material {
         if !one_wave && self.splits(models) {
             return self.crystal_split_outside(d, n, u, importance);
         }
-        let (reflected, refracted, _) = self.iso_entry(models, d, n);
-        [Some(reflected), refracted]
+        self.iso_entry(models, d, n, None)
     }
 
     fn enter(
@@ -309,33 +308,29 @@ impl Material {
         if split {
             return self.crystal_from_outside(d, n, u, importance);
         }
-        let (mut reflected, refracted, r) = self.iso_entry(models, d, n);
-        match refracted {
-            Some(mut t) if u >= r => {
-                t.weight = 1.0 / (1.0 - r);
-                Some(t)
-            }
-            _ => {
-                reflected.weight = 1.0 / r.max(f64::MIN_POSITIVE);
-                Some(reflected)
-            }
-        }
+        let [reflected, refracted] = self.iso_entry(models, d, n, Some(u));
+        refracted.or(reflected)
     }
 
-    /// Both branches of an isotropic entry, each with weight 1: the reflected, the refracted
-    /// (none where Snell's law has no solution), and the unpolarized reflectance R.
+    /// The branches of an isotropic entry: with `u`, the one it chooses (refracted where
+    /// u ≥ R), weighted by 1/its probability; without, both (the reflected first, the
+    /// refracted where Snell's law has a solution), each with weight 1. Only the branches
+    /// returned are built.
     fn iso_entry(
         &self,
         models: &Models,
         d: DVec3,
         n: DVec3,
-    ) -> (Interaction, Option<Interaction>, f64) {
+        u: Option<f64>,
+    ) -> [Option<Interaction>; 2] {
         let eta = self.isotropic_index(models.crystal);
         let wo = -d;
         let cos_o = wo.dot(n).clamp(0.0, 1.0);
         let r = fresnel::reflectance_unpolarized(cos_o, eta);
         let out_frame = frame(models, wo, n);
-        let refracted = fresnel::refract(wo, n, eta).map(|t| {
+        let t = fresnel::refract(wo, n, eta);
+        let choose_refracted = t.is_some() && u.is_some_and(|u| u >= r);
+        let refracted = t.filter(|_| u.is_none() || choose_refracted).map(|t| {
             let cos_in = (-t).dot(n).clamp(0.0, 1.0);
             Interaction {
                 dir: t,
@@ -345,19 +340,27 @@ impl Material {
                 }),
                 in_frame: frame(models, -t, n),
                 out_frame,
-                weight: 1.0,
+                weight: if u.is_some() { 1.0 / (1.0 - r) } else { 1.0 },
             }
         });
-        let dir = fresnel::reflect(wo, n);
-        let reflected = Interaction {
-            dir,
-            inside: None,
-            mueller: mueller_for_transport(models, r, || fresnel::mueller_reflection(cos_o, eta)),
-            in_frame: frame(models, -dir, n),
-            out_frame,
-            weight: 1.0,
-        };
-        (reflected, refracted, r)
+        let reflected = (!choose_refracted).then(|| {
+            let dir = fresnel::reflect(wo, n);
+            Interaction {
+                dir,
+                inside: None,
+                mueller: mueller_for_transport(models, r, || {
+                    fresnel::mueller_reflection(cos_o, eta)
+                }),
+                in_frame: frame(models, -dir, n),
+                out_frame,
+                weight: if u.is_some() {
+                    1.0 / r.max(f64::MIN_POSITIVE)
+                } else {
+                    1.0
+                },
+            }
+        });
+        [reflected, refracted]
     }
 
     /// The camera ray, inside, travelling along `d`, meets the facet with outward normal `n_out`.
