@@ -34,7 +34,7 @@ pub const LEVELS: u32 = 5;
 /// still be averaged (SVGF's σ_l).
 pub const SIGMA_LUMINANCE: f64 = 4.0;
 /// Exponent of the normal weight (SVGF's σ_n): facets a few degrees apart do not mix.
-pub const NORMAL_POWER: i32 = 128;
+pub const NORMAL_POWER: u32 = 128;
 /// Albedo difference (largest over the channels) at which the weight falls by 1/e: pixels
 /// that cover a grid line by different fractions (steps of 1/16) barely mix.
 pub const SIGMA_ALBEDO: f32 = 0.02;
@@ -99,12 +99,8 @@ pub fn is_active(spp: u32) -> bool {
     blend_weight(spp) >= 1.0 / 1024.0
 }
 
-fn luminance(p: &PixelStokes) -> f64 {
-    crate::spectrum::colour::luminance([p[0], p[4], p[8]].map(f64::from))
-}
-
 /// The B3-spline's 3-tap kernel (1/4, 1/2, 1/4).
-const KERNEL: [f64; 3] = [0.25, 0.5, 0.25];
+const KERNEL: [f32; 3] = [0.25, 0.5, 0.25];
 
 /// Sample albedo below which a floor pixel is filtered as it is (a print that black leaves
 /// nothing to divide out).
@@ -130,7 +126,7 @@ pub fn denoise(
     sample_albedo: &[[f32; 3]],
     spp: u32,
 ) -> Vec<PixelStokes> {
-    let n = width as usize * height as usize;
+    let (w, n) = (width as usize, width as usize * height as usize);
     let sizes = [
         stokes.len(),
         variance.len(),
@@ -145,44 +141,268 @@ pub fn denoise(
         return stokes.to_vec();
     }
     let beta = blend_weight(spp) as f32;
-    let demodulated: Vec<bool> = guides
-        .par_iter()
-        .zip(sample_albedo)
-        .map(|(g, a)| g.floor_only && a.iter().all(|&a| a >= MIN_ALBEDO))
+    let planes = GuidePlanes::new(guides, sample_albedo);
+    let demodulated = |p: usize| planes.demodulated[p] != 0;
+    // The variance of a demodulated pixel is that of its radiance over its albedo's luminance.
+    let var: Vec<f32> = (0..n)
+        .into_par_iter()
+        .map(|p| {
+            if demodulated(p) {
+                let y = crate::spectrum::colour::luminance(sample_albedo[p].map(f64::from)) as f32;
+                variance[p] / (y * y)
+            } else {
+                variance[p]
+            }
+        })
         .collect();
-    let mut image = stokes.to_vec();
-    let mut var = variance.to_vec();
+    let var = box_variance(width, height, &var, guides);
+    let mut image = vec![0.0f32; CHANNELS * n];
     image
-        .par_iter_mut()
-        .zip(var.par_iter_mut())
-        .zip(sample_albedo.par_iter().zip(&demodulated))
-        .filter(|(_, (_, d))| **d)
-        .for_each(|((px, v), (a, _))| {
-            for (i, x) in px.iter_mut().enumerate() {
-                *x /= a[i / 4];
+        .par_chunks_mut(CHANNELS * w)
+        .enumerate()
+        .for_each(|(y, row)| {
+            for x in 0..w {
+                let p = y * w + x;
+                for (c, v) in stokes[p].iter().enumerate() {
+                    row[c * w + x] = if demodulated(p) {
+                        v / sample_albedo[p][c / 4]
+                    } else {
+                        *v
+                    };
+                }
+                row[VAR * w + x] = var[p];
             }
-            let y = crate::spectrum::colour::luminance(a.map(f64::from)) as f32;
-            *v /= y * y;
         });
-    let mut var = box_variance(width, height, &var, guides);
+    // Two images taken in turn: a fresh 33 MB one per level would be paged in and zeroed.
+    let mut next = vec![0.0f32; CHANNELS * n];
+    let (mut lum, mut inv_scale) = (vec![0.0f32; n], vec![0.0f32; n]);
     for level in 0..LEVELS {
-        let step = 1 << level;
-        (image, var) = a_trous_level(width, height, &image, &var, guides, &demodulated, step);
+        let level = Level {
+            image: &image,
+            guides: &planes,
+            width: w,
+            rows: n / w,
+            step: 1 << level,
+        };
+        level.filter(&mut next, &mut lum, &mut inv_scale);
+        std::mem::swap(&mut image, &mut next);
     }
-    image
-        .par_iter_mut()
-        .zip(guides.par_iter().zip(&demodulated))
-        .filter(|(_, (_, d))| **d)
-        .for_each(|(px, (g, _))| {
-            for (i, x) in px.iter_mut().enumerate() {
-                *x *= g.albedo[i / 4];
+    // Back to pixels: the albedo multiplied back in, blended with the raw image.
+    let mut out = vec![[0.0f32; 12]; n];
+    out.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
+        let planar = &image[y * CHANNELS * w..(y + 1) * CHANNELS * w];
+        for (x, px) in row.iter_mut().enumerate() {
+            let p = y * w + x;
+            for (c, d) in px.iter_mut().enumerate() {
+                let mut v = planar[c * w + x];
+                if demodulated(p) {
+                    v *= guides[p].albedo[c / 4];
+                }
+                *d = beta * v + (1.0 - beta) * stokes[p][c];
             }
-        });
-    image
-        .iter_mut()
-        .zip(stokes)
-        .for_each(|(d, r)| *d = std::array::from_fn(|i| beta * d[i] + (1.0 - beta) * r[i]));
-    image
+        }
+    });
+    out
+}
+
+/// Channels of the image a level filters: the twelve Stokes values, then the variance.
+const CHANNELS: usize = 13;
+/// The variance's channel.
+const VAR: usize = 12;
+
+/// What the tap weights read of each pixel's guide, one plane per value, so that a level
+/// computes a row's weights as vectors (the signature in two halves: SSE2, the baseline
+/// x86-64, has no 64-bit compare).
+struct GuidePlanes {
+    signature: [Vec<u32>; 2],
+    normal: [Vec<f32>; 3],
+    albedo: [Vec<f32>; 3],
+    /// 1 where the pixel is filtered with its albedo divided out.
+    demodulated: Vec<u8>,
+}
+
+impl GuidePlanes {
+    fn new(guides: &[Guide], sample_albedo: &[[f32; 3]]) -> Self {
+        let plane = |f: &(dyn Fn(&Guide) -> f32 + Sync)| guides.par_iter().map(f).collect();
+        let half = |shift: u32| {
+            guides
+                .par_iter()
+                .map(|g| (g.signature >> shift) as u32)
+                .collect()
+        };
+        Self {
+            signature: [half(0), half(32)],
+            normal: std::array::from_fn(|i| plane(&|g| g.normal[i])),
+            albedo: std::array::from_fn(|i| plane(&|g| g.albedo[i])),
+            demodulated: guides
+                .par_iter()
+                .zip(sample_albedo)
+                .map(|(g, a)| u8::from(g.floor_only && a.iter().all(|&a| a >= MIN_ALBEDO)))
+                .collect(),
+        }
+    }
+}
+
+/// One à-trous level: taps `step` pixels apart over `image`, whose rows hold [`CHANNELS`]
+/// planes of `width` values each.
+struct Level<'a> {
+    image: &'a [f32],
+    guides: &'a GuidePlanes,
+    width: usize,
+    rows: usize,
+    step: usize,
+}
+
+impl Level<'_> {
+    /// The filtered image and its variance into `out` (laid out as the input), with `lum` and
+    /// `inv_scale` buffers for each pixel's luminance and luminance scale.
+    ///
+    /// In f32 and tap by tap over whole rows: each tap's weights for a row are one loop of
+    /// selects that the compiler turns into vector code (a pixel among facets of many
+    /// signatures would mispredict most branches), then each channel one multiply-add loop.
+    /// The filter runs after every wave the viewer shows, so its cost is part of the time to
+    /// a clean image.
+    fn filter(&self, out: &mut [f32], lum: &mut [f32], inv_scale: &mut [f32]) {
+        let w = self.width;
+        lum.par_chunks_mut(w)
+            .zip(inv_scale.par_chunks_mut(w))
+            .enumerate()
+            .for_each(|(y, (lum, inv_scale))| {
+                let row = &self.image[y * CHANNELS * w..(y + 1) * CHANNELS * w];
+                for x in 0..w {
+                    let rgb = [row[x], row[4 * w + x], row[8 * w + x]];
+                    lum[x] = crate::spectrum::colour::luminance(rgb.map(f64::from)) as f32;
+                    inv_scale[x] =
+                        1.0 / (SIGMA_LUMINANCE as f32 * row[VAR * w + x].max(0.0).sqrt() + 1e-6);
+                }
+            });
+        let (lum, inv_scale) = (&*lum, &*inv_scale);
+        out.par_chunks_mut(CHANNELS * w)
+            .enumerate()
+            .for_each(|(y, row)| self.filter_row(y, row, lum, inv_scale));
+    }
+
+    /// Row `y` of the filtered image into `row`.
+    fn filter_row(&self, y: usize, row: &mut [f32], lum: &[f32], inv_scale: &[f32]) {
+        let (w, step) = (self.width, self.step);
+        row.fill(0.0);
+        let mut sum_w = vec![0.0f32; w];
+        let mut weights = vec![0.0f32; w];
+        for (dy, ky) in KERNEL.iter().enumerate() {
+            let Some(qy) = (y + dy * step)
+                .checked_sub(step)
+                .filter(|&qy| qy < self.rows)
+            else {
+                continue;
+            };
+            for (dx, kx) in KERNEL.iter().enumerate() {
+                // The columns x whose tap x + (dx − 1)·step lies in the image.
+                let (lo, hi) = match dx {
+                    0 => (step.min(w), w),
+                    1 => (0, w),
+                    _ => (0, w.saturating_sub(step)),
+                };
+                if lo >= hi {
+                    continue;
+                }
+                let (len, qx) = (hi - lo, lo + dx * step - step);
+                let weights = &mut weights[..len];
+                self.tap_weights(
+                    ky * kx,
+                    (y * w + lo, qy * w + qx),
+                    (lum, inv_scale),
+                    weights,
+                );
+                let tap = &self.image[(qy * CHANNELS * w)..((qy + 1) * CHANNELS * w)];
+                for c in 0..VAR {
+                    let src = &tap[c * w + qx..c * w + qx + len];
+                    let dst = &mut row[c * w + lo..c * w + hi];
+                    for ((d, s), wq) in dst.iter_mut().zip(src).zip(&*weights) {
+                        *d += wq * s;
+                    }
+                }
+                let src = &tap[VAR * w + qx..VAR * w + qx + len];
+                let dst = &mut row[VAR * w + lo..VAR * w + hi];
+                for ((d, s), wq) in dst.iter_mut().zip(src).zip(&*weights) {
+                    *d += wq * wq * s;
+                }
+                for (s, wq) in sum_w[lo..hi].iter_mut().zip(&*weights) {
+                    *s += wq;
+                }
+            }
+        }
+        // The centre tap always counts (weight 0.25), so every sum is positive.
+        for c in 0..VAR {
+            for (d, s) in row[c * w..(c + 1) * w].iter_mut().zip(&sum_w) {
+                *d /= s;
+            }
+        }
+        for (d, s) in row[VAR * w..].iter_mut().zip(&sum_w) {
+            *d /= s * s;
+        }
+    }
+
+    /// The weights, kernel factor `k` included, of the taps of `weights.len()` pixels from
+    /// pixel p0 on, whose taps are the pixels from q0 on: 0 across signatures, falling with
+    /// the angle between the normals, with the albedo difference (unless both are
+    /// demodulated, when the albedo is divided out of both) and with the luminance difference
+    /// over the pixel's noise. Weights below 10⁻⁶ count as none.
+    fn tap_weights(
+        &self,
+        k: f32,
+        (p0, q0): (usize, usize),
+        (lum, inv_scale): (&[f32], &[f32]),
+        weights: &mut [f32],
+    ) {
+        let n = weights.len();
+        let g = self.guides;
+        let (p, q) = (p0..p0 + n, q0..q0 + n);
+        let (sp, sq) = (
+            [&g.signature[0][p.clone()], &g.signature[1][p.clone()]],
+            [&g.signature[0][q.clone()], &g.signature[1][q.clone()]],
+        );
+        let np: [&[f32]; 3] = std::array::from_fn(|i| &g.normal[i][p.clone()]);
+        let nq: [&[f32]; 3] = std::array::from_fn(|i| &g.normal[i][q.clone()]);
+        let ap: [&[f32]; 3] = std::array::from_fn(|i| &g.albedo[i][p.clone()]);
+        let aq: [&[f32]; 3] = std::array::from_fn(|i| &g.albedo[i][q.clone()]);
+        let (dp, dq) = (&g.demodulated[p.clone()], &g.demodulated[q.clone()]);
+        let (lp, lq, sc) = (&lum[p.clone()], &lum[q], &inv_scale[p]);
+        for i in 0..n {
+            let same = (sp[0][i] == sq[0][i]) & (sp[1][i] == sq[1][i]);
+            let same_normal =
+                (np[0][i] == nq[0][i]) & (np[1][i] == nq[1][i]) & (np[2][i] == nq[2][i]);
+            let dot = np[0][i] * nq[0][i] + np[1][i] * nq[1][i] + np[2][i] * nq[2][i];
+            let w_n = if same_normal {
+                1.0
+            } else {
+                power_128(dot.max(0.0))
+            };
+            let da = (ap[0][i] - aq[0][i])
+                .abs()
+                .max((ap[1][i] - aq[1][i]).abs())
+                .max((ap[2][i] - aq[2][i]).abs());
+            // falloff(0) = 1: equal albedos need no case of their own.
+            let w_a = if dp[i] & dq[i] != 0 {
+                1.0
+            } else {
+                falloff(da / SIGMA_ALBEDO)
+            };
+            let w_g = if same { w_n * w_a } else { 0.0 };
+            let wq = k * w_g * falloff((lp[i] - lq[i]).abs() * sc[i]);
+            weights[i] = if wq < 1e-6 { 0.0 } else { wq };
+        }
+    }
+}
+
+/// x^[`NORMAL_POWER`] by repeated squaring.
+#[inline(always)]
+fn power_128(x: f32) -> f32 {
+    const _: () = assert!(NORMAL_POWER == 128);
+    let mut t = x;
+    for _ in 0..7 {
+        t *= t;
+    }
+    t
 }
 
 /// Each pixel's variance averaged over the box of half width [`VARIANCE_RADIUS`] around it,
@@ -209,96 +429,12 @@ fn box_variance(width: u32, height: u32, variance: &[f32], guides: &[Guide]) -> 
         .collect()
 }
 
-/// One à-trous level with taps `step` pixels apart: the filtered image and its variance.
-/// In f32 with each pixel's luminance computed once: the filter runs after every wave the
-/// viewer shows, so its cost is part of the time to a clean image.
-fn a_trous_level(
-    width: u32,
-    height: u32,
-    image: &[PixelStokes],
-    var: &[f32],
-    guides: &[Guide],
-    demodulated: &[bool],
-    step: i64,
-) -> (Vec<PixelStokes>, Vec<f32>) {
-    let (w, h) = (i64::from(width), i64::from(height));
-    let lum: Vec<f32> = image.par_iter().map(|p| luminance(p) as f32).collect();
-    let mut out = vec![[0.0f32; 12]; image.len()];
-    let mut out_var = vec![0.0f32; image.len()];
-    out.par_chunks_mut(w as usize)
-        .zip(out_var.par_chunks_mut(w as usize))
-        .enumerate()
-        .for_each(|(y, (row, row_var))| {
-            let y = y as i64;
-            for x in 0..w {
-                let p = (y * w + x) as usize;
-                let gp = &guides[p];
-                let inv_scale = 1.0 / (SIGMA_LUMINANCE as f32 * var[p].max(0.0).sqrt() + 1e-6);
-                let mut acc = [0.0f32; 12];
-                let (mut sum_w, mut sum_v) = (0.0f32, 0.0f32);
-                for (dy, ky) in KERNEL.iter().enumerate() {
-                    let qy = y + (dy as i64 - 1) * step;
-                    if !(0..h).contains(&qy) {
-                        continue;
-                    }
-                    for (dx, kx) in KERNEL.iter().enumerate() {
-                        let qx = x + (dx as i64 - 1) * step;
-                        if !(0..w).contains(&qx) {
-                            continue;
-                        }
-                        let q = (qy * w + qx) as usize;
-                        let wq = (ky * kx) as f32
-                            * guide_weight(gp, &guides[q], demodulated[p] && demodulated[q])
-                            * falloff((lum[p] - lum[q]).abs() * inv_scale);
-                        if wq < 1e-6 {
-                            continue;
-                        }
-                        for (a, v) in acc.iter_mut().zip(&image[q]) {
-                            *a += wq * v;
-                        }
-                        sum_w += wq;
-                        sum_v += wq * wq * var[q];
-                    }
-                }
-                // The centre tap always counts (weight 0.25), so sum_w > 0.
-                row[x as usize] = acc.map(|a| a / sum_w);
-                row_var[x as usize] = sum_v / (sum_w * sum_w);
-            }
-        });
-    (out, out_var)
-}
-
-/// The weight the guides give neighbour q of pixel p: 0 across signatures, falling with the
-/// angle between the normals and with the albedo difference (unless both are `demodulated`,
-/// when the albedo is divided out of both).
-fn guide_weight(p: &Guide, q: &Guide, demodulated: bool) -> f32 {
-    if p.signature != q.signature {
-        return 0.0;
-    }
-    let w_n = if p.normal == q.normal {
-        1.0
-    } else {
-        let dot: f32 = (0..3).map(|i| p.normal[i] * q.normal[i]).sum();
-        dot.max(0.0).powi(NORMAL_POWER)
-    };
-    let da = (0..3)
-        .map(|i| (p.albedo[i] - q.albedo[i]).abs())
-        .fold(0.0f32, f32::max);
-    if da == 0.0 || demodulated {
-        w_n
-    } else {
-        w_n * falloff(da / SIGMA_ALBEDO)
-    }
-}
-
 /// (1 − x/8)⁸ for 0 ≤ x < 8, else 0: the edge-stopping function in place of SVGF's e^(−x),
 /// which it follows closely (never more than 0.04 below it) at a fraction
 /// of the cost, and it reaches 0, so that far-apart values never mix at all.
+#[inline(always)]
 fn falloff(x: f32) -> f32 {
-    if x >= 8.0 {
-        return 0.0;
-    }
-    let t = 1.0 - x * 0.125;
+    let t = (1.0 - x * 0.125).max(0.0);
     let t2 = t * t;
     let t4 = t2 * t2;
     t4 * t4
