@@ -75,6 +75,29 @@ pub fn guides(scene: &Scene) -> Vec<Guide> {
 #[derive(Debug, Default)]
 pub struct Denoiser {
     guides: Option<Vec<Guide>>,
+    buffers: Buffers,
+}
+
+/// The images a level reads and writes, kept between views: fresh ones (33 MB each at
+/// 800×800) would be paged in and zeroed at every view. Every value is written before it is
+/// read, so they are never cleared.
+#[derive(Debug, Default)]
+struct Buffers {
+    image: Vec<f32>,
+    next: Vec<f32>,
+    lum: Vec<f32>,
+    inv_scale: Vec<f32>,
+}
+
+impl Buffers {
+    /// Sized for `n` pixels.
+    fn for_pixels(&mut self, n: usize) -> &mut Self {
+        self.image.resize(CHANNELS * n, 0.0);
+        self.next.resize(CHANNELS * n, 0.0);
+        self.lum.resize(n, 0.0);
+        self.inv_scale.resize(n, 0.0);
+        self
+    }
 }
 
 impl Denoiser {
@@ -82,9 +105,9 @@ impl Denoiser {
     /// [`denoise`]), on the current rayon pool.
     pub fn view(&mut self, scene: &Scene, film: &Film, mean: &[PixelStokes]) -> Vec<PixelStokes> {
         let guides = self.guides.get_or_insert_with(|| guides(scene));
-        denoise(
-            film.width,
-            film.height,
+        filter_with(
+            &mut self.buffers,
+            (film.width, film.height),
             mean,
             &film.luminance_variance(),
             guides,
@@ -126,6 +149,29 @@ pub fn denoise(
     sample_albedo: &[[f32; 3]],
     spp: u32,
 ) -> Vec<PixelStokes> {
+    let mut buffers = Buffers::default();
+    let size = (width, height);
+    filter_with(
+        &mut buffers,
+        size,
+        stokes,
+        variance,
+        guides,
+        sample_albedo,
+        spp,
+    )
+}
+
+/// [`denoise`] in `buffers`.
+fn filter_with(
+    buffers: &mut Buffers,
+    (width, height): (u32, u32),
+    stokes: &[PixelStokes],
+    variance: &[f32],
+    guides: &[Guide],
+    sample_albedo: &[[f32; 3]],
+    spp: u32,
+) -> Vec<PixelStokes> {
     let (w, n) = (width as usize, width as usize * height as usize);
     let sizes = [
         stokes.len(),
@@ -156,7 +202,12 @@ pub fn denoise(
         })
         .collect();
     let var = box_variance(width, height, &var, guides);
-    let mut image = vec![0.0f32; CHANNELS * n];
+    let Buffers {
+        image,
+        next,
+        lum,
+        inv_scale,
+    } = buffers.for_pixels(n);
     image
         .par_chunks_mut(CHANNELS * w)
         .enumerate()
@@ -173,19 +224,17 @@ pub fn denoise(
                 row[VAR * w + x] = var[p];
             }
         });
-    // Two images taken in turn: a fresh 33 MB one per level would be paged in and zeroed.
-    let mut next = vec![0.0f32; CHANNELS * n];
-    let (mut lum, mut inv_scale) = (vec![0.0f32; n], vec![0.0f32; n]);
+    // Two images taken in turn.
     for level in 0..LEVELS {
         let level = Level {
-            image: &image,
+            image,
             guides: &planes,
             width: w,
             rows: n / w,
             step: 1 << level,
         };
-        level.filter(&mut next, &mut lum, &mut inv_scale);
-        std::mem::swap(&mut image, &mut next);
+        level.filter(next, lum, inv_scale);
+        std::mem::swap(image, next);
     }
     // Back to pixels: the albedo multiplied back in, blended with the raw image.
     let mut out = vec![[0.0f32; 12]; n];
@@ -218,7 +267,7 @@ struct GuidePlanes {
     normal: [Vec<f32>; 3],
     albedo: [Vec<f32>; 3],
     /// 1 where the pixel is filtered with its albedo divided out.
-    demodulated: Vec<u8>,
+    demodulated: Vec<u32>,
 }
 
 impl GuidePlanes {
@@ -237,7 +286,7 @@ impl GuidePlanes {
             demodulated: guides
                 .par_iter()
                 .zip(sample_albedo)
-                .map(|(g, a)| u8::from(g.floor_only && a.iter().all(|&a| a >= MIN_ALBEDO)))
+                .map(|(g, a)| u32::from(g.floor_only && a.iter().all(|&a| a >= MIN_ALBEDO)))
                 .collect(),
         }
     }
@@ -257,9 +306,10 @@ impl Level<'_> {
     /// The filtered image and its variance into `out` (laid out as the input), with `lum` and
     /// `inv_scale` buffers for each pixel's luminance and luminance scale.
     ///
-    /// In f32 and tap by tap over whole rows: each tap's weights for a row are one loop of
-    /// selects that the compiler turns into vector code (a pixel among facets of many
-    /// signatures would mispredict most branches), then each channel one multiply-add loop.
+    /// In f32 and tap by tap over whole rows: each tap's weights for a row are a few short
+    /// loops of selects, one factor each, that the compiler turns into vector code (a pixel
+    /// among facets of many signatures would mispredict most branches; one loop of all the
+    /// factors it judges not worth vectorising), then each channel one multiply-add loop.
     /// The filter runs after every wave the viewer shows, so its cost is part of the time to
     /// a clean image.
     fn filter(&self, out: &mut [f32], lum: &mut [f32], inv_scale: &mut [f32]) {
@@ -369,29 +419,40 @@ impl Level<'_> {
         let (lp, lq, sc) = (&lum[p.clone()], &lum[q], &inv_scale[p]);
         for i in 0..n {
             let same = (sp[0][i] == sq[0][i]) & (sp[1][i] == sq[1][i]);
+            weights[i] = if same { 1.0 } else { 0.0 };
+        }
+        for i in 0..n {
             let same_normal =
                 (np[0][i] == nq[0][i]) & (np[1][i] == nq[1][i]) & (np[2][i] == nq[2][i]);
             let dot = np[0][i] * nq[0][i] + np[1][i] * nq[1][i] + np[2][i] * nq[2][i];
             let w_n = if same_normal {
                 1.0
             } else {
-                power_128(dot.max(0.0))
+                power_128(max(dot, 0.0))
             };
-            let da = (ap[0][i] - aq[0][i])
-                .abs()
-                .max((ap[1][i] - aq[1][i]).abs())
-                .max((ap[2][i] - aq[2][i]).abs());
+            weights[i] *= w_n;
+        }
+        for i in 0..n {
+            let da = max(
+                max((ap[0][i] - aq[0][i]).abs(), (ap[1][i] - aq[1][i]).abs()),
+                (ap[2][i] - aq[2][i]).abs(),
+            );
             // falloff(0) = 1: equal albedos need no case of their own.
-            let w_a = if dp[i] & dq[i] != 0 {
-                1.0
-            } else {
-                falloff(da / SIGMA_ALBEDO)
-            };
-            let w_g = if same { w_n * w_a } else { 0.0 };
-            let wq = k * w_g * falloff((lp[i] - lq[i]).abs() * sc[i]);
+            let w_a = falloff(da / SIGMA_ALBEDO);
+            weights[i] *= if dp[i] & dq[i] != 0 { 1.0 } else { w_a };
+        }
+        for i in 0..n {
+            let wq = k * weights[i] * falloff((lp[i] - lq[i]).abs() * sc[i]);
             weights[i] = if wq < 1e-6 { 0.0 } else { wq };
         }
     }
+}
+
+/// The larger of a and b, as a select: `f32::max`'s care for NaN (none reach here) keeps a
+/// loop from vectorising.
+#[inline(always)]
+fn max(a: f32, b: f32) -> f32 {
+    if a > b { a } else { b }
 }
 
 /// x^[`NORMAL_POWER`] by repeated squaring.
@@ -434,7 +495,7 @@ fn box_variance(width: u32, height: u32, variance: &[f32], guides: &[Guide]) -> 
 /// of the cost, and it reaches 0, so that far-apart values never mix at all.
 #[inline(always)]
 fn falloff(x: f32) -> f32 {
-    let t = (1.0 - x * 0.125).max(0.0);
+    let t = max(1.0 - x * 0.125, 0.0);
     let t2 = t * t;
     let t4 = t2 * t2;
     t4 * t4
