@@ -71,11 +71,46 @@ pub fn guides(scene: &Scene) -> Vec<Guide> {
         .collect()
 }
 
-/// The denoised views of one scene's films: its guides are traced once, at the first view.
+/// The denoised views of a session's films: a scene's guides are traced at its first view,
+/// and kept for the next scene while what they depend on is the same ([`GuideKey`]): moving
+/// α_o, α_e, the optic axis or the polarizer restarts the render but not the guides.
 #[derive(Debug, Default)]
 pub struct Denoiser {
-    guides: Option<Vec<Guide>>,
+    guides: Option<(GuideKey, Vec<Guide>)>,
     buffers: Buffers,
+}
+
+/// What a scene's guides are made of: its description less what [`guide`] never reads (the
+/// stones' absorption and optic axis, the camera's polarizer, the render settings other than
+/// the image's size), and each stone's built indices (the chain follows their mean, which
+/// the model switches may change).
+#[derive(Debug, PartialEq)]
+struct GuideKey {
+    desc: crate::scene::description::SceneDesc,
+    indices: Vec<[f64; 2]>,
+}
+
+impl GuideKey {
+    fn of(scene: &Scene) -> Self {
+        let mut desc = scene.desc.clone();
+        desc.render = crate::scene::description::RenderDesc {
+            width: desc.render.width,
+            height: desc.render.height,
+            ..Default::default()
+        };
+        desc.camera.polarizer_deg = None;
+        for gem in &mut desc.gems {
+            let m = &mut gem.material;
+            (m.alpha_per_mm, m.alpha_o_per_mm, m.alpha_e_per_mm) = (None, [0.0; 3], [0.0; 3]);
+            (m.axis_polar_deg, m.axis_azimuth_deg) = (0.0, 0.0);
+        }
+        let indices = scene
+            .gems
+            .iter()
+            .map(|g| [g.material.n_o, g.material.n_e])
+            .collect();
+        Self { desc, indices }
+    }
 }
 
 /// The images a level reads and writes, kept between views: fresh ones (33 MB each at
@@ -104,7 +139,11 @@ impl Denoiser {
     /// The denoised view of `film` of `scene`, whose [`Film::mean`] is `mean` (see
     /// [`denoise`]), on the current rayon pool.
     pub fn view(&mut self, scene: &Scene, film: &Film, mean: &[PixelStokes]) -> Vec<PixelStokes> {
-        let guides = self.guides.get_or_insert_with(|| guides(scene));
+        let key = GuideKey::of(scene);
+        if self.guides.as_ref().is_some_and(|(k, _)| *k != key) {
+            self.guides = None;
+        }
+        let (_, guides) = self.guides.get_or_insert_with(|| (key, guides(scene)));
         filter_with(
             &mut self.buffers,
             (film.width, film.height),
@@ -644,5 +683,50 @@ mod tests {
             .collect();
         let mean = paper.iter().sum::<f64>() / paper.len() as f64;
         assert!((mean - 0.8).abs() < 0.01, "paper {mean:.4}");
+    }
+}
+
+#[cfg(test)]
+mod reuse_tests {
+    use super::*;
+    use crate::scene::default_desc;
+
+    fn small() -> crate::scene::SceneDesc {
+        let mut desc = default_desc();
+        desc.render.width = 40;
+        desc.render.height = 30;
+        desc
+    }
+
+    fn key(desc: &crate::scene::SceneDesc) -> GuideKey {
+        GuideKey::of(&Scene::build(desc).expect("scene"))
+    }
+
+    /// What the guides never read leaves the key alone, and then the guides a restart keeps
+    /// are exactly the new scene's; what they read changes it.
+    #[test]
+    fn guides_are_kept_only_while_they_are_the_same() {
+        let base = small();
+        let mut tuned = base.clone();
+        let m = &mut tuned.gems[0].material;
+        m.alpha_o_per_mm = [0.9, 0.1, 0.8];
+        m.axis_polar_deg += 30.0;
+        tuned.camera.polarizer_deg = Some(45.0);
+        tuned.render.spp += 7;
+        tuned.render.seed += 1;
+        assert_eq!(key(&base), key(&tuned));
+        let tuned_scene = Scene::build(&tuned).expect("scene");
+        let base_scene = Scene::build(&base).expect("scene");
+        assert_eq!(guides(&base_scene), guides(&tuned_scene));
+
+        let mut index = base.clone();
+        index.gems[0].material.n_o += 0.05;
+        let mut turned = base.clone();
+        turned.gems[0].rotation_deg[2] += 10.0;
+        let mut size = base.clone();
+        size.render.width += 1;
+        for other in [index, turned, size] {
+            assert_ne!(key(&base), key(&other));
+        }
     }
 }

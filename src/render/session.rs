@@ -246,6 +246,9 @@ fn coordinate(shared: &Shared, pool: &rayon::ThreadPool, options: &SessionOption
     let mut finished = 0u64;
     // The last generation's film, whose buffers the next one reuses (`Film::recycle`).
     let mut last: Option<Film> = None;
+    // The guides are traced at the first wave that is denoised, and kept across restarts
+    // that leave them unchanged (`denoise::Denoiser`).
+    let mut denoiser = denoise::Denoiser::default();
     loop {
         let (scene, generation) = {
             let mut req = lock(&shared.request);
@@ -314,8 +317,6 @@ fn coordinate(shared: &Shared, pool: &rayon::ThreadPool, options: &SessionOption
             );
         };
         let target = scene.desc.render.spp;
-        // Its guides are traced once per scene, at the first wave that is denoised.
-        let mut denoiser = denoise::Denoiser::default();
         wait_while_paused();
         progressive::render(
             &scene,
