@@ -144,7 +144,7 @@ impl Denoiser {
             self.guides = None;
         }
         let (_, guides) = self.guides.get_or_insert_with(|| (key, guides(scene)));
-        filter_with(
+        denoise(
             &mut self.buffers,
             (film.width, film.height),
             mean,
@@ -171,7 +171,7 @@ const MIN_ALBEDO: f32 = 1e-3;
 /// The denoised image of `stokes` (row-major, `width`×`height`), with `variance` the variance
 /// of each pixel's mean luminance, `guides` its guide and `sample_albedo` the mean floor
 /// albedo its samples met ([`Film::sample_albedo`]), blended with the raw image by
-/// [`blend_weight`]`(spp)`.
+/// [`blend_weight`]`(spp)`, worked out in `buffers`.
 ///
 /// A pixel that sees the floor alone is filtered *demodulated*, as SVGF filters the light
 /// with the albedo divided out (Schied et al. 2017): its radiance over its samples' mean
@@ -179,30 +179,7 @@ const MIN_ALBEDO: f32 = 1e-3;
 /// filter averages it across the grid's lines and the text; the result is multiplied by the
 /// guide's albedo, the pixel's coverage measured on 64 points of a Hammersley set. So the few
 /// samples that happen to fall on a line no longer make its edge ragged.
-pub fn denoise(
-    width: u32,
-    height: u32,
-    stokes: &[PixelStokes],
-    variance: &[f32],
-    guides: &[Guide],
-    sample_albedo: &[[f32; 3]],
-    spp: u32,
-) -> Vec<PixelStokes> {
-    let mut buffers = Buffers::default();
-    let size = (width, height);
-    filter_with(
-        &mut buffers,
-        size,
-        stokes,
-        variance,
-        guides,
-        sample_albedo,
-        spp,
-    )
-}
-
-/// [`denoise`] in `buffers`.
-fn filter_with(
+fn denoise(
     buffers: &mut Buffers,
     (width, height): (u32, u32),
     stokes: &[PixelStokes],
@@ -576,7 +553,15 @@ mod tests {
             .map(|i| guide(u64::from(i as u32 % w < w / 2)))
             .collect();
         let ones = vec![[1.0f32; 3]; n];
-        let out = denoise(w, h, &stokes, &variance, &guides, &ones, 1);
+        let out = denoise(
+            &mut Buffers::default(),
+            (w, h),
+            &stokes,
+            &variance,
+            &guides,
+            &ones,
+            1,
+        );
         let rms = |img: &[PixelStokes]| {
             (img.iter()
                 .enumerate()
@@ -607,7 +592,15 @@ mod tests {
         }
         // Fully faded: the raw image.
         assert_eq!(
-            denoise(w, h, &stokes, &variance, &guides, &ones, u32::MAX),
+            denoise(
+                &mut Buffers::default(),
+                (w, h),
+                &stokes,
+                &variance,
+                &guides,
+                &ones,
+                u32::MAX
+            ),
             stokes
         );
         assert!(blend_weight(FADE_SPP) == 1.0 && blend_weight(4 * FADE_SPP) == 0.25);
@@ -669,8 +662,24 @@ mod tests {
                 .sum();
             (se / n as f64).sqrt()
         };
-        let demodulated = denoise(w, h, &stokes, &variance, &floor(true), &sample_albedo, 2);
-        let guided = denoise(w, h, &stokes, &variance, &floor(false), &sample_albedo, 2);
+        let demodulated = denoise(
+            &mut Buffers::default(),
+            (w, h),
+            &stokes,
+            &variance,
+            &floor(true),
+            &sample_albedo,
+            2,
+        );
+        let guided = denoise(
+            &mut Buffers::default(),
+            (w, h),
+            &stokes,
+            &variance,
+            &floor(false),
+            &sample_albedo,
+            2,
+        );
         let (raw, d, g) = (rms(&stokes), rms(&demodulated), rms(&guided));
         assert!(
             d < 0.25 * g && d < 0.1 * raw,
