@@ -14,7 +14,7 @@ use glam::DVec3;
 
 use super::{Hit, nearest};
 use crate::geometry::Ray;
-use crate::scene::Scene;
+use crate::scene::{Floor, Scene};
 
 /// Events inside a stone that the signature records.
 pub const SIGNATURE_EVENTS: usize = 4;
@@ -28,7 +28,7 @@ pub struct Guide {
     /// Unit normal at the first hit (zero where the ray escapes or meets a light).
     pub normal: [f32; 3],
     /// The floor's albedo where the pixel sees the floor, averaged over
-    /// [`ALBEDO_RAYS`]² positions in the pixel where 2×2 of them disagree
+    /// [`ALBEDO_RAYS`]² positions in the pixel where its corners disagree
     /// ([`FLOOR_ALBEDO_POINTS`] where the pixel sees nothing but the floor; where it sees a
     /// stone: at the floor point its main chain leaves toward, else 1).
     pub albedo: [f32; 3],
@@ -72,9 +72,21 @@ fn refract(d: DVec3, n: DVec3, eta: f64) -> Option<DVec3> {
     (k >= 0.0).then(|| (eta * d + (eta * cos_i - k.sqrt()) * n).normalize())
 }
 
+/// The floor point that film point (x, y) (in pixels) sees, if it sees the floor: what
+/// [`guide`] takes at the four corners of each pixel. Each corner is shared by four pixels,
+/// so a grid of them, (W+1)×(H+1), is traced once for the whole image.
+pub fn corner_floor_point(scene: &Scene, x: u32, y: u32) -> Option<DVec3> {
+    let ray = scene.camera.ray(f64::from(x), f64::from(y))?;
+    match nearest(scene, &ray, None) {
+        Hit::Floor(t) => Some(ray.at(t)),
+        _ => None,
+    }
+}
+
 /// The guide of pixel (x, y): the signature and normal of the ray through its centre, the
-/// albedo over the pixel.
-pub fn guide(scene: &Scene, x: u32, y: u32) -> Guide {
+/// albedo over the pixel, with `corners` the floor points its corners (0, 0), (1, 0), (0, 1),
+/// (1, 1) see ([`corner_floor_point`]).
+pub fn guide(scene: &Scene, x: u32, y: u32, corners: &[Option<DVec3>; 4]) -> Guide {
     // Outside a conoscope's field the camera sees nothing: one signature for all of it.
     let Some(centre) = scene.camera.ray(x as f64 + 0.5, y as f64 + 0.5) else {
         return Guide {
@@ -85,34 +97,14 @@ pub fn guide(scene: &Scene, x: u32, y: u32) -> Guide {
         };
     };
     let (signature, normal, through) = chain(scene, &centre);
-    let ray_at = |n: u32, i: u32| {
-        let u = (f64::from(i % n) + 0.5) / f64::from(n);
-        let v = (f64::from(i / n) + 0.5) / f64::from(n);
-        scene.camera.ray(x as f64 + u, y as f64 + v)
-    };
-    let floor_seen = |ray: &Ray| match (nearest(scene, ray, None), &scene.floor) {
-        (Hit::Floor(t), Some(f)) => Some(f.albedo_at(ray.at(t))),
+    let albedo = match &scene.floor {
+        Some(floor) if signature == floor_signature() => {
+            floor_only_albedo(scene, floor, x, y, corners)
+        }
         _ => None,
     };
-    let mean = |n: u32, seen: &dyn Fn(u32) -> DVec3| {
-        (0..n * n).map(seen).sum::<DVec3>() / f64::from(n * n)
-    };
-    // 2×2 first; the full grid only where those disagree (an edge of the print or of a stone).
-    let corners: [Option<DVec3>; 4] =
-        std::array::from_fn(|i| ray_at(2, i as u32).and_then(|r| floor_seen(&r)));
-    let floor_only = signature == floor_signature() && corners.iter().all(Option::is_some);
-    let corners = corners.map(|c| c.unwrap_or(through));
-    let albedo = if floor_only {
-        floor_albedo(scene, x, y).unwrap_or(through)
-    } else if corners.iter().all(|&c| c == corners[0]) {
-        corners[0]
-    } else {
-        mean(ALBEDO_RAYS, &|i| {
-            ray_at(ALBEDO_RAYS, i)
-                .and_then(|r| floor_seen(&r))
-                .unwrap_or(through)
-        })
-    };
+    let floor_only = albedo.is_some();
+    let albedo = albedo.unwrap_or_else(|| mixed_albedo(scene, x, y, corners, through));
     Guide {
         signature,
         normal: normal.as_vec3().to_array(),
@@ -121,22 +113,76 @@ pub fn guide(scene: &Scene, x: u32, y: u32) -> Guide {
     }
 }
 
-/// The mean albedo of the floor's plane over pixel (x, y): the paper's where the pixel's
-/// footprint (the box around where its corners' rays meet the plane) holds no print, else
-/// the mean over [`FLOOR_ALBEDO_POINTS`] points of a Hammersley set. The points are placed
-/// bilinearly between the corners' floor points, not by a ray each: the footprint is the
-/// projective image of the pixel, and across one pixel its departure from bilinear is a
-/// thousandth of the pixel or less, where a camera ray per point costs more than the lookup.
-fn floor_albedo(scene: &Scene, x: u32, y: u32) -> Option<DVec3> {
-    let floor = scene.floor.as_ref()?;
-    let at = |u: f64, v: f64| scene.camera.ray(x as f64 + u, y as f64 + v);
-    let mut corners = [DVec3::ZERO; 4];
-    for (c, (u, v)) in corners
-        .iter_mut()
-        .zip([(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)])
-    {
-        *c = floor.point_along(&at(u, v)?)?;
+/// The albedo of a pixel whose centre sees the floor, if it sees nothing else
+/// ([`Guide::floor_only`]): where a corner sees something else (a stone beside the pixel),
+/// the floor must be seen at four points a quarter of the pixel in from its corners.
+fn floor_only_albedo(
+    scene: &Scene,
+    floor: &Floor,
+    x: u32,
+    y: u32,
+    corners: &[Option<DVec3>; 4],
+) -> Option<DVec3> {
+    let ray_at = |u: f64, v: f64| scene.camera.ray(x as f64 + u, y as f64 + v);
+    let sees_floor =
+        |u, v| ray_at(u, v).is_some_and(|r| matches!(nearest(scene, &r, None), Hit::Floor(_)));
+    let inner = [(0.25, 0.25), (0.75, 0.25), (0.25, 0.75), (0.75, 0.75)];
+    if corners.iter().any(Option::is_none) && !inner.iter().all(|&(u, v)| sees_floor(u, v)) {
+        return None;
     }
+    // The corners' points on the floor's plane, seen or not.
+    let mut points = [DVec3::ZERO; 4];
+    for (i, (p, c)) in points.iter_mut().zip(corners).enumerate() {
+        let (u, v) = ((i % 2) as f64, (i / 2) as f64);
+        *p = match c {
+            Some(c) => *c,
+            None => floor.point_along(&ray_at(u, v)?)?,
+        };
+    }
+    Some(floor_albedo(floor, points))
+}
+
+/// The albedo of a pixel that sees more than the floor: what its corners see (the floor's
+/// albedo, else `through`, where its centre's chain lands), and where those disagree (an edge
+/// of the print or of a stone) the mean over [`ALBEDO_RAYS`]² rays across the pixel.
+fn mixed_albedo(
+    scene: &Scene,
+    x: u32,
+    y: u32,
+    corners: &[Option<DVec3>; 4],
+    through: DVec3,
+) -> DVec3 {
+    let seen = |p: Option<DVec3>| match (p, &scene.floor) {
+        (Some(p), Some(f)) => f.albedo_at(p),
+        _ => through,
+    };
+    let at_corners = corners.map(seen);
+    if at_corners.iter().all(|&c| c == at_corners[0]) {
+        return at_corners[0];
+    }
+    let n = ALBEDO_RAYS;
+    let sum = (0..n * n)
+        .map(|i| {
+            let u = (f64::from(i % n) + 0.5) / f64::from(n);
+            let v = (f64::from(i / n) + 0.5) / f64::from(n);
+            let ray = scene.camera.ray(x as f64 + u, y as f64 + v);
+            seen(ray.and_then(|r| match nearest(scene, &r, None) {
+                Hit::Floor(t) => Some(r.at(t)),
+                _ => None,
+            }))
+        })
+        .sum::<DVec3>();
+    sum / f64::from(n * n)
+}
+
+/// The mean albedo of the floor's plane over a pixel whose corners see the floor at
+/// `corners` ((0, 0), (1, 0), (0, 1), (1, 1)): the paper's where the pixel's footprint (the
+/// box around those points) holds no print, else the mean over [`FLOOR_ALBEDO_POINTS`]
+/// points of a Hammersley set. The points are placed bilinearly between the corners, not by
+/// a ray each: the footprint is the projective image of the pixel, and across one pixel its
+/// departure from bilinear is a thousandth of the pixel or less, where a camera ray per point
+/// costs more than the lookup.
+fn floor_albedo(floor: &Floor, corners: [DVec3; 4]) -> DVec3 {
     let lo = corners
         .iter()
         .fold([f64::INFINITY; 2], |m, p| [m[0].min(p.x), m[1].min(p.y)]);
@@ -144,7 +190,7 @@ fn floor_albedo(scene: &Scene, x: u32, y: u32) -> Option<DVec3> {
         [m[0].max(p.x), m[1].max(p.y)]
     });
     if !floor.print_within(lo, hi) {
-        return Some(floor.albedo);
+        return floor.albedo;
     }
     let [p00, p10, p01, p11] = corners;
     let n = FLOOR_ALBEDO_POINTS;
@@ -154,7 +200,7 @@ fn floor_albedo(scene: &Scene, x: u32, y: u32) -> Option<DVec3> {
         let v = f64::from(i.reverse_bits()) / 4_294_967_296.0 + 0.5 / f64::from(n);
         sum += floor.albedo_at(p00.lerp(p10, u).lerp(p01.lerp(p11, u), v));
     }
-    Some(sum / f64::from(n))
+    sum / f64::from(n)
 }
 
 /// Where a pixel's centre looks, for splitting an image's error by region

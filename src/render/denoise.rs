@@ -64,10 +64,19 @@ pub fn blend_weight(spp: u32) -> f64 {
 
 /// The guides of every pixel of `scene`, row-major, on the current rayon pool.
 pub fn guides(scene: &Scene) -> Vec<Guide> {
-    let w = scene.width;
-    (0..w * scene.height)
+    let (w, h) = (scene.width, scene.height);
+    let vw = w + 1;
+    let corners: Vec<_> = (0..vw * (h + 1))
         .into_par_iter()
-        .map(|i| guide::guide(scene, i % w, i / w))
+        .map(|i| guide::corner_floor_point(scene, i % vw, i / vw))
+        .collect();
+    (0..w * h)
+        .into_par_iter()
+        .map(|i| {
+            let (x, y) = (i % w, i / w);
+            let at = |dx: u32, dy: u32| corners[((y + dy) * vw + x + dx) as usize];
+            guide::guide(scene, x, y, &[at(0, 0), at(1, 0), at(0, 1), at(1, 1)])
+        })
         .collect()
 }
 
