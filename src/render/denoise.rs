@@ -562,15 +562,19 @@ mod tests {
             .map(|i| guide(u64::from(i as u32 % w < w / 2)))
             .collect();
         let ones = vec![[1.0f32; 3]; n];
-        let out = denoise(
-            &mut Buffers::default(),
-            (w, h),
-            &stokes,
-            &variance,
-            &guides,
-            &ones,
-            1,
-        );
+        let after = |spp: u32| {
+            let mut buffers = Buffers::default();
+            denoise(
+                &mut buffers,
+                (w, h),
+                &stokes,
+                &variance,
+                &guides,
+                &ones,
+                spp,
+            )
+        };
+        let out = after(1);
         let rms = |img: &[PixelStokes]| {
             (img.iter()
                 .enumerate()
@@ -600,18 +604,7 @@ mod tests {
             assert!((mean_in(&out) - mean_in(&stokes)).abs() < 0.01 * mean_in(&stokes));
         }
         // Fully faded: the raw image.
-        assert_eq!(
-            denoise(
-                &mut Buffers::default(),
-                (w, h),
-                &stokes,
-                &variance,
-                &guides,
-                &ones,
-                u32::MAX
-            ),
-            stokes
-        );
+        assert_eq!(after(u32::MAX), stokes);
         assert!(blend_weight(FADE_SPP) == 1.0 && blend_weight(4 * FADE_SPP) == 0.25);
     }
 
