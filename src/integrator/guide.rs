@@ -76,7 +76,13 @@ fn refract(d: DVec3, n: DVec3, eta: f64) -> Option<DVec3> {
 /// [`guide`] takes at the four corners of each pixel. Each corner is shared by four pixels,
 /// so a grid of them, (W+1)×(H+1), is traced once for the whole image.
 pub fn corner_floor_point(scene: &Scene, x: u32, y: u32) -> Option<DVec3> {
-    let ray = scene.camera.ray(f64::from(x), f64::from(y))?;
+    floor_point_seen(scene, f64::from(x), f64::from(y))
+}
+
+/// The floor point the camera ray through film point (x, y) meets first, if it meets the
+/// floor first.
+fn floor_point_seen(scene: &Scene, x: f64, y: f64) -> Option<DVec3> {
+    let ray = scene.camera.ray(x, y)?;
     match nearest(scene, &ray, None) {
         Hit::Floor(t) => Some(ray.at(t)),
         _ => None,
@@ -124,8 +130,7 @@ fn floor_only_albedo(
     corners: &[Option<DVec3>; 4],
 ) -> Option<DVec3> {
     let ray_at = |u: f64, v: f64| scene.camera.ray(x as f64 + u, y as f64 + v);
-    let sees_floor =
-        |u, v| ray_at(u, v).is_some_and(|r| matches!(nearest(scene, &r, None), Hit::Floor(_)));
+    let sees_floor = |u, v| floor_point_seen(scene, x as f64 + u, y as f64 + v).is_some();
     let inner = [(0.25, 0.25), (0.75, 0.25), (0.25, 0.75), (0.75, 0.75)];
     if corners.iter().any(Option::is_none) && !inner.iter().all(|&(u, v)| sees_floor(u, v)) {
         return None;
@@ -165,11 +170,7 @@ fn mixed_albedo(
         .map(|i| {
             let u = (f64::from(i % n) + 0.5) / f64::from(n);
             let v = (f64::from(i / n) + 0.5) / f64::from(n);
-            let ray = scene.camera.ray(x as f64 + u, y as f64 + v);
-            seen(ray.and_then(|r| match nearest(scene, &r, None) {
-                Hit::Floor(t) => Some(r.at(t)),
-                _ => None,
-            }))
+            seen(floor_point_seen(scene, x as f64 + u, y as f64 + v))
         })
         .sum::<DVec3>();
     sum / f64::from(n * n)
