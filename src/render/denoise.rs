@@ -664,24 +664,20 @@ mod tests {
                 .sum();
             (se / n as f64).sqrt()
         };
-        let demodulated = denoise(
-            &mut Buffers::default(),
-            (w, h),
-            &stokes,
-            &variance,
-            &floor(true),
-            &sample_albedo,
-            2,
-        );
-        let guided = denoise(
-            &mut Buffers::default(),
-            (w, h),
-            &stokes,
-            &variance,
-            &floor(false),
-            &sample_albedo,
-            2,
-        );
+        let filtered = |floor_only: bool| {
+            let mut buffers = Buffers::default();
+            let guides = floor(floor_only);
+            denoise(
+                &mut buffers,
+                (w, h),
+                &stokes,
+                &variance,
+                &guides,
+                &sample_albedo,
+                2,
+            )
+        };
+        let (demodulated, guided) = (filtered(true), filtered(false));
         let (raw, d, g) = (rms(&stokes), rms(&demodulated), rms(&guided));
         assert!(
             d < 0.25 * g && d < 0.1 * raw,
