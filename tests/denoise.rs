@@ -84,3 +84,56 @@ fn guides_tell_the_routes_through_the_stone_apart() {
     assert_eq!(guides[0].signature, guides[1].signature);
     assert!(guides[0].albedo.iter().all(|&a| a > 0.0 && a <= 1.0));
 }
+
+/// Where a pixel sees the floor through a clear slab, its albedo guide is the floor's albedo
+/// as the light divides (docs/physics.md §10, "The albedo seen through a stone"): at normal
+/// incidence, with R = ((n − 1)/(n + 1))², the share (1 − R)² that crosses both faces sees the
+/// floor and the rest (the first face's reflection R, the light reflected back up from the
+/// lower face, R(1 − R)) counts as 1, so a = R + R(1 − R) + (1 − R)²·a_floor. The grid line
+/// under the slab then differs from the paper by (1 − R)²·(a_paper − a_line).
+#[test]
+fn the_albedo_guide_sees_the_floor_through_a_slab_as_the_light_divides() {
+    let toml = r#"
+[render]
+width = 64
+height = 64
+[camera]
+position_mm = [0.0, 0.0, 50.0]
+look_at_mm = [0.0, 0.0, 0.0]
+up = [0.0, 1.0, 0.0]
+projection = "orthographic"
+view_width_mm = 20.0
+[[gem]]
+size_mm = 100.0
+[gem.cut]
+style = "slab"
+thickness = 0.1
+[gem.material]
+n = 1.5
+[floor]
+z_mm = -20.0
+albedo = [0.75, 0.75, 0.75]
+grid_mm = 5.0
+line_width_mm = 1.0
+line_albedo = [0.05, 0.05, 0.05]
+"#;
+    let desc = gemscope::scene::parse(toml, "slab-over-grid.toml", &[]).expect("scene");
+    let scene = Scene::build(&desc).expect("scene");
+    let guides = pool().install(|| denoise::guides(&scene));
+    let r = (0.5f64 / 2.5).powi(2);
+    let expected = |a: f64| r + r * (1.0 - r) + (1.0 - r) * (1.0 - r) * a;
+    let green: Vec<f64> = guides.iter().map(|g| f64::from(g.albedo[1])).collect();
+    let (lo, hi) = green.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &a| {
+        (lo.min(a), hi.max(a))
+    });
+    assert!(
+        (hi - expected(0.75)).abs() < 1e-5,
+        "paper under the slab: guide albedo {hi}, expected {}",
+        expected(0.75)
+    );
+    assert!(
+        (lo - expected(0.05)).abs() < 1e-5,
+        "a grid line under the slab: guide albedo {lo}, expected {}",
+        expected(0.05)
+    );
+}

@@ -14,6 +14,7 @@ use glam::DVec3;
 
 use super::{Hit, nearest};
 use crate::geometry::Ray;
+use crate::optics::fresnel;
 use crate::scene::{Floor, Scene};
 
 /// Events inside a stone that the signature records.
@@ -63,13 +64,15 @@ fn facet_key(n: DVec3) -> u64 {
     q(n.x) | q(n.y) << 11 | q(n.z) << 22
 }
 
-/// Refracts `d` through a surface of unit normal `n` (facing against `d`) with relative index
-/// `eta` (incident over transmitted); None: total internal reflection (Snell's law in vector
-/// form, Pharr, Jakob & Humphreys, *PBRT* 4th ed., §9.3).
+/// `d` refracted through a surface of unit normal `n` (facing against `d`) with relative
+/// index `eta` (incident over transmitted); None: total internal reflection.
 fn refract(d: DVec3, n: DVec3, eta: f64) -> Option<DVec3> {
-    let cos_i = -d.dot(n);
-    let k = 1.0 - eta * eta * (1.0 - cos_i * cos_i);
-    (k >= 0.0).then(|| (eta * d + (eta * cos_i - k.sqrt()) * n).normalize())
+    fresnel::refract(-d, n, 1.0 / eta).map(DVec3::normalize)
+}
+
+/// `d` reflected by a surface of normal `n`.
+fn mirror(d: DVec3, n: DVec3) -> DVec3 {
+    fresnel::reflect(-d, n)
 }
 
 /// The floor point that film point (x, y) (in pixels) sees, if it sees the floor: what
@@ -260,37 +263,91 @@ fn chain(scene: &Scene, ray: &Ray) -> (u64, DVec3, DVec3) {
     let gem = &scene.gems[g];
     let index = 0.5 * (gem.material.n_o + gem.material.n_e);
     let mut h = fold(fold(4, g as u64), facet_key(n));
-    let Some(mut dir) = refract(ray.dir, n, 1.0 / index) else {
+    let Some(entered) = refract(ray.dir, n, 1.0 / index) else {
         return (h, n, DVec3::ONE);
     };
-    let mut origin = ray.at(t);
-    let mut albedo = DVec3::ONE;
+    let origin = ray.at(t);
+    let (mut at, mut dir) = (origin, entered);
     for _ in 0..SIGNATURE_EVENTS {
-        let Some(exit) = gem.solid.exit(&Ray::new(origin, dir)) else {
+        let Some(exit) = gem.solid.exit(&Ray::new(at, dir)) else {
             break;
         };
         h = fold(h, facet_key(exit.normal));
-        origin += dir * exit.t;
+        at += dir * exit.t;
         match refract(dir, -exit.normal, index) {
             Some(out) => {
                 // Where the chain leaves to: the floor, a light or the dome.
-                let leaving = Ray::new(origin, out);
-                let kind = match nearest(scene, &leaving, Some(g)) {
+                let kind = match nearest(scene, &Ray::new(at, out), Some(g)) {
                     Hit::Gem(o, ..) => 10 + o as u64,
-                    Hit::Floor(t) => {
-                        if let Some(f) = &scene.floor {
-                            albedo = f.albedo_at(leaving.at(t));
-                        }
-                        5
-                    }
+                    Hit::Floor(_) => 5,
                     Hit::Light(i) => 6 + ((i as u64) << 8),
                     Hit::Escaped => 7,
                 };
                 h = fold(h, kind);
                 break;
             }
-            None => dir = dir - 2.0 * dir.dot(exit.normal) * exit.normal,
+            None => dir = mirror(dir, exit.normal),
         }
     }
+    // What the first facet reflects, then what is seen through the stone.
+    let cos_i = (-ray.dir.dot(n)).clamp(0.0, 1.0);
+    let r = fresnel::reflectance_unpolarized(cos_i, index);
+    let mirrored = Ray::new(origin, mirror(ray.dir, n));
+    let albedo = r * seen_from(scene, &mirrored, Some(g))
+        + through_albedo(
+            scene,
+            g,
+            index,
+            Ray::new(origin, entered),
+            1.0 - r,
+            THROUGH_EVENTS,
+        );
     (h, n, albedo)
+}
+
+/// The floor's albedo where `ray`, leaving stone `from`, meets the floor; 1 where it meets
+/// anything else.
+fn seen_from(scene: &Scene, ray: &Ray, from: Option<usize>) -> DVec3 {
+    match (nearest(scene, ray, from), &scene.floor) {
+        (Hit::Floor(t), Some(f)) => f.albedo_at(ray.at(t)),
+        _ => DVec3::ONE,
+    }
+}
+
+/// Facets inside a stone over which [`through_albedo`] follows what a pixel sees.
+pub const THROUGH_EVENTS: u32 = 8;
+/// Weight below which a branch of [`through_albedo`]'s tree is not followed.
+const THROUGH_MIN_WEIGHT: f64 = 0.01;
+
+/// The floor albedo a pixel sees through stone `g` (mean index `index`) along `ray` inside
+/// it, times `weight`: at each facet the light splits by the unpolarized Fresnel
+/// reflectance (Born & Wolf §1.5.3) into what leaves, which sees the floor's albedo where it
+/// meets the floor and 1 elsewhere, and what is reflected back in, followed for up to
+/// `events` facets; a branch cut there, or lighter than [`THROUGH_MIN_WEIGHT`], counts as 1.
+/// Following the partial reflections as well as the main chain matters: a band of facets
+/// whose main chain leaves toward a softbox may still show the grid through a reflection,
+/// and without it in the guide the filter would blur that line away.
+fn through_albedo(
+    scene: &Scene,
+    g: usize,
+    index: f64,
+    ray: Ray,
+    weight: f64,
+    events: u32,
+) -> DVec3 {
+    if events == 0 || weight < THROUGH_MIN_WEIGHT {
+        return DVec3::splat(weight);
+    }
+    let Some(exit) = scene.gems[g].solid.exit(&ray) else {
+        return DVec3::splat(weight);
+    };
+    let at = ray.at(exit.t);
+    let cos_i = ray.dir.dot(exit.normal).clamp(0.0, 1.0);
+    let r = fresnel::reflectance_unpolarized(cos_i, 1.0 / index);
+    let back = mirror(ray.dir, exit.normal);
+    let mut sum = through_albedo(scene, g, index, Ray::new(at, back), weight * r, events - 1);
+    if let Some(out) = refract(ray.dir, -exit.normal, index) {
+        sum += weight * (1.0 - r) * seen_from(scene, &Ray::new(at, out), Some(g));
+    }
+    sum
 }

@@ -8,7 +8,7 @@
 //!
 //! Weights of neighbour q for pixel p, at level i (taps 2^i apart, a 3×3 B3-spline kernel):
 //! h(q) · [sig_p = sig_q] · max(0, n_p·n_q)^[`NORMAL_POWER`] · f(|a_p − a_q|∞/[`SIGMA_ALBEDO`]) ·
-//! f(|Y_p − Y_q| / ([`SIGMA_LUMINANCE`]·√Var(Y_p) + ε)), f ≈ e^(−x) ([`falloff`]), with a the floor albedo the pixel
+//! f(|Y_p − Y_q| / (σ_l·√Var(Y_p) + ε)), σ_l = [`sigma_luminance`]`(spp)`, f ≈ e^(−x) ([`falloff`]), with a the floor albedo the pixel
 //! sees; the variance of the mean luminance comes from the film's per-pixel moments, is
 //! averaged over a small box first and filtered with the squared weights, as SVGF does. All twelve Stokes channels are filtered with the same weights, so the camera's
 //! polarizer can still be applied at display time.
@@ -31,8 +31,11 @@ use crate::scene::Scene;
 /// Filter levels: taps 1, 2, 4, 8, 16 pixels apart (a 61-pixel footprint at most).
 pub const LEVELS: u32 = 5;
 /// How many standard deviations of the pixel's own noise a luminance difference may be and
-/// still be averaged (SVGF's σ_l).
-pub const SIGMA_LUMINANCE: f64 = 4.0;
+/// still be averaged (SVGF's σ_l) once the image has [`SIGMA_LUMINANCE_SPP`] samples a pixel
+/// or more; younger images are filtered with twice that.
+pub const SIGMA_LUMINANCE: f32 = 4.0;
+/// Samples per pixel from which the luminance term is [`SIGMA_LUMINANCE`].
+pub const SIGMA_LUMINANCE_SPP: u32 = 16;
 /// Exponent of the normal weight (SVGF's σ_n): facets a few degrees apart do not mix.
 pub const NORMAL_POWER: u32 = 128;
 /// Albedo difference (largest over the channels) at which the weight falls by 1/e: pixels
@@ -165,6 +168,25 @@ impl Denoiser {
     }
 }
 
+/// The luminance term's width σ_l after `spp` samples per pixel: 2·[`SIGMA_LUMINANCE`] up to
+/// a quarter of [`SIGMA_LUMINANCE_SPP`], falling as 1/√spp to [`SIGMA_LUMINANCE`] at it.
+///
+/// A young image's noise is a few bright samples among dark ones (a softbox met through the
+/// stone by one path in many): its variance, estimated from so few samples over a small box,
+/// keeps a narrow term from spreading them, which leaves dark facets spotted with bright
+/// pixels. Measured on the default tourmaline at 800×800 (RMS S-CIELAB ΔE of the view against
+/// a 128-spp reference, docs/performance.md "A wider luminance term while the image is
+/// young"): a term twice as wide is the better one up to 4 spp, and the worse one by 16.
+pub fn sigma_luminance(spp: u32) -> f32 {
+    let wide = 2.0 * SIGMA_LUMINANCE;
+    let quarter = SIGMA_LUMINANCE_SPP / 4;
+    if spp <= quarter {
+        wide
+    } else {
+        (wide * (quarter as f32 / spp as f32).sqrt()).max(SIGMA_LUMINANCE)
+    }
+}
+
 /// Whether the view after `spp` samples per pixel still differs from the raw image.
 pub fn is_active(spp: u32) -> bool {
     blend_weight(spp) >= 1.0 / 1024.0
@@ -257,6 +279,7 @@ fn denoise(
             width: w,
             rows: n / w,
             step: 1 << level,
+            sigma_l: sigma_luminance(spp),
         };
         level.filter(next, lum, inv_scale);
         std::mem::swap(image, next);
@@ -325,6 +348,8 @@ struct Level<'a> {
     width: usize,
     rows: usize,
     step: usize,
+    /// The luminance term's width, [`sigma_luminance`].
+    sigma_l: f32,
 }
 
 impl Level<'_> {
@@ -347,8 +372,7 @@ impl Level<'_> {
                 for x in 0..w {
                     let rgb = [row[x], row[4 * w + x], row[8 * w + x]];
                     lum[x] = crate::spectrum::colour::luminance(rgb.map(f64::from)) as f32;
-                    inv_scale[x] =
-                        1.0 / (SIGMA_LUMINANCE as f32 * row[VAR * w + x].max(0.0).sqrt() + 1e-6);
+                    inv_scale[x] = 1.0 / (self.sigma_l * row[VAR * w + x].max(0.0).sqrt() + 1e-6);
                 }
             });
         let (lum, inv_scale) = (&*lum, &*inv_scale);
