@@ -163,13 +163,15 @@ impl Denoiser {
             &film.luminance_variance(),
             guides,
             &film.sample_albedo(),
-            film.spp,
+            (film.spp, sigma_luminance(scene, film.spp)),
         )
     }
 }
 
-/// The luminance term's width σ_l after `spp` samples per pixel: 2·[`SIGMA_LUMINANCE`] up to
-/// a quarter of [`SIGMA_LUMINANCE_SPP`], falling as 1/√spp to [`SIGMA_LUMINANCE`] at it.
+/// The luminance term's width σ_l after `spp` samples per pixel of `scene`: while the image
+/// is young, 2·[`SIGMA_LUMINANCE`] up to a quarter of [`SIGMA_LUMINANCE_SPP`], falling as
+/// 1/√spp to [`SIGMA_LUMINANCE`] at it; [`SIGMA_LUMINANCE`] throughout where a stone's
+/// birefringence exceeds [`WIDE_MAX_BIREFRINGENCE`].
 ///
 /// A young image's noise is a few bright samples among dark ones (a softbox met through the
 /// stone by one path in many): its variance, estimated from so few samples over a small box,
@@ -177,7 +179,29 @@ impl Denoiser {
 /// pixels. Measured on the default tourmaline at 800×800 (RMS S-CIELAB ΔE of the view against
 /// a 128-spp reference, docs/performance.md "A wider luminance term while the image is
 /// young"): a term twice as wide is the better one up to 4 spp, and the worse one by 16.
-pub fn sigma_luminance(spp: u32) -> f32 {
+/// The guides follow one ray at the mean index, so where a stone's two images lie apart (the
+/// calcite rhomb's doubled print, set apart by the extraordinary ray's walk-off) only the
+/// luminance term keeps the second one sharp, and the wide term blurred it (the rhomb's view
+/// at 2 spp: ΔE 1.91 → 2.29).
+pub fn sigma_luminance(scene: &Scene, spp: u32) -> f32 {
+    let doubled = scene
+        .gems
+        .iter()
+        .any(|g| (g.material.n_o - g.material.n_e).abs() > WIDE_MAX_BIREFRINGENCE);
+    if doubled {
+        SIGMA_LUMINANCE
+    } else {
+        young_sigma_luminance(spp)
+    }
+}
+
+/// Birefringence |n_o − n_e| above which the luminance term is not widened while the image
+/// is young ([`sigma_luminance`]): the tourmaline's 0.02, a sapphire's 0.008 and quartz's
+/// 0.009 are widened, calcite's 0.17 is not.
+pub const WIDE_MAX_BIREFRINGENCE: f64 = 0.05;
+
+/// [`sigma_luminance`] of a scene whose guides show what its stones show.
+pub fn young_sigma_luminance(spp: u32) -> f32 {
     let wide = 2.0 * SIGMA_LUMINANCE;
     let quarter = SIGMA_LUMINANCE_SPP / 4;
     if spp <= quarter {
@@ -202,7 +226,8 @@ const MIN_ALBEDO: f32 = 1e-3;
 /// The denoised image of `stokes` (row-major, `width`×`height`), with `variance` the variance
 /// of each pixel's mean luminance, `guides` its guide and `sample_albedo` the mean floor
 /// albedo its samples met ([`Film::sample_albedo`]), blended with the raw image by
-/// [`blend_weight`]`(spp)`, worked out in `buffers`.
+/// [`blend_weight`]`(spp)`, with the luminance term `sigma_l` wide ([`sigma_luminance`]),
+/// worked out in `buffers`.
 ///
 /// A pixel that sees the floor alone is filtered *demodulated*, as SVGF filters the light
 /// with the albedo divided out (Schied et al. 2017): its radiance over its samples' mean
@@ -217,7 +242,7 @@ fn denoise(
     variance: &[f32],
     guides: &[Guide],
     sample_albedo: &[[f32; 3]],
-    spp: u32,
+    (spp, sigma_l): (u32, f32),
 ) -> Vec<PixelStokes> {
     let (w, n) = (width as usize, width as usize * height as usize);
     let sizes = [
@@ -279,7 +304,7 @@ fn denoise(
             width: w,
             rows: n / w,
             step: 1 << level,
-            sigma_l: sigma_luminance(spp),
+            sigma_l,
         };
         level.filter(next, lum, inv_scale);
         std::mem::swap(image, next);
@@ -595,7 +620,7 @@ mod tests {
                 &variance,
                 &guides,
                 &ones,
-                spp,
+                (spp, young_sigma_luminance(spp)),
             )
         };
         let out = after(1);
@@ -698,7 +723,7 @@ mod tests {
                 &variance,
                 &guides,
                 &sample_albedo,
-                2,
+                (2, young_sigma_luminance(2)),
             )
         };
         let (demodulated, guided) = (filtered(true), filtered(false));
