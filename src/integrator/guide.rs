@@ -31,7 +31,7 @@ pub struct Guide {
     /// The floor's albedo where the pixel sees the floor, averaged over
     /// [`ALBEDO_RAYS`]² positions in the pixel where its corners disagree
     /// ([`FLOOR_ALBEDO_POINTS`] where the pixel sees nothing but the floor; where it sees a
-    /// stone: at the floor point its main chain leaves toward, else 1).
+    /// stone: the floor's albedo as the light divides at its facets, [`through_albedo`]).
     pub albedo: [f32; 3],
     /// The pixel sees the floor alone, at its centre and its corners: its radiance is the
     /// albedo times the light the floor receives, which the denoiser filters apart from the
@@ -252,7 +252,8 @@ pub fn region(scene: &Scene, x: u32, y: u32) -> Region {
 }
 
 /// Follows `ray`'s main chain: its signature, the first hit's normal (zero where there is no
-/// surface) and the floor albedo where a chain through a stone lands (1 elsewhere).
+/// surface) and, where it meets a stone, the floor albedo seen in the first facet's
+/// reflection and through the stone ([`through_albedo`]; 1 where it meets no stone).
 fn chain(scene: &Scene, ray: &Ray) -> (u64, DVec3, DVec3) {
     let (g, t, n) = match nearest(scene, ray, None) {
         Hit::Gem(g, t, n) => (g, t, n),
@@ -315,7 +316,7 @@ fn seen_from(scene: &Scene, ray: &Ray, from: Option<usize>) -> DVec3 {
 }
 
 /// Facets inside a stone over which [`through_albedo`] follows what a pixel sees.
-pub const THROUGH_EVENTS: u32 = 8;
+const THROUGH_EVENTS: u32 = 8;
 /// Weight below which a branch of [`through_albedo`]'s tree is not followed.
 const THROUGH_MIN_WEIGHT: f64 = 0.01;
 
@@ -324,9 +325,10 @@ const THROUGH_MIN_WEIGHT: f64 = 0.01;
 /// reflectance (Born & Wolf §1.5.3) into what leaves, which sees the floor's albedo where it
 /// meets the floor and 1 elsewhere, and what is reflected back in, followed for up to
 /// `events` facets; a branch cut there, or lighter than [`THROUGH_MIN_WEIGHT`], counts as 1.
-/// Following the partial reflections as well as the main chain matters: a band of facets
-/// whose main chain leaves toward a softbox may still show the grid through a reflection,
-/// and without it in the guide the filter would blur that line away.
+/// The first facet's reflection and the partial reflections inside, beside the main chain,
+/// are what matters: a band of facets whose main chain leaves toward a softbox may still
+/// show the grid line in a reflection, and without it in the guide the filter would blur
+/// that line away (docs/performance.md, "The albedo seen through the stone").
 fn through_albedo(
     scene: &Scene,
     g: usize,

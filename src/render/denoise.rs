@@ -8,7 +8,7 @@
 //!
 //! Weights of neighbour q for pixel p, at level i (taps 2^i apart, a 3×3 B3-spline kernel):
 //! h(q) · [sig_p = sig_q] · max(0, n_p·n_q)^[`NORMAL_POWER`] · f(|a_p − a_q|∞/[`SIGMA_ALBEDO`]) ·
-//! f(|Y_p − Y_q| / (σ_l·√Var(Y_p) + ε)), σ_l = [`sigma_luminance`]`(spp)`, f ≈ e^(−x) ([`falloff`]), with a the floor albedo the pixel
+//! f(|Y_p − Y_q| / (σ_l·√Var(Y_p) + ε)), σ_l = [`sigma_luminance`]`(scene, spp)`, f ≈ e^(−x) ([`falloff`]), with a the floor albedo the pixel
 //! sees; the variance of the mean luminance comes from the film's per-pixel moments, is
 //! averaged over a small box first and filtered with the squared weights, as SVGF does. All twelve Stokes channels are filtered with the same weights, so the camera's
 //! polarizer can still be applied at display time.
@@ -32,7 +32,8 @@ use crate::scene::Scene;
 pub const LEVELS: u32 = 5;
 /// How many standard deviations of the pixel's own noise a luminance difference may be and
 /// still be averaged (SVGF's σ_l) once the image has [`SIGMA_LUMINANCE_SPP`] samples a pixel
-/// or more; younger images are filtered with twice that.
+/// or more; younger images are filtered with up to twice that where the stones allow
+/// ([`sigma_luminance`]).
 pub const SIGMA_LUMINANCE: f32 = 4.0;
 /// Samples per pixel from which the luminance term is [`SIGMA_LUMINANCE`].
 pub const SIGMA_LUMINANCE_SPP: u32 = 16;
@@ -177,8 +178,8 @@ impl Denoiser {
 /// stone by one path in many): its variance, estimated from so few samples over a small box,
 /// keeps a narrow term from spreading them, which leaves dark facets spotted with bright
 /// pixels. Measured on the default tourmaline at 800×800 (RMS S-CIELAB ΔE of the view against
-/// a 128-spp reference, docs/performance.md "A wider luminance term while the image is
-/// young"): a term twice as wide is the better one up to 4 spp, and the worse one by 16.
+/// a 128-spp reference, docs/performance.md "The albedo seen through the stone, and a wider
+/// luminance term while the image is young"): a term twice as wide is the better one up to 4 spp, and the worse one by 16.
 /// The guides follow one ray at the mean index, so where a stone's two images lie apart (the
 /// calcite rhomb's doubled print, set apart by the extraordinary ray's walk-off) only the
 /// luminance term keeps the second one sharp, and the wide term blurred it (the rhomb's view
@@ -226,7 +227,7 @@ const MIN_ALBEDO: f32 = 1e-3;
 /// The denoised image of `stokes` (row-major, `width`×`height`), with `variance` the variance
 /// of each pixel's mean luminance, `guides` its guide and `sample_albedo` the mean floor
 /// albedo its samples met ([`Film::sample_albedo`]), blended with the raw image by
-/// [`blend_weight`]`(spp)`, with the luminance term `sigma_l` wide ([`sigma_luminance`]),
+/// [`blend_weight`]`(spp)`, with `sigma_l` the luminance term's width ([`sigma_luminance`]),
 /// worked out in `buffers`.
 ///
 /// A pixel that sees the floor alone is filtered *demodulated*, as SVGF filters the light
