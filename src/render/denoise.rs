@@ -580,6 +580,28 @@ fn falloff(x: f32) -> f32 {
 mod tests {
     use super::*;
 
+    /// [`denoise`] of a test image, in fresh buffers, with the young image's luminance term.
+    fn filter(
+        size: (u32, u32),
+        stokes: &[PixelStokes],
+        variance: &[f32],
+        guides: &[Guide],
+        sample_albedo: &[[f32; 3]],
+        spp: u32,
+    ) -> Vec<PixelStokes> {
+        let mut buffers = Buffers::default();
+        let sigma_l = young_sigma_luminance(spp);
+        denoise(
+            &mut buffers,
+            size,
+            stokes,
+            variance,
+            guides,
+            sample_albedo,
+            (spp, sigma_l),
+        )
+    }
+
     fn guide(signature: u64) -> Guide {
         Guide {
             signature,
@@ -612,18 +634,7 @@ mod tests {
             .map(|i| guide(u64::from(i as u32 % w < w / 2)))
             .collect();
         let ones = vec![[1.0f32; 3]; n];
-        let after = |spp: u32| {
-            let mut buffers = Buffers::default();
-            denoise(
-                &mut buffers,
-                (w, h),
-                &stokes,
-                &variance,
-                &guides,
-                &ones,
-                (spp, young_sigma_luminance(spp)),
-            )
-        };
+        let after = |spp: u32| filter((w, h), &stokes, &variance, &guides, &ones, spp);
         let out = after(1);
         let rms = |img: &[PixelStokes]| {
             (img.iter()
@@ -715,17 +726,8 @@ mod tests {
             (se / n as f64).sqrt()
         };
         let filtered = |floor_only: bool| {
-            let mut buffers = Buffers::default();
             let guides = floor(floor_only);
-            denoise(
-                &mut buffers,
-                (w, h),
-                &stokes,
-                &variance,
-                &guides,
-                &sample_albedo,
-                (2, young_sigma_luminance(2)),
-            )
+            filter((w, h), &stokes, &variance, &guides, &sample_albedo, 2)
         };
         let (demodulated, guided) = (filtered(true), filtered(false));
         let (raw, d, g) = (rms(&stokes), rms(&demodulated), rms(&guided));
