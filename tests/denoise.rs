@@ -137,3 +137,125 @@ line_albedo = [0.05, 0.05, 0.05]
         expected(0.05)
     );
 }
+
+/// A doubly refracting slab gives the albedo guide both images of the print: a 10 mm calcite
+/// slab, optic axis at θ = 45° to its normal in the x–z plane, over a grid, seen straight
+/// down between two of the grid's lines along x. The o wave crosses with n_o and lands below the pixel; the e wave's wave normal stays
+/// on the normal, with index 1/n(θ)² = cos²θ/n_o² + sin²θ/n_e², and its ray walks off by
+/// tan ρ = (n_o² − n_e²) tan θ / (n_e² + n_o² tan²θ) (Born & Wolf §15.3.3), so it lands
+/// t·tan ρ = 1.09 mm aside. Each carries half the light and divides at the faces as in the
+/// isotropic slab above, so the guide takes the level
+/// ½ Σ_w [R_w + R_w(1 − R_w) + (1 − R_w)²·a_w] with a_w the albedo under wave w, and the
+/// pixels where the o wave sees a grid line lie 1.09 mm from those where the e wave does.
+#[test]
+fn the_albedo_guide_sees_both_images_through_a_doubly_refracting_slab() {
+    let toml = r#"
+[render]
+width = 64
+height = 8
+[camera]
+position_mm = [0.0, 2.5, 50.0]
+look_at_mm = [0.0, 2.5, 0.0]
+up = [0.0, 1.0, 0.0]
+projection = "orthographic"
+view_width_mm = 20.0
+[[gem]]
+size_mm = 100.0
+coherence = "thick"
+[gem.cut]
+style = "slab"
+thickness = 0.1
+[gem.material]
+n_o = 1.65836
+n_e = 1.48641
+axis_polar_deg = 45.0
+axis_azimuth_deg = 0.0
+[floor]
+z_mm = -20.0
+albedo = [0.75, 0.75, 0.75]
+grid_mm = 5.0
+line_width_mm = 1.0
+line_albedo = [0.05, 0.05, 0.05]
+"#;
+    let desc = gemscope::scene::parse(toml, "calcite-slab-over-grid.toml", &[]).expect("scene");
+    let scene = Scene::build(&desc).expect("scene");
+    let guides = pool().install(|| denoise::guides(&scene));
+    let (n_o, n_e) = (1.65836f64, 1.48641f64);
+    let (o2, e2) = (n_o * n_o, n_e * n_e);
+    let n_theta = (0.5 / o2 + 0.5 / e2).powf(-0.5);
+    let walk_off_mm = 10.0 * (o2 - e2) / (e2 + o2);
+    let part = |n: f64, a: f64| {
+        let r = ((n - 1.0) / (n + 1.0)).powi(2);
+        0.5 * (r + r * (1.0 - r) + (1.0 - r) * (1.0 - r) * a)
+    };
+    let (paper, line) = (0.75, 0.05);
+    let both_paper = part(n_o, paper) + part(n_theta, paper);
+    let o_on_line = part(n_o, line) + part(n_theta, paper);
+    let e_on_line = part(n_o, paper) + part(n_theta, line);
+    let row: Vec<f64> = guides[4 * 64..5 * 64]
+        .iter()
+        .map(|g| f64::from(g.albedo[1]))
+        .collect();
+    let columns = |level: f64| -> Vec<f64> {
+        (0..64)
+            .filter(|&i| (row[i] - level).abs() < 1e-5)
+            .map(|i| i as f64)
+            .collect()
+    };
+    let hi = row.iter().cloned().fold(0.0f64, f64::max);
+    assert!(
+        (hi - both_paper).abs() < 1e-5,
+        "paper under both waves: {hi}, expected {both_paper}; row {row:?}"
+    );
+    let lowest = row.iter().cloned().fold(f64::INFINITY, f64::min);
+    let both_line = part(n_o, line) + part(n_theta, line);
+    assert!(
+        lowest > both_line + 0.1,
+        "the two images of a line overlap: {lowest} (both waves on it: {both_line})"
+    );
+    let (o_cols, e_cols) = (columns(o_on_line), columns(e_on_line));
+    assert!(
+        !o_cols.is_empty() && !e_cols.is_empty(),
+        "both images of a line in the guide: o {o_cols:?}, e {e_cols:?}; row {row:?}"
+    );
+    let (o_runs, e_runs) = (run_centres(&o_cols, 64.0), run_centres(&e_cols, 64.0));
+    let px_mm = 20.0 / 64.0;
+    // Each e image beside the o image of its line, where the frame holds both (the grid's
+    // period is 16 pixels).
+    let apart: Vec<f64> = e_runs
+        .iter()
+        .map(|e| {
+            o_runs
+                .iter()
+                .map(|o| (e - o).abs())
+                .fold(f64::INFINITY, f64::min)
+        })
+        .filter(|&d| d < 8.0)
+        .map(|d| d * px_mm)
+        .collect();
+    assert!(
+        !apart.is_empty(),
+        "no whole image of a line: o {o_cols:?}, e {e_cols:?}"
+    );
+    let runs_apart = apart.iter().sum::<f64>() / apart.len() as f64;
+    assert!(
+        (runs_apart - walk_off_mm).abs() < 0.75 * px_mm,
+        "the e image {runs_apart:.3} mm from the o image, expected {walk_off_mm:.3} mm; o {o_cols:?}, e {e_cols:?}, row {row:?}"
+    );
+}
+
+/// The centres of the runs of consecutive columns in `columns` (ascending), less the runs that
+/// touch the edges of a frame `width` columns wide (the frame may cut them).
+fn run_centres(columns: &[f64], width: f64) -> Vec<f64> {
+    let mut runs: Vec<Vec<f64>> = Vec::new();
+    for &x in columns {
+        match runs.last_mut() {
+            Some(run) if x - run[run.len() - 1] == 1.0 => run.push(x),
+            _ => runs.push(vec![x]),
+        }
+    }
+    runs.iter()
+        .filter(|r| r[0] > 0.0 && r[r.len() - 1] < width - 1.0)
+        .map(|r| r.iter().sum::<f64>() / r.len() as f64)
+        .collect()
+}

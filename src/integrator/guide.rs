@@ -15,6 +15,7 @@ use glam::DVec3;
 use super::{Hit, nearest};
 use crate::geometry::Ray;
 use crate::optics::fresnel;
+use crate::optics::uniaxial::{self as waves, CrystalMode, Medium, PlaneWave, Uniaxial};
 use crate::scene::{Floor, Scene};
 
 /// Events inside a stone that the signature records.
@@ -251,6 +252,51 @@ pub fn region(scene: &Scene, x: u32, y: u32) -> Region {
     }
 }
 
+/// The waves a guide follows inside a stone, as the render does: one, at the index its
+/// crystal model gives, or where the render splits o and e ([`crate::materials::Material::splits`]) both, at
+/// half the weight each, so that each image of a doubly refracting stone is in the albedo
+/// guide (docs/physics.md §10, "The albedo seen through a stone").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Waves {
+    /// One wave at this index.
+    One(f64),
+    /// The o and the e wave of this crystal.
+    Split(Uniaxial),
+}
+
+impl Waves {
+    /// What the guide follows inside stone `g` of `scene`.
+    pub fn of(scene: &Scene, g: usize) -> Self {
+        let m = &scene.gems[g].material;
+        if m.splits(&scene.models) {
+            Waves::Split(Uniaxial::new(m.n_o, m.n_e, m.axis))
+        } else {
+            Waves::One(m.isotropic_index(scene.models.crystal))
+        }
+    }
+
+    /// The index the signature's chain follows: the one wave's, or the mean of o and e.
+    fn chain_index(self) -> f64 {
+        match self {
+            Waves::One(n) => n,
+            Waves::Split(x) => 0.5 * (x.n_o + x.n_e),
+        }
+    }
+
+    /// Each wave's medium, mode and share of the light.
+    fn each(self) -> impl Iterator<Item = (Medium, CrystalMode, f64)> {
+        let (first, second) = match self {
+            Waves::One(n) => ((Medium::Isotropic(n), CrystalMode::O, 1.0), None),
+            // The o wave is an isotropic one of index n_o (Born & Wolf §15.3.3), and cheaper so.
+            Waves::Split(x) => (
+                (Medium::Isotropic(x.n_o), CrystalMode::O, 0.5),
+                Some((Medium::Uniaxial(x), CrystalMode::E, 0.5)),
+            ),
+        };
+        std::iter::once(first).chain(second)
+    }
+}
+
 /// Follows `ray`'s main chain: its signature, the first hit's normal (zero where there is no
 /// surface) and, where it meets a stone, the floor albedo seen in the first facet's
 /// reflection and through the stone ([`through_albedo`]; 1 where it meets no stone).
@@ -262,7 +308,8 @@ fn chain(scene: &Scene, ray: &Ray) -> (u64, DVec3, DVec3) {
         Hit::Escaped => return (fold(3, 0), DVec3::ZERO, DVec3::ONE),
     };
     let gem = &scene.gems[g];
-    let index = 0.5 * (gem.material.n_o + gem.material.n_e);
+    let waves = Waves::of(scene, g);
+    let index = waves.chain_index();
     let mut h = fold(fold(4, g as u64), facet_key(n));
     let Some(entered) = refract(ray.dir, n, 1.0 / index) else {
         return (h, n, DVec3::ONE);
@@ -290,19 +337,22 @@ fn chain(scene: &Scene, ray: &Ray) -> (u64, DVec3, DVec3) {
             None => dir = mirror(dir, exit.normal),
         }
     }
-    // What the first facet reflects, then what is seen through the stone.
-    let cos_i = (-ray.dir.dot(n)).clamp(0.0, 1.0);
-    let r = fresnel::reflectance_unpolarized(cos_i, index);
+    // What the first facet reflects, then what is seen through the stone along each wave.
+    let mut albedo = DVec3::ZERO;
+    let mut reflected = 0.0;
+    for (medium, mode, share) in waves.each() {
+        let inside = Inside { medium, mode, g };
+        let Some(wave) = inside.enter(ray.dir, n) else {
+            reflected += share;
+            continue;
+        };
+        let cos_i = (-ray.dir.dot(n)).clamp(0.0, 1.0);
+        let r = fresnel::reflectance_unpolarized(cos_i, wave.index);
+        reflected += share * r;
+        albedo += inside.through_albedo(scene, origin, wave, share * (1.0 - r), THROUGH_EVENTS);
+    }
     let mirrored = Ray::new(origin, mirror(ray.dir, n));
-    let albedo = r * seen_from(scene, &mirrored, Some(g))
-        + through_albedo(
-            scene,
-            g,
-            index,
-            Ray::new(origin, entered),
-            1.0 - r,
-            THROUGH_EVENTS,
-        );
+    albedo += reflected * seen_from(scene, &mirrored, Some(g));
     (h, n, albedo)
 }
 
@@ -315,41 +365,89 @@ fn seen_from(scene: &Scene, ray: &Ray, from: Option<usize>) -> DVec3 {
     }
 }
 
-/// Facets inside a stone over which [`through_albedo`] follows what a pixel sees.
+/// Facets inside a stone over which [`Inside::through_albedo`] follows what a pixel sees.
 const THROUGH_EVENTS: u32 = 8;
-/// Weight below which a branch of [`through_albedo`]'s tree is not followed.
+/// Weight below which a branch of [`Inside::through_albedo`]'s tree is not followed.
 const THROUGH_MIN_WEIGHT: f64 = 0.01;
+/// The air around the stones.
+const AIR: Medium = Medium::Isotropic(1.0);
 
-/// The floor albedo a pixel sees through stone `g` (mean index `index`) along `ray` inside
-/// it, times `weight`: at each facet the light splits by the unpolarized Fresnel
-/// reflectance (Born & Wolf §1.5.3) into what leaves, which sees the floor's albedo where it
-/// meets the floor and 1 elsewhere, and what is reflected back in, followed for up to
-/// `events` facets; a branch cut there, or lighter than [`THROUGH_MIN_WEIGHT`], counts as 1.
-/// The first facet's reflection and the partial reflections inside, beside the main chain,
-/// are what matters: a band of facets whose main chain leaves toward a softbox may still
-/// show the grid line in a reflection, and without it in the guide the filter would blur
-/// that line away (docs/performance.md, "The albedo seen through the stone").
-fn through_albedo(
-    scene: &Scene,
+/// An isotropic wave along unit `k`: its ray is its wave normal.
+fn along(k: DVec3, index: f64) -> PlaneWave {
+    PlaneWave { k, index, ray: k }
+}
+
+/// One wave inside stone `g` as the guide follows it: its medium and mode, which it keeps at
+/// every reflection inside (the render may turn an o wave into an e wave there; for a guide
+/// the wave's own images are what matters).
+struct Inside {
+    medium: Medium,
+    mode: CrystalMode,
     g: usize,
-    index: f64,
-    ray: Ray,
-    weight: f64,
-    events: u32,
-) -> DVec3 {
-    if events == 0 || weight < THROUGH_MIN_WEIGHT {
-        return DVec3::splat(weight);
+}
+
+impl Inside {
+    /// The floor albedo a pixel sees through the stone along `wave` from `at`, times
+    /// `weight`: at each facet the light splits by the unpolarized Fresnel reflectance at the
+    /// wave's index (Born & Wolf §1.5.3) into what leaves, which sees the floor's albedo where
+    /// it meets the floor and 1 elsewhere, and what is reflected back in, followed for up to
+    /// `events` facets; a branch cut there, or lighter than [`THROUGH_MIN_WEIGHT`], counts
+    /// as 1. The first facet's reflection and the partial reflections inside, beside the main
+    /// chain, are what matters: a band of facets whose main chain leaves toward a softbox may
+    /// still show the grid line in a reflection, and without it in the guide the filter would
+    /// blur that line away (docs/performance.md, "The albedo seen through the stone"). The
+    /// wave's ray (its energy) carries it across the stone, its wave normal meets the facets
+    /// (`optics::uniaxial::waves`; for an e wave the two differ by the walk-off).
+    fn through_albedo(
+        &self,
+        scene: &Scene,
+        at: DVec3,
+        wave: PlaneWave,
+        weight: f64,
+        events: u32,
+    ) -> DVec3 {
+        if events == 0 || weight < THROUGH_MIN_WEIGHT {
+            return DVec3::splat(weight);
+        }
+        let Some(exit) = scene.gems[self.g].solid.exit(&Ray::new(at, wave.ray)) else {
+            return DVec3::splat(weight);
+        };
+        let at = at + wave.ray * exit.t;
+        let cos_i = wave.k.dot(exit.normal).clamp(0.0, 1.0);
+        let r = fresnel::reflectance_unpolarized(cos_i, 1.0 / wave.index);
+        let mut sum = match self.reflect(wave, exit.normal) {
+            Some(back) => self.through_albedo(scene, at, back, weight * r, events - 1),
+            None => DVec3::splat(weight * r),
+        };
+        if let Some(out) = self.leave(wave, exit.normal) {
+            sum += weight * (1.0 - r) * seen_from(scene, &Ray::new(at, out), Some(self.g));
+        }
+        sum
     }
-    let Some(exit) = scene.gems[g].solid.exit(&ray) else {
-        return DVec3::splat(weight);
-    };
-    let at = ray.at(exit.t);
-    let cos_i = ray.dir.dot(exit.normal).clamp(0.0, 1.0);
-    let r = fresnel::reflectance_unpolarized(cos_i, 1.0 / index);
-    let back = mirror(ray.dir, exit.normal);
-    let mut sum = through_albedo(scene, g, index, Ray::new(at, back), weight * r, events - 1);
-    if let Some(out) = refract(ray.dir, -exit.normal, index) {
-        sum += weight * (1.0 - r) * seen_from(scene, &Ray::new(at, out), Some(g));
+
+    /// The wave a ray along `d` in air makes through the facet of outward normal `n`.
+    fn enter(&self, d: DVec3, n: DVec3) -> Option<PlaneWave> {
+        match self.medium {
+            Medium::Isotropic(index) => refract(d, n, 1.0 / index).map(|k| along(k, index)),
+            _ => waves::refract(&AIR, CrystalMode::O, d, n, &self.medium, self.mode),
+        }
     }
-    sum
+
+    /// `wave` reflected inside by the facet of outward normal `n`, in the same mode.
+    fn reflect(&self, wave: PlaneWave, n: DVec3) -> Option<PlaneWave> {
+        match self.medium {
+            Medium::Isotropic(index) => Some(along(mirror(wave.k, n), index)),
+            _ => waves::reflect(&self.medium, self.mode, wave.k, n, self.mode),
+        }
+    }
+
+    /// The direction in air of `wave` leaving through the facet of outward normal `n`; None:
+    /// total internal reflection.
+    fn leave(&self, wave: PlaneWave, n: DVec3) -> Option<DVec3> {
+        match self.medium {
+            Medium::Isotropic(index) => refract(wave.k, -n, index),
+            _ => waves::refract(&self.medium, self.mode, wave.k, n, &AIR, CrystalMode::O)
+                .map(|w| w.ray),
+        }
+    }
 }

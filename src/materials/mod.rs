@@ -234,7 +234,7 @@ impl Material {
     }
 
     /// The index used when refraction is modelled as isotropic.
-    fn isotropic_index(&self, model: CrystalModel) -> f64 {
+    pub fn isotropic_index(&self, model: CrystalModel) -> f64 {
         match model {
             CrystalModel::IsotropicMean => 0.5 * (self.n_o + self.n_e),
             CrystalModel::OrdinaryOnly | CrystalModel::Full => self.n_o,

@@ -8,7 +8,7 @@
 //!
 //! Weights of neighbour q for pixel p, at level i (taps 2^i apart, a 3×3 B3-spline kernel):
 //! h(q) · [sig_p = sig_q] · max(0, n_p·n_q)^[`NORMAL_POWER`] · f(|a_p − a_q|∞/[`SIGMA_ALBEDO`]) ·
-//! f(|Y_p − Y_q| / (σ_l·√Var(Y_p) + ε)), σ_l = [`sigma_luminance`]`(scene, spp)`, f ≈ e^(−x) ([`falloff`]), with a the floor albedo the pixel
+//! f(|Y_p − Y_q| / (σ_l·√Var(Y_p) + ε)), σ_l = [`sigma_luminance`]`(spp)`, f ≈ e^(−x) ([`falloff`]), with a the floor albedo the pixel
 //! sees; the variance of the mean luminance comes from the film's per-pixel moments, is
 //! averaged over a small box first and filtered with the squared weights, as SVGF does. All twelve Stokes channels are filtered with the same weights, so the camera's
 //! polarizer can still be applied at display time.
@@ -32,7 +32,7 @@ use crate::scene::Scene;
 pub const LEVELS: u32 = 5;
 /// How many standard deviations of the pixel's own noise a luminance difference may be and
 /// still be averaged (SVGF's σ_l) once the image has [`SIGMA_LUMINANCE_SPP`] samples a pixel
-/// or more; younger images are filtered with up to twice that where the stones allow
+/// or more; younger images are filtered with up to twice that
 /// ([`sigma_luminance`]).
 pub const SIGMA_LUMINANCE: f32 = 4.0;
 /// Samples per pixel from which the luminance term is [`SIGMA_LUMINANCE`].
@@ -86,7 +86,7 @@ pub fn guides(scene: &Scene) -> Vec<Guide> {
 
 /// The denoised views of a session's films: a scene's guides are traced at its first view,
 /// and kept for the next scene while what they depend on is the same ([`GuideKey`]): moving
-/// α_o, α_e, the optic axis or the polarizer restarts the render but not the guides.
+/// α_o, α_e or the polarizer restarts the render but not the guides (the optic axis only where no stone splits o and e).
 #[derive(Debug, Default)]
 pub struct Denoiser {
     guides: Option<(GuideKey, Vec<Guide>)>,
@@ -95,12 +95,12 @@ pub struct Denoiser {
 
 /// What a scene's guides are made of: its description less what [`guide`] never reads (the
 /// stones' absorption and optic axis, the camera's polarizer, the render settings other than
-/// the image's size), and each stone's built indices (the chain follows their mean, which
-/// the model switches may change).
+/// the image's size), and the waves the guides follow in each stone ([`guide::Waves`]: the
+/// index the crystal model gives, or where o and e split, the crystal with its optic axis).
 #[derive(Debug, PartialEq)]
 struct GuideKey {
     desc: crate::scene::description::SceneDesc,
-    indices: Vec<[f64; 2]>,
+    waves: Vec<guide::Waves>,
 }
 
 impl GuideKey {
@@ -117,12 +117,10 @@ impl GuideKey {
             (m.alpha_per_mm, m.alpha_o_per_mm, m.alpha_e_per_mm) = (None, [0.0; 3], [0.0; 3]);
             (m.axis_polar_deg, m.axis_azimuth_deg) = (0.0, 0.0);
         }
-        let indices = scene
-            .gems
-            .iter()
-            .map(|g| [g.material.n_o, g.material.n_e])
+        let waves = (0..scene.gems.len())
+            .map(|g| guide::Waves::of(scene, g))
             .collect();
-        Self { desc, indices }
+        Self { desc, waves }
     }
 }
 
@@ -164,45 +162,25 @@ impl Denoiser {
             &film.luminance_variance(),
             guides,
             &film.sample_albedo(),
-            (film.spp, sigma_luminance(scene, film.spp)),
+            (film.spp, sigma_luminance(film.spp)),
         )
     }
 }
 
-/// The luminance term's width σ_l after `spp` samples per pixel of `scene`: while the image
-/// is young, 2·[`SIGMA_LUMINANCE`] up to a quarter of [`SIGMA_LUMINANCE_SPP`], falling as
-/// 1/√spp to [`SIGMA_LUMINANCE`] at it; [`SIGMA_LUMINANCE`] throughout where a stone's
-/// birefringence exceeds [`WIDE_MAX_BIREFRINGENCE`].
+/// The luminance term's width σ_l after `spp` samples per pixel: while the image is young,
+/// 2·[`SIGMA_LUMINANCE`] up to a quarter of [`SIGMA_LUMINANCE_SPP`], falling as 1/√spp to
+/// [`SIGMA_LUMINANCE`] at it.
 ///
 /// A young image's noise is a few bright samples among dark ones (a softbox met through the
 /// stone by one path in many): its variance, estimated from so few samples over a small box,
 /// keeps a narrow term from spreading them, which leaves dark facets spotted with bright
 /// pixels. Measured on the default tourmaline at 800×800 (RMS S-CIELAB ΔE of the view against
 /// a 128-spp reference, docs/performance.md "The albedo seen through the stone, and a wider
-/// luminance term while the image is young"): a term twice as wide is the better one up to 4 spp, and the worse one by 16.
-/// The guides follow one ray at the mean index, so where a stone's two images lie apart (the
-/// calcite rhomb's doubled print, set apart by the extraordinary ray's walk-off) only the
-/// luminance term keeps the second one sharp, and the wide term blurred it (the rhomb's view
-/// at 2 spp: ΔE 1.91 → 2.29).
-pub fn sigma_luminance(scene: &Scene, spp: u32) -> f32 {
-    let doubled = scene
-        .gems
-        .iter()
-        .any(|g| (g.material.n_o - g.material.n_e).abs() > WIDE_MAX_BIREFRINGENCE);
-    if doubled {
-        SIGMA_LUMINANCE
-    } else {
-        young_sigma_luminance(spp)
-    }
-}
-
-/// Birefringence |n_o − n_e| above which the luminance term is not widened while the image
-/// is young ([`sigma_luminance`]): the tourmaline's 0.02, a sapphire's 0.008 and quartz's
-/// 0.009 are widened, calcite's 0.17 is not.
-pub const WIDE_MAX_BIREFRINGENCE: f64 = 0.05;
-
-/// [`sigma_luminance`] of a scene whose guides show what its stones show.
-pub fn young_sigma_luminance(spp: u32) -> f32 {
+/// luminance term while the image is young"): a term twice as wide is the better one up to
+/// 4 spp, and the worse one by 16. It holds for a doubly refracting stone as well, because
+/// the albedo guide follows its o and its e wave ([`guide::Waves`]), so the second image of
+/// the print is kept by the albedo term (the calcite rhomb at 2 spp: ΔE 1.47 → 1.34).
+pub fn sigma_luminance(spp: u32) -> f32 {
     let wide = 2.0 * SIGMA_LUMINANCE;
     let quarter = SIGMA_LUMINANCE_SPP / 4;
     if spp <= quarter {
@@ -590,7 +568,7 @@ mod tests {
         spp: u32,
     ) -> Vec<PixelStokes> {
         let mut buffers = Buffers::default();
-        let sigma_l = young_sigma_luminance(spp);
+        let sigma_l = sigma_luminance(spp);
         denoise(
             &mut buffers,
             size,
@@ -769,7 +747,6 @@ mod reuse_tests {
         let mut tuned = base.clone();
         let m = &mut tuned.gems[0].material;
         m.alpha_o_per_mm = [0.9, 0.1, 0.8];
-        m.axis_polar_deg += 30.0;
         tuned.camera.polarizer_deg = Some(45.0);
         tuned.render.spp += 7;
         tuned.render.seed += 1;
@@ -784,8 +761,17 @@ mod reuse_tests {
         turned.gems[0].rotation_deg[2] += 10.0;
         let mut size = base.clone();
         size.render.width += 1;
-        for other in [index, turned, size] {
+        // The guides follow the o and the e wave of this birefringent stone.
+        let mut axis = base.clone();
+        axis.gems[0].material.axis_polar_deg += 30.0;
+        for other in [index, turned, size, axis] {
             assert_ne!(key(&base), key(&other));
         }
+        // An isotropic stone's axis is nothing to them.
+        let mut glass = base.clone();
+        glass.gems[0].material.n_e = glass.gems[0].material.n_o;
+        let mut glass_turned = glass.clone();
+        glass_turned.gems[0].material.axis_polar_deg += 30.0;
+        assert_eq!(key(&glass), key(&glass_turned));
     }
 }
