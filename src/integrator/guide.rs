@@ -6,9 +6,11 @@
 //! A facet edge seen *through* a stone is an edge of the signature even where the first hit
 //! is one flat facet: so a filter that never mixes pixels of different signatures keeps the
 //! edges of the pavilion's reflections sharp. The chain follows one deterministic ray with the
-//! mean index (n_o + n_e)/2, refracting where it can and reflecting where it cannot (total
-//! internal reflection), for up to [`SIGNATURE_EVENTS`] events inside the stone. It is a
-//! feature for the filter, never a radiance estimate.
+//! index of [`Waves`] (the mean (n_o + n_e)/2 where o and e split), refracting where it can
+//! and reflecting where it cannot (total internal reflection), for up to
+//! [`SIGNATURE_EVENTS`] events inside the stone. The albedo follows every wave the render
+//! follows, the o and the e wave of a doubly refracting stone each with its own images.
+//! Both are features for the filter, never a radiance estimate.
 
 use glam::DVec3;
 
