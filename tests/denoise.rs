@@ -93,33 +93,7 @@ fn guides_tell_the_routes_through_the_stone_apart() {
 /// under the slab then differs from the paper by (1 − R)²·(a_paper − a_line).
 #[test]
 fn the_albedo_guide_sees_the_floor_through_a_slab_as_the_light_divides() {
-    let toml = r#"
-[render]
-width = 64
-height = 64
-[camera]
-position_mm = [0.0, 0.0, 50.0]
-look_at_mm = [0.0, 0.0, 0.0]
-up = [0.0, 1.0, 0.0]
-projection = "orthographic"
-view_width_mm = 20.0
-[[gem]]
-size_mm = 100.0
-[gem.cut]
-style = "slab"
-thickness = 0.1
-[gem.material]
-n = 1.5
-[floor]
-z_mm = -20.0
-albedo = [0.75, 0.75, 0.75]
-grid_mm = 5.0
-line_width_mm = 1.0
-line_albedo = [0.05, 0.05, 0.05]
-"#;
-    let desc = gemscope::scene::parse(toml, "slab-over-grid.toml", &[]).expect("scene");
-    let scene = Scene::build(&desc).expect("scene");
-    let guides = pool().install(|| denoise::guides(&scene));
+    let guides = slab_over_grid_guides(64, 0.0, "[gem.material]\nn = 1.5");
     let r = (0.5f64 / 2.5).powi(2);
     let expected = |a: f64| r + r * (1.0 - r) + (1.0 - r) * (1.0 - r) * a;
     let green: Vec<f64> = guides.iter().map(|g| f64::from(g.albedo[1])).collect();
@@ -140,8 +114,9 @@ line_albedo = [0.05, 0.05, 0.05]
 
 /// A doubly refracting slab gives the albedo guide both images of the print: a 10 mm calcite
 /// slab, optic axis at θ = 45° to its normal in the x–z plane, over a grid, seen straight
-/// down between two of the grid's lines along x. The o wave crosses with n_o and lands below the pixel; the e wave's wave normal stays
-/// on the normal, with index 1/n(θ)² = cos²θ/n_o² + sin²θ/n_e², and its ray walks off by
+/// down between two of the grid's lines along x. The o wave crosses with n_o and lands below
+/// the pixel; the e wave's wave normal stays on the normal, with index
+/// 1/n(θ)² = cos²θ/n_o² + sin²θ/n_e², and its ray walks off by
 /// tan ρ = (n_o² − n_e²) tan θ / (n_e² + n_o² tan²θ) (Born & Wolf §15.3.3), so it lands
 /// t·tan ρ = 1.09 mm aside. Each carries half the light and divides at the faces as in the
 /// isotropic slab above, so the guide takes the level
@@ -149,37 +124,9 @@ line_albedo = [0.05, 0.05, 0.05]
 /// pixels where the o wave sees a grid line lie 1.09 mm from those where the e wave does.
 #[test]
 fn the_albedo_guide_sees_both_images_through_a_doubly_refracting_slab() {
-    let toml = r#"
-[render]
-width = 64
-height = 8
-[camera]
-position_mm = [0.0, 2.5, 50.0]
-look_at_mm = [0.0, 2.5, 0.0]
-up = [0.0, 1.0, 0.0]
-projection = "orthographic"
-view_width_mm = 20.0
-[[gem]]
-size_mm = 100.0
-coherence = "thick"
-[gem.cut]
-style = "slab"
-thickness = 0.1
-[gem.material]
-n_o = 1.65836
-n_e = 1.48641
-axis_polar_deg = 45.0
-axis_azimuth_deg = 0.0
-[floor]
-z_mm = -20.0
-albedo = [0.75, 0.75, 0.75]
-grid_mm = 5.0
-line_width_mm = 1.0
-line_albedo = [0.05, 0.05, 0.05]
-"#;
-    let desc = gemscope::scene::parse(toml, "calcite-slab-over-grid.toml", &[]).expect("scene");
-    let scene = Scene::build(&desc).expect("scene");
-    let guides = pool().install(|| denoise::guides(&scene));
+    let calcite = "coherence = \"thick\"\n[gem.material]\nn_o = 1.65836\nn_e = 1.48641\n\
+                   axis_polar_deg = 45.0\naxis_azimuth_deg = 0.0";
+    let guides = slab_over_grid_guides(8, 2.5, calcite);
     let (n_o, n_e) = (1.65836f64, 1.48641f64);
     let (o2, e2) = (n_o * n_o, n_e * n_e);
     let n_theta = (0.5 / o2 + 0.5 / e2).powf(-0.5);
@@ -240,7 +187,8 @@ line_albedo = [0.05, 0.05, 0.05]
     let runs_apart = apart.iter().sum::<f64>() / apart.len() as f64;
     assert!(
         (runs_apart - walk_off_mm).abs() < 0.75 * px_mm,
-        "the e image {runs_apart:.3} mm from the o image, expected {walk_off_mm:.3} mm; o {o_cols:?}, e {e_cols:?}, row {row:?}"
+        "the e image {runs_apart:.3} mm from the o image, expected {walk_off_mm:.3} mm; \
+         o {o_cols:?}, e {e_cols:?}, row {row:?}"
     );
 }
 
@@ -258,4 +206,43 @@ fn run_centres(columns: &[f64], width: f64) -> Vec<f64> {
         .filter(|r| r[0] > 0.0 && r[r.len() - 1] < width - 1.0)
         .map(|r| r.iter().sum::<f64>() / r.len() as f64)
         .collect()
+}
+
+/// The guides of a 64-pixel-wide orthographic view, `height` pixels high and centred on
+/// y = `centre_y` mm, straight down onto a 10 mm slab (100 mm wide) 20 mm above a grid of
+/// 1 mm lines (albedo 0.05) every 5 mm on paper of albedo 0.75; `gem` is the rest of the
+/// slab's `[[gem]]` table, its material included.
+fn slab_over_grid_guides(
+    height: u32,
+    centre_y: f64,
+    gem: &str,
+) -> Vec<gemscope::integrator::guide::Guide> {
+    let toml = format!(
+        r#"
+[render]
+width = 64
+height = {height}
+[camera]
+position_mm = [0.0, {centre_y}, 50.0]
+look_at_mm = [0.0, {centre_y}, 0.0]
+up = [0.0, 1.0, 0.0]
+projection = "orthographic"
+view_width_mm = 20.0
+[[gem]]
+size_mm = 100.0
+{gem}
+[gem.cut]
+style = "slab"
+thickness = 0.1
+[floor]
+z_mm = -20.0
+albedo = [0.75, 0.75, 0.75]
+grid_mm = 5.0
+line_width_mm = 1.0
+line_albedo = [0.05, 0.05, 0.05]
+"#
+    );
+    let desc = gemscope::scene::parse(&toml, "slab-over-grid.toml", &[]).expect("scene");
+    let scene = Scene::build(&desc).expect("scene");
+    pool().install(|| denoise::guides(&scene))
 }

@@ -255,9 +255,10 @@ pub fn region(scene: &Scene, x: u32, y: u32) -> Region {
 }
 
 /// The waves a guide follows inside a stone, as the render does: one, at the index its
-/// crystal model gives, or where the render splits o and e ([`crate::materials::Material::splits`]) both, at
-/// half the weight each, so that each image of a doubly refracting stone is in the albedo
-/// guide (docs/physics.md §10, "The albedo seen through a stone").
+/// crystal model gives, or where the render splits o and e
+/// ([`crate::materials::Material::splits`]) both, at half the weight each, so that each
+/// image of a doubly refracting stone is in the albedo guide (docs/physics.md §10, "The
+/// albedo seen through a stone").
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Waves {
     /// One wave at this index.

@@ -7,11 +7,13 @@
 //! difference is never smoothed away.
 //!
 //! Weights of neighbour q for pixel p, at level i (taps 2^i apart, a 3×3 B3-spline kernel):
-//! h(q) · [sig_p = sig_q] · max(0, n_p·n_q)^[`NORMAL_POWER`] · f(|a_p − a_q|∞/[`SIGMA_ALBEDO`]) ·
-//! f(|Y_p − Y_q| / (σ_l·√Var(Y_p) + ε)), σ_l = [`sigma_luminance`]`(spp)`, f ≈ e^(−x) ([`falloff`]), with a the floor albedo the pixel
-//! sees; the variance of the mean luminance comes from the film's per-pixel moments, is
-//! averaged over a small box first and filtered with the squared weights, as SVGF does. All twelve Stokes channels are filtered with the same weights, so the camera's
-//! polarizer can still be applied at display time.
+//! h(q) · [sig_p = sig_q] · max(0, n_p·n_q)^[`NORMAL_POWER`] ·
+//! f(|a_p − a_q|∞/[`SIGMA_ALBEDO`]) · f(|Y_p − Y_q| / (σ_l·√Var(Y_p) + ε)),
+//! σ_l = [`sigma_luminance`]`(spp)`, f ≈ e^(−x) ([`falloff`]), with a the floor albedo the
+//! pixel sees; the variance of the mean luminance comes from the film's per-pixel moments, is
+//! averaged over a small box first and filtered with the squared weights, as SVGF does. All
+//! twelve Stokes channels are filtered with the same weights, so the camera's polarizer can
+//! still be applied at display time.
 //!
 //! A pixel that sees nothing but the floor is filtered demodulated ([`denoise`]): its radiance
 //! over the mean albedo its own samples met, multiplied back by the guide's finer albedo, so
@@ -86,7 +88,8 @@ pub fn guides(scene: &Scene) -> Vec<Guide> {
 
 /// The denoised views of a session's films: a scene's guides are traced at its first view,
 /// and kept for the next scene while what they depend on is the same ([`GuideKey`]): moving
-/// α_o, α_e or the polarizer restarts the render but not the guides (the optic axis only where no stone splits o and e).
+/// α_o, α_e or the polarizer restarts the render but not the guides, nor does the optic axis
+/// where no stone splits o and e.
 #[derive(Debug, Default)]
 pub struct Denoiser {
     guides: Option<(GuideKey, Vec<Guide>)>,
