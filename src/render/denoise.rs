@@ -165,7 +165,7 @@ impl Denoiser {
             &film.luminance_variance(),
             guides,
             &film.sample_albedo(),
-            (film.spp, sigma_luminance(film.spp)),
+            film.spp,
         )
     }
 }
@@ -208,8 +208,8 @@ const MIN_ALBEDO: f32 = 1e-3;
 /// The denoised image of `stokes` (row-major, `width`×`height`), with `variance` the variance
 /// of each pixel's mean luminance, `guides` its guide and `sample_albedo` the mean floor
 /// albedo its samples met ([`Film::sample_albedo`]), blended with the raw image by
-/// [`blend_weight`]`(spp)`, with `sigma_l` the luminance term's width ([`sigma_luminance`]),
-/// worked out in `buffers`.
+/// [`blend_weight`]`(spp)`, with the luminance term [`sigma_luminance`]`(spp)` wide, worked
+/// out in `buffers`.
 ///
 /// A pixel that sees the floor alone is filtered *demodulated*, as SVGF filters the light
 /// with the albedo divided out (Schied et al. 2017): its radiance over its samples' mean
@@ -224,9 +224,10 @@ fn denoise(
     variance: &[f32],
     guides: &[Guide],
     sample_albedo: &[[f32; 3]],
-    (spp, sigma_l): (u32, f32),
+    spp: u32,
 ) -> Vec<PixelStokes> {
     let (w, n) = (width as usize, width as usize * height as usize);
+    let sigma_l = sigma_luminance(spp);
     let sizes = [
         stokes.len(),
         variance.len(),
@@ -571,7 +572,6 @@ mod tests {
         spp: u32,
     ) -> Vec<PixelStokes> {
         let mut buffers = Buffers::default();
-        let sigma_l = sigma_luminance(spp);
         denoise(
             &mut buffers,
             size,
@@ -579,7 +579,7 @@ mod tests {
             variance,
             guides,
             sample_albedo,
-            (spp, sigma_l),
+            spp,
         )
     }
 
