@@ -36,6 +36,9 @@ pub struct Guide {
     /// ([`FLOOR_ALBEDO_POINTS`] where the pixel sees nothing but the floor; where it sees a
     /// stone: the floor's albedo as the light divides at its facets, [`through_albedo`]).
     pub albedo: [f32; 3],
+    /// Where the pixel's centre sees a dispersive stone, its predicted radiance
+    /// ([`super::prediction`]) times [`super::prediction::guide_scale`]; zero elsewhere.
+    pub radiance: [f32; 3],
     /// The pixel sees the floor alone, at its centre and its corners: its radiance is the
     /// albedo times the light the floor receives, which the denoiser filters apart from the
     /// print (`render::denoise`).
@@ -74,7 +77,7 @@ fn refract(d: DVec3, n: DVec3, eta: f64) -> Option<DVec3> {
 }
 
 /// `d` reflected by a surface of normal `n`.
-fn mirror(d: DVec3, n: DVec3) -> DVec3 {
+pub(super) fn mirror(d: DVec3, n: DVec3) -> DVec3 {
     fresnel::reflect(-d, n)
 }
 
@@ -105,6 +108,7 @@ pub fn guide(scene: &Scene, x: u32, y: u32, corners: &[Option<DVec3>; 4]) -> Gui
             signature: fold(8, 0),
             normal: [0.0; 3],
             albedo: [1.0; 3],
+            radiance: [0.0; 3],
             floor_only: false,
         };
     };
@@ -117,10 +121,14 @@ pub fn guide(scene: &Scene, x: u32, y: u32, corners: &[Option<DVec3>; 4]) -> Gui
     };
     let floor_only = albedo.is_some();
     let albedo = albedo.unwrap_or_else(|| mixed_albedo(scene, x, y, corners, through));
+    let radiance = super::prediction::predicted_radiance(scene, &centre).map_or([0.0; 3], |p| {
+        p.map(|v| v * super::prediction::guide_scale(scene) as f32)
+    });
     Guide {
         signature,
         normal: normal.as_vec3().to_array(),
         albedo: albedo.as_vec3().to_array(),
+        radiance,
         floor_only,
     }
 }
@@ -287,7 +295,7 @@ impl Waves {
     }
 
     /// Each wave's medium, mode and share of the light.
-    fn each(self) -> impl Iterator<Item = (Medium, CrystalMode, f64)> {
+    pub(super) fn each(self) -> impl Iterator<Item = (Medium, CrystalMode, f64)> {
         let (first, second) = match self {
             Waves::One(n) => ((Medium::Isotropic(n), CrystalMode::O, 1.0), None),
             // The o wave is an isotropic one of index n_o (Born & Wolf §15.3.3), and cheaper so.
@@ -352,7 +360,7 @@ fn chain(scene: &Scene, ray: &Ray) -> (u64, DVec3, DVec3) {
         let cos_i = (-ray.dir.dot(n)).clamp(0.0, 1.0);
         let r = fresnel::reflectance_unpolarized(cos_i, wave.index);
         reflected += share * r;
-        albedo += inside.through_albedo(scene, origin, wave, share * (1.0 - r), THROUGH_EVENTS);
+        albedo += inside.through_albedo(scene, origin, wave, share * (1.0 - r));
     }
     let mirrored = Ray::new(origin, mirror(ray.dir, n));
     albedo += reflected * seen_from(scene, &mirrored, Some(g));
@@ -361,7 +369,7 @@ fn chain(scene: &Scene, ray: &Ray) -> (u64, DVec3, DVec3) {
 
 /// The floor's albedo where `ray`, leaving stone `from`, meets the floor; 1 where it meets
 /// anything else.
-fn seen_from(scene: &Scene, ray: &Ray, from: Option<usize>) -> DVec3 {
+pub(super) fn seen_from(scene: &Scene, ray: &Ray, from: Option<usize>) -> DVec3 {
     match (nearest(scene, ray, from), &scene.floor) {
         (Hit::Floor(t), Some(f)) => f.albedo_at(ray.at(t)),
         _ => DVec3::ONE,
@@ -383,53 +391,101 @@ fn along(k: DVec3, index: f64) -> PlaneWave {
 /// One wave inside stone `g` as the guide follows it: its medium and mode, which it keeps at
 /// every reflection inside (the render may turn an o wave into an e wave there; for a guide
 /// the wave's own images are what matters).
-struct Inside {
-    medium: Medium,
-    mode: CrystalMode,
+pub(super) struct Inside {
+    pub medium: Medium,
+    pub mode: CrystalMode,
+    pub g: usize,
+}
+
+/// What a walk through a stone's Fresnel tree ([`Inside::through`]) adds up at its leaves:
+/// the albedo guide's floor albedo, or a predicted radiance at one wavelength
+/// ([`super::prediction`]).
+pub(super) trait Leaves {
+    type Value: Copy + std::ops::Add<Output = Self::Value>;
+    /// What a branch of `weight` leaving the stone along `ray` sees.
+    fn seen(&self, ray: &Ray, weight: f64) -> Self::Value;
+    /// A branch of `weight` not followed further (past the facet limit, lighter than
+    /// [`Leaves::min_weight`], or reflected where the wave has no reflected mode).
+    fn cut(&self, weight: f64) -> Self::Value;
+    /// The weight below which a branch is cut.
+    fn min_weight(&self) -> f64;
+    /// The wave's transmittance over `dist` mm inside the stone (Beer–Lambert).
+    fn transmittance(&self, dist: f64) -> f64;
+}
+
+/// The albedo guide's leaves: the floor's albedo where a branch meets the floor, 1 for
+/// anything else and for a cut branch.
+struct AlbedoLeaves<'a> {
+    scene: &'a Scene,
     g: usize,
+}
+
+impl Leaves for AlbedoLeaves<'_> {
+    type Value = DVec3;
+    fn seen(&self, ray: &Ray, weight: f64) -> DVec3 {
+        weight * seen_from(self.scene, ray, Some(self.g))
+    }
+    fn cut(&self, weight: f64) -> DVec3 {
+        DVec3::splat(weight)
+    }
+    fn min_weight(&self) -> f64 {
+        THROUGH_MIN_WEIGHT
+    }
+    fn transmittance(&self, _: f64) -> f64 {
+        1.0
+    }
 }
 
 impl Inside {
     /// The floor albedo a pixel sees through the stone along `wave` from `at`, times
+    /// `weight` ([`Inside::through`] with [`AlbedoLeaves`]). The first facet's reflection
+    /// and the partial reflections inside, beside the main chain, are what matters: a band of
+    /// facets whose main chain leaves toward a softbox may still show the grid line in a
+    /// reflection, and without it in the guide the filter would blur that line away
+    /// (docs/performance.md, "The albedo seen through the stone").
+    fn through_albedo(&self, scene: &Scene, at: DVec3, wave: PlaneWave, weight: f64) -> DVec3 {
+        let leaves = AlbedoLeaves { scene, g: self.g };
+        self.through(scene, at, wave, weight, THROUGH_EVENTS, &leaves)
+    }
+
+    /// The sum of `leaves` over the Fresnel tree of `wave` inside the stone from `at`, times
     /// `weight`: at each facet the light splits by the unpolarized Fresnel reflectance at the
-    /// wave's index (Born & Wolf §1.5.3) into what leaves, which sees the floor's albedo where
-    /// it meets the floor and 1 elsewhere, and what is reflected back in, followed for up to
-    /// `events` facets; a branch cut there, or lighter than [`THROUGH_MIN_WEIGHT`], counts
-    /// as 1. The first facet's reflection and the partial reflections inside, beside the main
-    /// chain, are what matters: a band of facets whose main chain leaves toward a softbox may
-    /// still show the grid line in a reflection, and without it in the guide the filter would
-    /// blur that line away (docs/performance.md, "The albedo seen through the stone"). The
-    /// wave's ray (its energy) carries it across the stone, its wave normal meets the facets
-    /// (`optics::uniaxial::waves`; for an e wave the two differ by the walk-off).
-    fn through_albedo(
+    /// wave's index (Born & Wolf §1.5.3) into what leaves ([`Leaves::seen`]) and what is
+    /// reflected back in, followed for up to `events` facets, attenuated along each segment
+    /// ([`Leaves::transmittance`]). The wave's ray (its energy) carries it across the stone,
+    /// its wave normal meets the facets (`optics::uniaxial::waves`; for an e wave the two
+    /// differ by the walk-off).
+    pub(super) fn through<L: Leaves>(
         &self,
         scene: &Scene,
         at: DVec3,
         wave: PlaneWave,
         weight: f64,
         events: u32,
-    ) -> DVec3 {
-        if events == 0 || weight < THROUGH_MIN_WEIGHT {
-            return DVec3::splat(weight);
+        leaves: &L,
+    ) -> L::Value {
+        if events == 0 || weight < leaves.min_weight() {
+            return leaves.cut(weight);
         }
         let Some(exit) = scene.gems[self.g].solid.exit(&Ray::new(at, wave.ray)) else {
-            return DVec3::splat(weight);
+            return leaves.cut(weight);
         };
+        let weight = weight * leaves.transmittance(exit.t);
         let at = at + wave.ray * exit.t;
         let cos_i = wave.k.dot(exit.normal).clamp(0.0, 1.0);
         let r = fresnel::reflectance_unpolarized(cos_i, 1.0 / wave.index);
-        let mut sum = match self.reflect(wave, exit.normal) {
-            Some(back) => self.through_albedo(scene, at, back, weight * r, events - 1),
-            None => DVec3::splat(weight * r),
+        let back = match self.reflect(wave, exit.normal) {
+            Some(back) => self.through(scene, at, back, weight * r, events - 1, leaves),
+            None => leaves.cut(weight * r),
         };
-        if let Some(out) = self.leave(wave, exit.normal) {
-            sum += weight * (1.0 - r) * seen_from(scene, &Ray::new(at, out), Some(self.g));
+        match self.leave(wave, exit.normal) {
+            Some(out) => back + leaves.seen(&Ray::new(at, out), weight * (1.0 - r)),
+            None => back,
         }
-        sum
     }
 
     /// The wave a ray along `d` in air makes through the facet of outward normal `n`.
-    fn enter(&self, d: DVec3, n: DVec3) -> Option<PlaneWave> {
+    pub(super) fn enter(&self, d: DVec3, n: DVec3) -> Option<PlaneWave> {
         match self.medium {
             Medium::Isotropic(index) => refract(d, n, 1.0 / index).map(|k| along(k, index)),
             _ => waves::refract(&AIR, CrystalMode::O, d, n, &self.medium, self.mode),

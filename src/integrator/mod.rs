@@ -20,6 +20,7 @@ pub mod caustics;
 mod event;
 mod forks;
 pub mod guide;
+pub mod prediction;
 pub mod transport;
 
 use crate::geometry::Ray;

@@ -8,9 +8,12 @@
 //!
 //! Weights of neighbour q for pixel p, at level i (taps 2^i apart, a 3×3 B3-spline kernel):
 //! h(q) · [sig_p = sig_q] · max(0, n_p·n_q)^[`NORMAL_POWER`] ·
-//! f(|a_p − a_q|∞/[`SIGMA_ALBEDO`]) · f(|Y_p − Y_q| / (σ_l·√Var(Y_p) + ε)),
+//! f(|a_p − a_q|∞/[`SIGMA_ALBEDO`]) · f(|P_p − P_q|∞/[`SIGMA_ALBEDO`]) ·
+//! f(|Y_p − Y_q| / (σ_l·√Var(Y_p) + ε)),
 //! σ_l = [`sigma_luminance`]`(spp)`, f ≈ e^(−x) ([`falloff`]), with a the floor albedo the
-//! pixel sees; the variance of the mean luminance comes from the film's per-pixel moments, is
+//! pixel sees and P the predicted radiance of a stone with fire, scaled to the brightest
+//! light ([`crate::integrator::prediction`]; zero elsewhere, where its factor is 1, and not
+//! computed where no pixel has one); the variance of the mean luminance comes from the film's per-pixel moments, is
 //! averaged over a small box first and filtered with the squared weights, as SVGF does. All
 //! twelve Stokes channels are filtered with the same weights, so the camera's polarizer can
 //! still be applied at display time.
@@ -28,6 +31,7 @@ use rayon::prelude::*;
 
 use super::film::{Film, PixelStokes};
 use crate::integrator::guide::{self, Guide};
+use crate::integrator::prediction;
 use crate::scene::Scene;
 
 /// Filter levels: taps 1, 2, 4, 8, 16 pixels apart (a 61-pixel footprint at most).
@@ -98,12 +102,15 @@ pub struct Denoiser {
 
 /// What a scene's guides are made of: its description less what [`guide`] never reads (the
 /// stones' absorption and optic axis, the camera's polarizer, the render settings other than
-/// the image's size), and the waves the guides follow in each stone ([`guide::Waves`]: the
-/// index the crystal model gives, or where o and e split, the crystal with its optic axis).
+/// the image's size), the waves the guides follow in each stone ([`guide::Waves`]: the
+/// index the crystal model gives, or where o and e split, the crystal with its optic axis),
+/// and which stones have a predicted radiance ([`prediction::predicts`]), whose absorption
+/// and optic axis it keeps.
 #[derive(Debug, PartialEq)]
 struct GuideKey {
     desc: crate::scene::description::SceneDesc,
     waves: Vec<guide::Waves>,
+    predicted: Vec<bool>,
 }
 
 impl GuideKey {
@@ -115,7 +122,10 @@ impl GuideKey {
             ..Default::default()
         };
         desc.camera.polarizer_deg = None;
-        for gem in &mut desc.gems {
+        let predicted: Vec<bool> = (0..scene.gems.len())
+            .map(|g| prediction::predicts(scene, g))
+            .collect();
+        for (gem, _) in desc.gems.iter_mut().zip(&predicted).filter(|(_, p)| !**p) {
             let m = &mut gem.material;
             (m.alpha_per_mm, m.alpha_o_per_mm, m.alpha_e_per_mm) = (None, [0.0; 3], [0.0; 3]);
             (m.axis_polar_deg, m.axis_azimuth_deg) = (0.0, 0.0);
@@ -123,7 +133,11 @@ impl GuideKey {
         let waves = (0..scene.gems.len())
             .map(|g| guide::Waves::of(scene, g))
             .collect();
-        Self { desc, waves }
+        Self {
+            desc,
+            waves,
+            predicted,
+        }
     }
 }
 
@@ -322,6 +336,8 @@ struct GuidePlanes {
     signature: [Vec<u32>; 2],
     normal: [Vec<f32>; 3],
     albedo: [Vec<f32>; 3],
+    /// The predicted radiance of a dispersive stone's pixels; empty where no pixel has one.
+    radiance: [Vec<f32>; 3],
     /// 1 where the pixel is filtered with its albedo divided out.
     demodulated: Vec<u32>,
 }
@@ -339,6 +355,11 @@ impl GuidePlanes {
             signature: [half(0), half(32)],
             normal: std::array::from_fn(|i| plane(&|g| g.normal[i])),
             albedo: std::array::from_fn(|i| plane(&|g| g.albedo[i])),
+            radiance: if guides.par_iter().any(|g| g.radiance != [0.0; 3]) {
+                std::array::from_fn(|i| plane(&|g| g.radiance[i]))
+            } else {
+                Default::default()
+            },
             demodulated: guides
                 .par_iter()
                 .zip(sample_albedo)
@@ -452,7 +473,9 @@ impl Level<'_> {
     /// The weights, kernel factor `k` included, of the taps of `weights.len()` pixels from
     /// pixel p0 on, whose taps are the pixels from q0 on: 0 across signatures, falling with
     /// the angle between the normals, with the albedo difference (unless both are
-    /// demodulated, when the albedo is divided out of both) and with the luminance difference
+    /// demodulated, when the albedo is divided out of both), with the difference of predicted
+    /// radiance (a dispersive stone's, [`crate::integrator::prediction`]; on the albedo's
+    /// scale, [`crate::integrator::prediction::guide_scale`]) and with the luminance difference
     /// over the pixel's noise. Weights below 10⁻⁶ count as none.
     fn tap_weights(
         &self,
@@ -473,7 +496,7 @@ impl Level<'_> {
         let ap: [&[f32]; 3] = std::array::from_fn(|i| &g.albedo[i][p.clone()]);
         let aq: [&[f32]; 3] = std::array::from_fn(|i| &g.albedo[i][q.clone()]);
         let (dp, dq) = (&g.demodulated[p.clone()], &g.demodulated[q.clone()]);
-        let (lp, lq, sc) = (&lum[p.clone()], &lum[q], &inv_scale[p]);
+        let (lp, lq, sc) = (&lum[p.clone()], &lum[q.clone()], &inv_scale[p.clone()]);
         for i in 0..n {
             let same = (sp[0][i] == sq[0][i]) & (sp[1][i] == sq[1][i]);
             weights[i] = if same { 1.0 } else { 0.0 };
@@ -497,6 +520,17 @@ impl Level<'_> {
             // falloff(0) = 1: equal albedos need no case of their own.
             let w_a = falloff(da / SIGMA_ALBEDO);
             weights[i] *= if dp[i] & dq[i] != 0 { 1.0 } else { w_a };
+        }
+        if !g.radiance[0].is_empty() {
+            let rp: [&[f32]; 3] = std::array::from_fn(|i| &g.radiance[i][p.clone()]);
+            let rq: [&[f32]; 3] = std::array::from_fn(|i| &g.radiance[i][q.clone()]);
+            for i in 0..n {
+                let dr = max(
+                    max((rp[0][i] - rq[0][i]).abs(), (rp[1][i] - rq[1][i]).abs()),
+                    (rp[2][i] - rq[2][i]).abs(),
+                );
+                weights[i] *= falloff(dr / SIGMA_ALBEDO);
+            }
         }
         for i in 0..n {
             let wq = k * weights[i] * falloff((lp[i] - lq[i]).abs() * sc[i]);
@@ -559,222 +593,7 @@ fn falloff(x: f32) -> f32 {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// [`denoise`] of a test image, in fresh buffers, with the young image's luminance term.
-    fn filter(
-        size: (u32, u32),
-        stokes: &[PixelStokes],
-        variance: &[f32],
-        guides: &[Guide],
-        sample_albedo: &[[f32; 3]],
-        spp: u32,
-    ) -> Vec<PixelStokes> {
-        let mut buffers = Buffers::default();
-        denoise(
-            &mut buffers,
-            size,
-            stokes,
-            variance,
-            guides,
-            sample_albedo,
-            spp,
-        )
-    }
-
-    fn guide(signature: u64) -> Guide {
-        Guide {
-            signature,
-            normal: [0.0, 0.0, 1.0],
-            albedo: [0.5; 3],
-            floor_only: false,
-        }
-    }
-
-    /// Noise on a flat field falls; an edge between two signatures stays exact.
-    #[test]
-    fn flat_noise_falls_and_signature_edges_stay() {
-        let (w, h) = (64u32, 32u32);
-        let mut rng = crate::sampling::Rng::for_sample(1, 2, 3);
-        let n = (w * h) as usize;
-        let truth = |x: u32| if x < w / 2 { 0.2f32 } else { 0.8 };
-        let stokes: Vec<PixelStokes> = (0..n)
-            .map(|i| {
-                let v = truth(i as u32 % w) * (0.5 + rng.next_f64() as f32);
-                let mut p = [0.0; 12];
-                for c in 0..3 {
-                    p[c * 4] = v;
-                }
-                p
-            })
-            .collect();
-        // Uniform noise of half width 0.5·truth: variance truth²/12.
-        let variance: Vec<f32> = (0..n).map(|i| truth(i as u32 % w).powi(2) / 12.0).collect();
-        let guides: Vec<Guide> = (0..n)
-            .map(|i| guide(u64::from(i as u32 % w < w / 2)))
-            .collect();
-        let ones = vec![[1.0f32; 3]; n];
-        let after = |spp: u32| filter((w, h), &stokes, &variance, &guides, &ones, spp);
-        let out = after(1);
-        let rms = |img: &[PixelStokes]| {
-            (img.iter()
-                .enumerate()
-                .map(|(i, p)| (f64::from(p[0]) - f64::from(truth(i as u32 % w))).powi(2))
-                .sum::<f64>()
-                / n as f64)
-                .sqrt()
-        };
-        assert!(
-            rms(&out) < 0.25 * rms(&stokes),
-            "{} vs {}",
-            rms(&out),
-            rms(&stokes)
-        );
-        // No light crosses the edge: each side's mean stays its own.
-        for side in 0..2 {
-            let xs = if side == 0 { 0..w / 2 } else { w / 2..w };
-            let mean_in = |img: &[PixelStokes]| {
-                let mut s = 0.0;
-                for y in 0..h {
-                    for x in xs.clone() {
-                        s += f64::from(img[(y * w + x) as usize][0]);
-                    }
-                }
-                s / f64::from(h * w / 2)
-            };
-            assert!((mean_in(&out) - mean_in(&stokes)).abs() < 0.01 * mean_in(&stokes));
-        }
-        // Fully faded: the raw image.
-        assert_eq!(after(u32::MAX), stokes);
-        assert!(blend_weight(FADE_SPP) == 1.0 && blend_weight(4 * FADE_SPP) == 0.25);
-    }
-
-    /// A printed floor under even light, two samples per pixel: each sample lands on a line
-    /// (albedo 0.1) or on the paper (0.8) by the pixel's coverage, so the raw pixels along the
-    /// lines are as ragged as two samples make them. Filtered demodulated, the image is
-    /// several times closer to the truth than the same filter with the albedo as a guide
-    /// only, and the paper and the lines keep their brightness.
-    #[test]
-    fn a_floor_pixel_is_filtered_with_its_print_divided_out() {
-        let (w, h) = (64u32, 64u32);
-        let n = (w * h) as usize;
-        let light = 1.0f32;
-        // A vertical line 2.5 pixels wide every 16 pixels: coverage per pixel column.
-        let coverage = |x: u32| {
-            let x0 = f64::from(x % 16);
-            ((x0 + 1.0).min(6.75) - x0.max(4.25)).clamp(0.0, 1.0) as f32
-        };
-        let albedo = |c: f32| 0.8 - 0.7 * c;
-        let mut rng = crate::sampling::Rng::for_sample(5, 6, 7);
-        let (mut stokes, mut sample_albedo) = (Vec::with_capacity(n), Vec::with_capacity(n));
-        for i in 0..n {
-            let c = coverage(i as u32 % w);
-            let a: f32 = (0..2)
-                .map(|_| {
-                    if (rng.next_f64() as f32) < c {
-                        0.1
-                    } else {
-                        0.8
-                    }
-                })
-                .sum::<f32>()
-                / 2.0;
-            let v = a * light * (0.9 + 0.2 * rng.next_f64() as f32);
-            let mut p = [0.0; 12];
-            for ch in 0..3 {
-                p[ch * 4] = v;
-            }
-            stokes.push(p);
-            sample_albedo.push([a; 3]);
-        }
-        let variance: Vec<f32> = stokes.iter().map(|p| 0.05 * p[0] * p[0]).collect();
-        let floor = |only: bool| -> Vec<Guide> {
-            (0..n)
-                .map(|i| Guide {
-                    albedo: [albedo(coverage(i as u32 % w)); 3],
-                    floor_only: only,
-                    ..guide(1)
-                })
-                .collect()
-        };
-        let rms = |img: &[PixelStokes]| {
-            let se: f64 = img
-                .iter()
-                .enumerate()
-                .map(|(i, p)| f64::from(p[0] - albedo(coverage(i as u32 % w)) * light).powi(2))
-                .sum();
-            (se / n as f64).sqrt()
-        };
-        let filtered = |floor_only: bool| {
-            let guides = floor(floor_only);
-            filter((w, h), &stokes, &variance, &guides, &sample_albedo, 2)
-        };
-        let (demodulated, guided) = (filtered(true), filtered(false));
-        let (raw, d, g) = (rms(&stokes), rms(&demodulated), rms(&guided));
-        assert!(
-            d < 0.25 * g && d < 0.1 * raw,
-            "raw {raw:.4}, guided {g:.4}, demodulated {d:.4}"
-        );
-        // The paper (coverage 0) keeps its brightness.
-        let paper: Vec<f64> = (0..n)
-            .filter(|&i| coverage(i as u32 % w) == 0.0)
-            .map(|i| f64::from(demodulated[i][0]))
-            .collect();
-        let mean = paper.iter().sum::<f64>() / paper.len() as f64;
-        assert!((mean - 0.8).abs() < 0.01, "paper {mean:.4}");
-    }
-}
+mod tests;
 
 #[cfg(test)]
-mod reuse_tests {
-    use super::*;
-    use crate::scene::default_desc;
-
-    fn small() -> crate::scene::SceneDesc {
-        let mut desc = default_desc();
-        desc.render.width = 40;
-        desc.render.height = 30;
-        desc
-    }
-
-    fn key(desc: &crate::scene::SceneDesc) -> GuideKey {
-        GuideKey::of(&Scene::build(desc).expect("scene"))
-    }
-
-    /// What the guides never read leaves the key alone, and then the guides a restart keeps
-    /// are exactly the new scene's; what they read changes it.
-    #[test]
-    fn guides_are_kept_only_while_they_are_the_same() {
-        let base = small();
-        let mut tuned = base.clone();
-        let m = &mut tuned.gems[0].material;
-        m.alpha_o_per_mm = [0.9, 0.1, 0.8];
-        tuned.camera.polarizer_deg = Some(45.0);
-        tuned.render.spp += 7;
-        tuned.render.seed += 1;
-        assert_eq!(key(&base), key(&tuned));
-        let tuned_scene = Scene::build(&tuned).expect("scene");
-        let base_scene = Scene::build(&base).expect("scene");
-        assert_eq!(guides(&base_scene), guides(&tuned_scene));
-
-        let mut index = base.clone();
-        index.gems[0].material.n_o += 0.05;
-        let mut turned = base.clone();
-        turned.gems[0].rotation_deg[2] += 10.0;
-        let mut size = base.clone();
-        size.render.width += 1;
-        // The guides follow the o and the e wave of this birefringent stone.
-        let mut axis = base.clone();
-        axis.gems[0].material.axis_polar_deg += 30.0;
-        for other in [index, turned, size, axis] {
-            assert_ne!(key(&base), key(&other));
-        }
-        // An isotropic stone's axis is nothing to them.
-        let mut glass = base.clone();
-        glass.gems[0].material.n_e = glass.gems[0].material.n_o;
-        let mut glass_turned = glass.clone();
-        glass_turned.gems[0].material.axis_polar_deg += 30.0;
-        assert_eq!(key(&glass), key(&glass_turned));
-    }
-}
+mod reuse_tests;
