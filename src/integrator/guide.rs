@@ -10,7 +10,9 @@
 //! and reflecting where it cannot (total internal reflection), for up to
 //! [`SIGNATURE_EVENTS`] events inside the stone. The albedo follows every wave the render
 //! follows, the o and the e wave of a doubly refracting stone each with its own images.
-//! Both are features for the filter, never a radiance estimate.
+//! Where a stone has fire, the guide also holds its predicted radiance
+//! ([`super::prediction`]), which walks the same Fresnel tree ([`Inside::through`]) at
+//! dispersed wavelengths. All are features for the filter, never a radiance estimate.
 
 use glam::DVec3;
 
@@ -36,8 +38,8 @@ pub struct Guide {
     /// ([`FLOOR_ALBEDO_POINTS`] where the pixel sees nothing but the floor; where it sees a
     /// stone: the floor's albedo as the light divides at its facets, [`through_albedo`]).
     pub albedo: [f32; 3],
-    /// Where the pixel's centre sees a dispersive stone, its predicted radiance
-    /// ([`super::prediction`]) times [`super::prediction::guide_scale`]; zero elsewhere.
+    /// Where the pixel's centre sees a stone with fire ([`super::prediction::predicts`]), its
+    /// predicted radiance times [`super::prediction::guide_scale`]; zero elsewhere.
     pub radiance: [f32; 3],
     /// The pixel sees the floor alone, at its centre and its corners: its radiance is the
     /// albedo times the light the floor receives, which the denoiser filters apart from the

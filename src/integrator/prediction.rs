@@ -9,7 +9,7 @@
 //! ([`guide::Inside::through`]) at [`WAVELENGTHS`] stratified wavelengths, each with the
 //! stone's index and absorption at that wavelength, and adds what each branch sees as it
 //! leaves: a softbox's emission, the dome's radiance, or the floor under the softboxes'
-//! direct light. It is deterministic and smooth where the fire is, and it is a guide only,
+//! direct light. It is deterministic and free of noise, and it is a guide only,
 //! never an estimate: what it leaves out (the floor's shading beyond that direct light, the
 //! caustics, branches past [`EVENTS`] facets) is in the samples, not in the image.
 
@@ -27,12 +27,12 @@ use crate::spectrum::{N_LAMBDA, PathSpectrum};
 
 /// Wavelengths per pixel: one set of the four of [`PathSpectrum::sample`], stratified over
 /// the visible density. On the diamond at 8 spp (docs/performance.md, "A predicted radiance
-/// guide") 8 and 16 wavelengths lowered the view's error by 0.4 % and 1.5 % more, at 1.7× and
-/// 3.7× the price.
+/// for stones with fire") 8 and 16 wavelengths lowered the view's error by 0.4 % and 1.5 %
+/// more, at 1.7× and 3.8× the price.
 pub const WAVELENGTHS: usize = SETS * N_LAMBDA;
 const SETS: usize = 1;
-/// Facets inside the stone that the prediction follows (a diamond's light leaves the crown
-/// after two to six).
+/// Facets inside the stone that the prediction follows; a branch past them counts as 0 (a
+/// slab under a uniform dome loses less than 10⁻³ of its light so, `tests/prediction.rs`).
 pub const EVENTS: u32 = 12;
 /// Weight below which a branch is not followed.
 const MIN_WEIGHT: f64 = 1e-3;

@@ -74,20 +74,33 @@ pub fn blend_weight(spp: u32) -> f64 {
 
 /// The guides of every pixel of `scene`, row-major, on the current rayon pool.
 pub fn guides(scene: &Scene) -> Vec<Guide> {
+    guides_unless(scene, &|| false).unwrap_or_default()
+}
+
+/// [`guides`], given up (None) as soon as `stop` says so, checked once per row: a stone with
+/// fire takes about 2 s at 800×800 on 2 threads (its prediction), and a restart must not
+/// wait for the guides of a scene it replaces.
+fn guides_unless(scene: &Scene, stop: &(dyn Fn() -> bool + Sync)) -> Option<Vec<Guide>> {
     let (w, h) = (scene.width, scene.height);
     let vw = w + 1;
     let corners: Vec<_> = (0..vw * (h + 1))
         .into_par_iter()
         .map(|i| guide::corner_floor_point(scene, i % vw, i / vw))
         .collect();
-    (0..w * h)
+    let rows: Option<Vec<Vec<Guide>>> = (0..h)
         .into_par_iter()
-        .map(|i| {
-            let (x, y) = (i % w, i / w);
-            let at = |dx: u32, dy: u32| corners[((y + dy) * vw + x + dx) as usize];
-            guide::guide(scene, x, y, &[at(0, 0), at(1, 0), at(0, 1), at(1, 1)])
+        .map(|y| {
+            (!stop()).then(|| {
+                (0..w)
+                    .map(|x| {
+                        let at = |dx: u32, dy: u32| corners[((y + dy) * vw + x + dx) as usize];
+                        guide::guide(scene, x, y, &[at(0, 0), at(1, 0), at(0, 1), at(1, 1)])
+                    })
+                    .collect()
+            })
         })
-        .collect()
+        .collect();
+    Some(rows?.concat())
 }
 
 /// The denoised views of a session's films: a scene's guides are traced at its first view,
@@ -167,12 +180,27 @@ impl Denoiser {
     /// The denoised view of `film` of `scene`, whose [`Film::mean`] is `mean` (see
     /// [`denoise`]), on the current rayon pool.
     pub fn view(&mut self, scene: &Scene, film: &Film, mean: &[PixelStokes]) -> Vec<PixelStokes> {
+        self.view_unless(scene, film, mean, &|| false)
+            .unwrap_or_default()
+    }
+
+    /// [`Denoiser::view`], given up (None) while its guides are traced if `stop` says so.
+    pub fn view_unless(
+        &mut self,
+        scene: &Scene,
+        film: &Film,
+        mean: &[PixelStokes],
+        stop: &(dyn Fn() -> bool + Sync),
+    ) -> Option<Vec<PixelStokes>> {
         let key = GuideKey::of(scene);
         if self.guides.as_ref().is_some_and(|(k, _)| *k != key) {
             self.guides = None;
         }
-        let (_, guides) = self.guides.get_or_insert_with(|| (key, guides(scene)));
-        denoise(
+        if self.guides.is_none() {
+            self.guides = Some((key, guides_unless(scene, stop)?));
+        }
+        let (_, guides) = self.guides.as_ref()?;
+        Some(denoise(
             &mut self.buffers,
             (film.width, film.height),
             mean,
@@ -180,7 +208,7 @@ impl Denoiser {
             guides,
             &film.sample_albedo(),
             film.spp,
-        )
+        ))
     }
 }
 

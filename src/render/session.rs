@@ -225,19 +225,21 @@ impl Drop for RenderSession {
     }
 }
 
-/// What a snapshot of `film` shows: its means, and its denoised view when `denoise` and the
-/// view still differs from the raw image.
+/// What a snapshot of `film` shows: its means, and its denoised view when there is a
+/// `denoiser` and the view still differs from the raw image; none if `cancelled` says so
+/// while its guides are traced.
 fn wave_image(
     film: &Film,
     scene: &Scene,
-    denoise: bool,
-    denoiser: &mut denoise::Denoiser,
+    denoiser: Option<&mut denoise::Denoiser>,
     pool: &rayon::ThreadPool,
+    cancelled: &(dyn Fn() -> bool + Sync),
 ) -> (film::Image, Option<Vec<film::PixelStokes>>) {
     pool.install(|| {
         let image = (film.mean(), film.mean_paths());
-        let denoised = (denoise && denoise::applies(scene) && denoise::is_active(film.spp))
-            .then(|| denoiser.view(scene, film, &image.0));
+        let denoised = denoiser
+            .filter(|_| denoise::applies(scene) && denoise::is_active(film.spp))
+            .and_then(|d| d.view_unless(scene, film, &image.0, cancelled));
         (image, denoised)
     })
 }
@@ -328,8 +330,8 @@ fn coordinate(shared: &Shared, pool: &rayon::ThreadPool, options: &SessionOption
             |film| {
                 let mut stats = film.stats.paths;
                 stats += preview_stats;
-                let (image, denoised) =
-                    wave_image(film, &scene, options.denoise, &mut denoiser, pool);
+                let denoiser = options.denoise.then_some(&mut denoiser);
+                let (image, denoised) = wave_image(film, &scene, denoiser, pool, &cancelled);
                 publish(film.spp, 1, image, denoised, stats, film.stats.bad_samples);
                 // A paused session (a minimised window) waits between waves.
                 if film.spp < target {

@@ -67,3 +67,19 @@ fn a_predicted_stone_keys_its_absorption_and_the_polarizer() {
     turned.camera.polarizer_deg = Some(10.0);
     assert_eq!(key(&polarized), key(&turned));
 }
+
+/// A restart does not wait for the guides of the scene it replaces: told to stop, the trace
+/// gives them up; not told, it gives every pixel's guide in row-major order.
+#[test]
+fn guides_are_given_up_when_told_to_stop() {
+    let scene = Scene::build(&small()).expect("scene");
+    assert!(guides_unless(&scene, &|| true).is_none());
+    let rows = std::sync::atomic::AtomicU32::new(0);
+    let after_three_rows = || rows.fetch_add(1, std::sync::atomic::Ordering::SeqCst) >= 3;
+    assert!(guides_unless(&scene, &after_three_rows).is_none());
+    let all = guides_unless(&scene, &|| false).expect("not stopped");
+    let (x, y) = (17, 11);
+    let c = |dx, dy| guide::corner_floor_point(&scene, x + dx, y + dy);
+    let one = guide::guide(&scene, x, y, &[c(0, 0), c(1, 0), c(0, 1), c(1, 1)]);
+    assert_eq!(all[(y * scene.width + x) as usize], one);
+}
