@@ -89,6 +89,10 @@ pub fn spectra() -> impl Iterator<Item = PathSpectrum> {
 /// The linear-sRGB radiance predicted along camera ray `ray` where it meets a stone that
 /// [`predicts`] applies to first; None elsewhere.
 pub fn predicted_radiance(scene: &Scene, ray: &Ray) -> Option<[f32; 3]> {
+    // Most scenes have no stone with fire: they are spared the ray.
+    if !(0..scene.gems.len()).any(|g| predicts(scene, g)) {
+        return None;
+    }
     let Hit::Gem(g, t, n) = nearest(scene, ray, None) else {
         return None;
     };
