@@ -13,8 +13,9 @@
 //! σ_l = [`sigma_luminance`]`(spp)`, f ≈ e^(−x) ([`falloff`]), with a the floor albedo the
 //! pixel sees and P the predicted radiance of a stone with fire, scaled to the brightest
 //! light ([`crate::integrator::prediction`]; zero elsewhere, where its factor is 1, and not
-//! computed where no pixel has one); the variance of the mean luminance comes from the film's per-pixel moments, is
-//! averaged over a small box first and filtered with the squared weights, as SVGF does. All
+//! computed where no pixel has one); the variance of the mean luminance comes from the
+//! film's per-pixel moments, is averaged over a small box first and filtered with the
+//! squared weights, as SVGF does. All
 //! twelve Stokes channels are filtered with the same weights, so the camera's polarizer can
 //! still be applied at display time.
 //!
@@ -118,7 +119,7 @@ pub struct Denoiser {
 /// the image's size), the waves the guides follow in each stone ([`guide::Waves`]: the
 /// index the crystal model gives, or where o and e split, the crystal with its optic axis),
 /// and which stones have a predicted radiance ([`prediction::predicts`]), whose absorption
-/// and optic axis it keeps.
+/// it keeps.
 #[derive(Debug, PartialEq)]
 struct GuideKey {
     desc: crate::scene::description::SceneDesc,
@@ -138,9 +139,11 @@ impl GuideKey {
         let predicted: Vec<bool> = (0..scene.gems.len())
             .map(|g| prediction::predicts(scene, g))
             .collect();
-        for (gem, _) in desc.gems.iter_mut().zip(&predicted).filter(|(_, p)| !**p) {
+        for (gem, &predicted) in desc.gems.iter_mut().zip(&predicted) {
             let m = &mut gem.material;
-            (m.alpha_per_mm, m.alpha_o_per_mm, m.alpha_e_per_mm) = (None, [0.0; 3], [0.0; 3]);
+            if !predicted {
+                (m.alpha_per_mm, m.alpha_o_per_mm, m.alpha_e_per_mm) = (None, [0.0; 3], [0.0; 3]);
+            }
             (m.axis_polar_deg, m.axis_azimuth_deg) = (0.0, 0.0);
         }
         let waves = (0..scene.gems.len())

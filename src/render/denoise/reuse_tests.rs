@@ -50,7 +50,7 @@ fn guides_are_kept_only_while_they_are_the_same() {
 
 /// A stone with fire has a predicted radiance in its guides, which sees its absorption and
 /// whether the camera's polarizer is in: those change the key; the polarizer's angle, once
-/// in (and the prediction off), does not.
+/// in (and the prediction off), and an isotropic stone's optic axis do not.
 #[test]
 fn a_predicted_stone_keys_its_absorption_and_the_polarizer() {
     let mut base = small();
@@ -66,6 +66,10 @@ fn a_predicted_stone_keys_its_absorption_and_the_polarizer() {
     let mut turned = polarized.clone();
     turned.camera.polarizer_deg = Some(10.0);
     assert_eq!(key(&polarized), key(&turned));
+    // An isotropic stone's optic axis is nothing to its prediction either.
+    let mut axis = base.clone();
+    axis.gems[0].material.axis_polar_deg += 30.0;
+    assert_eq!(key(&base), key(&axis));
 }
 
 /// A restart does not wait for the guides of the scene it replaces: told to stop, the trace
