@@ -16,6 +16,7 @@
 
 use glam::DVec3;
 
+use super::prediction::Prediction;
 use super::{Hit, nearest};
 use crate::geometry::Ray;
 use crate::optics::fresnel;
@@ -102,8 +103,14 @@ fn floor_point_seen(scene: &Scene, x: f64, y: f64) -> Option<DVec3> {
 
 /// The guide of pixel (x, y): the signature and normal of the ray through its centre, the
 /// albedo over the pixel, with `corners` the floor points its corners (0, 0), (1, 0), (0, 1),
-/// (1, 1) see ([`corner_floor_point`]).
-pub fn guide(scene: &Scene, x: u32, y: u32, corners: &[Option<DVec3>; 4]) -> Guide {
+/// (1, 1) see ([`corner_floor_point`]), and `prediction` the scene's, where it has one.
+pub fn guide(
+    scene: &Scene,
+    prediction: Option<&Prediction>,
+    x: u32,
+    y: u32,
+    corners: &[Option<DVec3>; 4],
+) -> Guide {
     // Outside a conoscope's field the camera sees nothing: one signature for all of it.
     let Some(centre) = scene.camera.ray(x as f64 + 0.5, y as f64 + 0.5) else {
         return Guide {
@@ -123,9 +130,7 @@ pub fn guide(scene: &Scene, x: u32, y: u32, corners: &[Option<DVec3>; 4]) -> Gui
     };
     let floor_only = albedo.is_some();
     let albedo = albedo.unwrap_or_else(|| mixed_albedo(scene, x, y, corners, through));
-    let radiance = super::prediction::predicted_radiance(scene, &centre).map_or([0.0; 3], |p| {
-        p.map(|v| v * super::prediction::guide_scale(scene) as f32)
-    });
+    let radiance = prediction.map_or([0.0; 3], |p| p.guide(&centre));
     Guide {
         signature,
         normal: normal.as_vec3().to_array(),

@@ -87,36 +87,68 @@ pub fn spectra() -> impl Iterator<Item = PathSpectrum> {
 }
 
 /// The linear-sRGB radiance predicted along camera ray `ray` where it meets a stone that
-/// [`predicts`] applies to first; None elsewhere.
+/// [`predicts`] applies to first; None elsewhere. One ray of a whole image is better asked of
+/// [`Prediction`], which decides once which stones it applies to.
 pub fn predicted_radiance(scene: &Scene, ray: &Ray) -> Option<[f32; 3]> {
-    // Most scenes have no stone with fire: they are spared the ray.
-    if !(0..scene.gems.len()).any(|g| predicts(scene, g)) {
-        return None;
+    Prediction::of(scene)?.radiance(ray)
+}
+
+/// The prediction of one scene for a whole image: which stones it applies to ([`predicts`],
+/// which reads each stone's Sellmeier coefficients) and its [`guide_scale`], decided once
+/// rather than at every pixel.
+pub struct Prediction<'a> {
+    scene: &'a Scene,
+    stones: Vec<bool>,
+    scale: f32,
+}
+
+impl<'a> Prediction<'a> {
+    /// None where no stone of `scene` is predicted: most scenes, which are spared the ray.
+    pub fn of(scene: &'a Scene) -> Option<Self> {
+        let stones: Vec<bool> = (0..scene.gems.len()).map(|g| predicts(scene, g)).collect();
+        stones.contains(&true).then(|| Self {
+            scene,
+            stones,
+            scale: guide_scale(scene) as f32,
+        })
     }
-    let Hit::Gem(g, t, n) = nearest(scene, ray, None) else {
-        return None;
-    };
-    if !predicts(scene, g) {
-        return None;
-    }
-    let at = ray.at(t);
-    let mirrored = Ray::new(at, guide::mirror(ray.dir, n));
-    let mut rgb = [0.0; 3];
-    for spectrum in spectra() {
-        let mut radiance = [0.0; N_LAMBDA];
-        for (c, r) in radiance.iter_mut().enumerate() {
-            let light = Light {
-                scene,
-                spectrum: spectrum.rotated(c),
-            };
-            *r = light.through_stone(g, ray.dir, at, n, &mirrored);
+
+    /// The predicted radiance along camera ray `ray` where the first thing it meets is a
+    /// predicted stone; None elsewhere.
+    pub fn radiance(&self, ray: &Ray) -> Option<[f32; 3]> {
+        let scene = self.scene;
+        let Hit::Gem(g, t, n) = nearest(scene, ray, None) else {
+            return None;
+        };
+        if !self.stones[g] {
+            return None;
         }
-        let srgb = spectrum.to_linear_srgb(radiance);
-        for (o, v) in rgb.iter_mut().zip(srgb) {
-            *o += v / SETS as f64;
+        let at = ray.at(t);
+        let mirrored = Ray::new(at, guide::mirror(ray.dir, n));
+        let mut rgb = [0.0; 3];
+        for spectrum in spectra() {
+            let mut radiance = [0.0; N_LAMBDA];
+            for (c, r) in radiance.iter_mut().enumerate() {
+                let light = Light {
+                    scene,
+                    spectrum: spectrum.rotated(c),
+                };
+                *r = light.through_stone(g, ray.dir, at, n, &mirrored);
+            }
+            let srgb = spectrum.to_linear_srgb(radiance);
+            for (o, v) in rgb.iter_mut().zip(srgb) {
+                *o += v / SETS as f64;
+            }
         }
+        Some(rgb.map(|v| v as f32))
     }
-    Some(rgb.map(|v| v as f32))
+
+    /// [`Prediction::radiance`] on the guide's scale ([`guide_scale`]); zero where there is
+    /// none.
+    pub fn guide(&self, ray: &Ray) -> [f32; 3] {
+        self.radiance(ray)
+            .map_or([0.0; 3], |p| p.map(|v| v * self.scale))
+    }
 }
 
 /// The scene's light at the first wavelength of `spectrum`.

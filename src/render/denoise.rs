@@ -84,6 +84,7 @@ pub fn guides(scene: &Scene) -> Vec<Guide> {
 fn guides_unless(scene: &Scene, stop: &(dyn Fn() -> bool + Sync)) -> Option<Vec<Guide>> {
     let (w, h) = (scene.width, scene.height);
     let vw = w + 1;
+    let prediction = prediction::Prediction::of(scene);
     let corners: Vec<_> = (0..vw * (h + 1))
         .into_par_iter()
         .map(|i| guide::corner_floor_point(scene, i % vw, i / vw))
@@ -95,7 +96,13 @@ fn guides_unless(scene: &Scene, stop: &(dyn Fn() -> bool + Sync)) -> Option<Vec<
                 (0..w)
                     .map(|x| {
                         let at = |dx: u32, dy: u32| corners[((y + dy) * vw + x + dx) as usize];
-                        guide::guide(scene, x, y, &[at(0, 0), at(1, 0), at(0, 1), at(1, 1)])
+                        guide::guide(
+                            scene,
+                            prediction.as_ref(),
+                            x,
+                            y,
+                            &[at(0, 0), at(1, 0), at(0, 1), at(1, 1)],
+                        )
                     })
                     .collect()
             })

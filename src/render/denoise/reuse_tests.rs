@@ -84,6 +84,8 @@ fn guides_are_given_up_when_told_to_stop() {
     let all = guides_unless(&scene, &|| false).expect("not stopped");
     let (x, y) = (17, 11);
     let c = |dx, dy| guide::corner_floor_point(&scene, x + dx, y + dy);
-    let one = guide::guide(&scene, x, y, &[c(0, 0), c(1, 0), c(0, 1), c(1, 1)]);
+    let prediction = prediction::Prediction::of(&scene);
+    let corners = [c(0, 0), c(1, 0), c(0, 1), c(1, 1)];
+    let one = guide::guide(&scene, prediction.as_ref(), x, y, &corners);
     assert_eq!(all[(y * scene.width + x) as usize], one);
 }
