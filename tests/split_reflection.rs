@@ -1,13 +1,15 @@
-//! The camera's first facet followed both ways (`render.split_reflection`,
-//! `integrator::stone_event`): over many seeds, a stone rendered with its first reflection
-//! split off has the mean of the one-branch rule within 4σ in every block and channel (S0 of
-//! each channel, S1 and S2 of green), for the birefringent, pleochroic tourmaline with polarized
-//! transport (o or e chosen after the split) and for a dispersive diamond whose refraction
-//! then parts its wavelengths; and the stone's noise is lower at the same sample count.
+//! Branches followed both ways where the one-branch rule chooses one (`integrator::stone_event`):
+//! the camera's first facet (`render.split_reflection`) and the ways out of a stone
+//! (`render.split_exits`). Over many seeds, a stone rendered with the split has the mean of the
+//! one-branch rule within 4σ in every block and channel (S0 of each channel, S1 and S2 of
+//! green), for the birefringent, pleochroic tourmaline with polarized transport (o or e chosen
+//! beside the split branch) and for a dispersive diamond whose wavelengths part at its first
+//! refraction; and the stone's noise is lower at the same sample count.
 
 mod common;
 
 use gemscope::render::progressive::render_film;
+use gemscope::scene::description::Switch;
 use gemscope::scene::{DEFAULT_SCENE_TOML, SceneDesc, parse};
 
 const SIZE: u32 = 40;
@@ -22,7 +24,10 @@ struct Runs {
     luminance: Vec<Vec<f64>>,
 }
 
-fn runs(desc: &SceneDesc, split: bool) -> Runs {
+/// Which branches are split: the first facet's, the ways out.
+type Splits = (bool, Switch);
+
+fn runs(desc: &SceneDesc, (first, exits): Splits) -> Runs {
     let pool = common::pool();
     let mut r = Runs {
         blocks: Vec::new(),
@@ -30,7 +35,8 @@ fn runs(desc: &SceneDesc, split: bool) -> Runs {
     };
     for seed in 0..SEEDS {
         let scene = common::seeded_scene(desc, SIZE, seed, |d| {
-            d.render.split_reflection = split;
+            d.render.split_reflection = first;
+            d.render.split_exits = exits;
         });
         let film = render_film(&scene, SPP, &pool);
         assert_eq!(film.stats.bad_samples, 0);
@@ -69,8 +75,8 @@ fn noise(r: &Runs) -> f64 {
 
 /// Every block and channel of the two rules' means within 4σ; returns the noise of the
 /// one-branch rule over that of the split.
-fn agree(name: &str, desc: &SceneDesc) -> f64 {
-    let (one, split) = (runs(desc, false), runs(desc, true));
+fn agree(name: &str, desc: &SceneDesc, one: Splits, split: Splits) -> f64 {
+    let (one, split) = (runs(desc, one), runs(desc, split));
     let worst = common::assert_blocks_agree(&one.blocks, &split.blocks, ["one branch", "split"]);
     let ratio = noise(&one) / noise(&split);
     eprintln!("{name}: worst block {worst:.2}σ; luminance variance ÷{ratio:.2}");
@@ -85,13 +91,37 @@ fn a_split_first_reflection_keeps_the_mean_of_a_birefringent_stone() {
         &["camera.fov_deg=10.0".into()],
     )
     .expect("tourmaline");
-    let ratio = agree("tourmaline", &desc);
+    let ratio = agree(
+        "tourmaline",
+        &desc,
+        (false, Switch::Off),
+        (true, Switch::Off),
+    );
     assert!(ratio > 1.08, "noise ÷{ratio:.2}");
 }
 
 #[test]
 fn a_split_first_reflection_keeps_the_mean_of_a_dispersive_stone() {
     let desc = common::diamond_in_studio(&["camera.fov_deg=10.0".into()]);
-    let ratio = agree("diamond", &desc);
+    let ratio = agree("diamond", &desc, (false, Switch::Off), (true, Switch::Off));
     assert!(ratio > 1.12, "noise ÷{ratio:.2}");
+}
+
+#[test]
+fn split_ways_out_keep_the_mean_of_a_birefringent_stone() {
+    let desc = parse(
+        DEFAULT_SCENE_TOML,
+        "tourmaline",
+        &["camera.fov_deg=10.0".into()],
+    )
+    .expect("tourmaline");
+    let ratio = agree("tourmaline", &desc, (true, Switch::Off), (true, Switch::On));
+    assert!(ratio > 1.0, "noise ÷{ratio:.2}");
+}
+
+#[test]
+fn split_ways_out_keep_the_mean_of_a_dispersive_stone() {
+    let desc = common::diamond_in_studio(&["camera.fov_deg=10.0".into()]);
+    let ratio = agree("diamond", &desc, (true, Switch::Off), (true, Switch::On));
+    assert!(ratio > 1.3, "noise ÷{ratio:.2}");
 }

@@ -528,6 +528,16 @@ fn light_and_render(ui: &mut egui::Ui, d: &mut SceneDesc) -> bool {
         .changed();
     changed |= combo(
         ui,
+        "Ways out of a stone",
+        &mut d.render.split_exits,
+        &[
+            (Switch::Auto, "auto (index ≥ 2)"),
+            (Switch::On, "followed beside the reflection"),
+            (Switch::Off, "one chosen by Fresnel"),
+        ],
+    );
+    changed |= combo(
+        ui,
         "Dome",
         &mut d.lighting.dome.model,
         &[

@@ -259,6 +259,7 @@ fn follow<T: Transport>(
         skip_stone: None,
         seen_floor: false,
         first_facet: FirstFacet::Choose,
+        split_exits: false,
     };
     for depth in 0..scene.max_depth.saturating_sub(1) {
         match segment_end(scene, &path, &ray, false, stats)? {
@@ -276,6 +277,7 @@ fn follow<T: Transport>(
                     (g, t, n),
                     samples,
                     rng,
+                    None,
                     None,
                 )?;
                 ray = Ray::new(ray.at(t), dir);

@@ -1,7 +1,8 @@
 //! What happens where a path meets a facet: absorption along the segment that ends there,
 //! the stone's branch (or, at the camera's first facet, its reflection and a refraction both,
-//! docs/physics.md §14), the branch's matrices per channel, and the parting of a spectral
-//! path's wavelengths where the branch disperses them (§13).
+//! docs/physics.md §14; inside a stone, its way out and a reflection both, §15), the branch's
+//! matrices per channel, and the parting of a spectral path's wavelengths where the branch
+//! disperses them (§13).
 
 use glam::DVec3;
 
@@ -28,8 +29,10 @@ pub(super) enum FirstFacet {
 /// segment (from inside), the stone's choice of branch (at a camera path's first facet, its
 /// reflection too, as a sub-path waiting in `forks`) and its matrices, the spectral
 /// channels' share of it (parting a camera path's wavelengths into `forks` at its first
-/// dispersive refraction; without, the hero goes on alone). Returns the direction the path
-/// goes on in, or `None` where it ends.
+/// dispersive refraction; without, the hero goes on alone). Given `exit`, an event from
+/// inside a stone whose ways out are split ([`Scene::split_exits`]) puts its refraction into
+/// air there, to be followed at once, and goes on by its reflection (docs/physics.md §15).
+/// Returns the direction the path goes on in, or `None` where it ends.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn stone_event<T: Transport>(
     scene: &Scene,
@@ -41,13 +44,14 @@ pub(super) fn stone_event<T: Transport>(
     samples: &PathSamples,
     rng: &mut Rng,
     forks: Option<&mut Forks<T>>,
+    exit: Option<&mut Option<Walk<T>>>,
 ) -> Option<DVec3> {
     // The stone at the path's wavelengths is kept aside while the path's state changes.
     let mut cache = path.spectral_stone.take();
     let spectral = stone_at_wavelengths(&mut cache, channels, scene, g);
     let at = (g, t, n);
     let dir = branch_at(
-        scene, spectral, channels, path, beta, ray, at, samples, rng, forks,
+        scene, spectral, channels, path, beta, ray, at, samples, rng, forks, exit,
     );
     path.spectral_stone = cache;
     dir
@@ -66,6 +70,7 @@ fn branch_at<T: Transport>(
     samples: &PathSamples,
     rng: &mut Rng,
     mut forks: Option<&mut Forks<T>>,
+    exit: Option<&mut Option<Walk<T>>>,
 ) -> Option<DVec3> {
     let models = &scene.models;
     let stone = spectral.map_or(&scene.gems[g].material, |s| &s.hero);
@@ -82,6 +87,34 @@ fn branch_at<T: Transport>(
         _ => FirstFacet::Choose,
     };
     let it = match path.inside {
+        Some((_, state)) if path.split_exits && scene.split_exits[g] && exit.is_some() => {
+            let [reflected, refracted] = stone.from_inside_split(models, state, ray.dir, n, u);
+            if let (Some(out), Some(exit)) = (refracted, exit) {
+                let (mut beta, mut path) = (beta.clone(), path.clone());
+                path.split_exits = false;
+                let dir = take_branch(
+                    scene,
+                    spectral,
+                    channels,
+                    &mut path,
+                    &mut beta,
+                    &out,
+                    ray,
+                    (g, t, n),
+                    FirstFacet::Choose,
+                    None,
+                );
+                *exit = Some(Walk {
+                    depth: forks.as_ref().map_or(0, |f| f.depth) + 1,
+                    ray: Ray::new(ray.at(t), dir),
+                    hit: None,
+                    beta,
+                    path,
+                    channels: *channels,
+                });
+            }
+            reflected
+        }
         Some((_, state)) => stone.from_inside(models, state, ray.dir, n, u),
         None => {
             let one_wave = enters_as_one_wave(scene, g, stone, ray.dir, ray.at(t), n);

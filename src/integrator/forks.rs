@@ -1,7 +1,8 @@
 //! The sub-paths of one camera path that wait while the path before them is followed
 //! ([`Forks`]), each a [`Walk`]: its wavelengths parted at its first dispersive refraction,
 //! each resuming at the facet where it parted (docs/physics.md §13), and the reflection of
-//! the camera's first facet, followed beside its refraction (§14).
+//! the camera's first facet, followed beside its refraction (§14). (A way out of a stone
+//! split off inside it, §15, is followed at once, not kept here.)
 
 use glam::DVec3;
 

@@ -308,6 +308,7 @@ fn trace<T: Transport>(
         } else {
             FirstFacet::Choose
         },
+        split_exits: true,
     };
     stats.paths += 1;
     let mut forks = Forks::new(scene.wavelength_paths);
@@ -322,11 +323,7 @@ fn trace<T: Transport>(
     let mut out = follow_camera(scene, start, samples, rng, stats, split, &mut forks);
     while let Some(sub) = forks.pop() {
         let part = follow_camera(scene, sub, samples, rng, stats, split, &mut forks);
-        for (o, p) in out.iter_mut().zip(part) {
-            for (a, b) in o.iter_mut().zip(p) {
-                *a += b;
-            }
-        }
+        add_to(&mut out, part);
     }
     out
 }
@@ -352,6 +349,8 @@ fn follow_camera<T: Transport>(
         channels,
     } = walk;
     let mut l: StokesCh = [[0.0; 4]; CHANNELS];
+    // What the ways out split off this walk carry (`render.split_exits`).
+    let mut out: StokesRgb = Default::default();
     for depth in first..scene.max_depth {
         let end = match hit.take() {
             Some((g, t, n)) => Hit::Gem(g, t, n),
@@ -384,7 +383,8 @@ fn follow_camera<T: Transport>(
                     stats.stone_entries += 1;
                 }
                 forks.depth = depth;
-                let Some(dir) = stone_event(
+                let mut exit = None;
+                let dir = stone_event(
                     scene,
                     &channels,
                     &mut path,
@@ -394,9 +394,13 @@ fn follow_camera<T: Transport>(
                     samples,
                     rng,
                     Some(&mut *forks),
-                ) else {
-                    break;
-                };
+                    Some(&mut exit),
+                );
+                if let Some(way_out) = exit {
+                    let part = follow_camera(scene, way_out, samples, rng, stats, split, forks);
+                    add_to(&mut out, part);
+                }
+                let Some(dir) = dir else { break };
                 ray = Ray::new(ray.at(t), dir);
             }
             // The floor: next-event estimation towards every softbox, then a diffuse bounce.
@@ -419,7 +423,17 @@ fn follow_camera<T: Transport>(
             break;
         }
     }
-    channels.into_rgb(l)
+    add_to(&mut out, channels.into_rgb(l));
+    out
+}
+
+/// `part` added into `sum`.
+fn add_to(sum: &mut StokesRgb, part: StokesRgb) {
+    for (o, p) in sum.iter_mut().zip(part) {
+        for (a, b) in o.iter_mut().zip(p) {
+            *a += b;
+        }
+    }
 }
 
 /// Where a path's segment along `ray` ends, counted in `stats`: inside a stone at its own
@@ -473,6 +487,10 @@ struct PathState {
     /// How the next stone event, if from outside, takes its branches: a camera path's first
     /// event, when that is a facet, can follow its reflection beside its refraction.
     first_facet: FirstFacet,
+    /// The path may follow a way out of a stone beside its internal reflection (where the
+    /// stone's [`Scene::split_exits`] says so): a camera path, not the way out itself, so each
+    /// split makes one sub-path that never splits again.
+    split_exits: bool,
 }
 
 impl PathState {
@@ -490,6 +508,7 @@ impl PathState {
             inside: self.inside,
             skip_stone: self.skip_stone,
             seen_floor: self.seen_floor,
+            split_exits: self.split_exits,
             first_facet: match facet {
                 FirstFacet::Choose => FirstFacet::Choose,
                 FirstFacet::Split | FirstFacet::Refract => FirstFacet::Refract,

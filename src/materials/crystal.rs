@@ -189,6 +189,28 @@ impl Material {
         self.inside_branch(&rev, FROM_INSIDE[b], p)
     }
 
+    /// [`Self::crystal_from_inside`] with its way out split off: the transmitted branch with
+    /// weight 1, and a reflected one (o or e) chosen by `u` among the reflected branches
+    /// alone, weighted by 1/its probability among them, so the two together estimate the sum
+    /// over every branch without bias.
+    pub(super) fn crystal_split_inside(
+        &self,
+        mode: CrystalMode,
+        k: DVec3,
+        n_out: DVec3,
+        u: f64,
+    ) -> [Option<Interaction>; 2] {
+        let Some((rev, probs)) = self.reversed_inside(mode, k, n_out) else {
+            return [None, None];
+        };
+        let transmitted = (probs[2] > 0.0)
+            .then(|| self.inside_branch(&rev, FromInside::Transmitted, 1.0))
+            .flatten();
+        let reflected =
+            pick(&probs[..2], u).and_then(|(b, q)| self.inside_branch(&rev, FROM_INSIDE[b], q));
+        [reflected, transmitted]
+    }
+
     /// The chosen branch of an event from inside, read off the time-reversed solution by
     /// reciprocity, as in [`Self::outside_branch`].
     pub(super) fn inside_branch(

@@ -411,6 +411,62 @@ impl Material {
         }
     }
 
+    /// [`Self::from_inside`] with its way out split off: the reflected branch (chosen by `u`
+    /// among o and e in a crystal that splits them) and the refracted one into air where there
+    /// is one, each weighted so that the two estimate the sum over every branch.
+    pub fn from_inside_split(
+        &self,
+        models: &Models,
+        inside: Inside,
+        d: DVec3,
+        n_out: DVec3,
+        u: f64,
+    ) -> [Option<Interaction>; 2] {
+        if let Inside::Mode { mode, k } = inside {
+            return self.crystal_split_inside(mode, k, n_out, u);
+        }
+        self.iso_split_inside(models, d, n_out)
+    }
+
+    /// Both branches of an isotropic event from inside, each with weight 1: the reflected, and
+    /// the refracted where Snell's law has a solution.
+    fn iso_split_inside(
+        &self,
+        models: &Models,
+        d: DVec3,
+        n_out: DVec3,
+    ) -> [Option<Interaction>; 2] {
+        let eta = 1.0 / self.isotropic_index(models.crystal);
+        let wo = -d;
+        let n_in = -n_out;
+        let cos_o = wo.dot(n_in).clamp(0.0, 1.0);
+        let r = fresnel::reflectance_unpolarized(cos_o, eta);
+        let out_frame = frame(models, wo, n_in);
+        let refracted = fresnel::refract(wo, n_in, eta).map(|t| {
+            let cos_air = t.dot(n_out).clamp(0.0, 1.0);
+            Interaction {
+                dir: t,
+                inside: None,
+                mueller: mueller_for_transport(models, 1.0 - r, || {
+                    fresnel::mueller_transmission(cos_air, 1.0 / eta)
+                }),
+                in_frame: frame(models, -t, n_in),
+                out_frame,
+                weight: 1.0,
+            }
+        });
+        let dir = fresnel::reflect(wo, n_in);
+        let reflected = Interaction {
+            dir,
+            inside: Some(Inside::Iso),
+            mueller: mueller_for_transport(models, r, || fresnel::mueller_reflection(cos_o, eta)),
+            in_frame: frame(models, -dir, n_in),
+            out_frame,
+            weight: 1.0,
+        };
+        [Some(reflected), refracted]
+    }
+
     /// Absorption along `dist` mm of a segment the camera ray travels along `d` inside the
     /// stone, ending on the facet of normal `normal`. Returns per-channel scalar
     /// transmittances, or — for a wave refracted isotropically in a dichroic or coherent

@@ -109,6 +109,11 @@ pub struct RenderDesc {
     /// Where a camera ray first meets a facet, its reflection is followed beside its
     /// refraction (`integrator::stone_event`), instead of one of them chosen by Fresnel.
     pub split_reflection: bool,
+    /// Inside a stone, where light can leave through a facet, the way out is followed beside
+    /// the internal reflection instead of one of them chosen by Fresnel
+    /// (`integrator::stone_event`); `auto`: in stones of mean index 2 or more, where it pays
+    /// (docs/physics.md §15).
+    pub split_exits: Switch,
 }
 
 /// How the caustics a camera sees on the floor are sampled.
@@ -258,6 +263,7 @@ impl Default for RenderDesc {
             caustics: Caustics::Light,
             wavelength_paths: 4,
             split_reflection: true,
+            split_exits: Switch::Auto,
         }
     }
 }

@@ -307,6 +307,9 @@ pub struct Scene {
     pub wavelength_paths: u32,
     /// The camera's first facet follows its reflection too (`render.split_reflection`).
     pub split_reflection: bool,
+    /// Per stone: a camera path inside it follows its ways out beside its internal
+    /// reflections (`render.split_exits`, [`splits_exits`]).
+    pub split_exits: Vec<bool>,
     /// Per softbox: its caustics are traced from it ([`description::Caustics::Light`]), and
     /// camera paths that see the floor leave to it what reaches it through a stone.
     pub traced_lights: Vec<bool>,
@@ -345,6 +348,13 @@ impl Scene {
         if traced_lights.contains(&true) {
             model_reasons.push("caustics: also traced from the softboxes".into());
         }
+        let split_exits: Vec<bool> = gems
+            .iter()
+            .map(|g| splits_exits(r.split_exits, &g.material))
+            .collect();
+        if r.split_exits == Switch::Auto && split_exits.contains(&true) {
+            model_reasons.push("ways out split: a stone of index 2 or more".into());
+        }
         Ok(Self {
             models,
             model_reasons,
@@ -362,8 +372,25 @@ impl Scene {
             seed: r.seed,
             wavelength_paths: r.wavelength_paths,
             split_reflection: r.split_reflection,
+            split_exits,
             traced_lights,
         })
+    }
+}
+
+/// Mean index (2n_o + n_e)/3 from which `render.split_exits = "auto"` follows a stone's ways
+/// out beside its internal reflections: on the diamond (2.42) at 400×400 the raw image's
+/// seed-to-seed ΔE² fell ÷3.2 for 1.6× the time per sample; on the sapphire (1.77), the
+/// calcite rhomb (1.60) and the tourmaline (1.63) by 6–13 % for up to 1.45× the time
+/// (docs/performance.md, "The ways out of a stone split").
+pub const EXIT_SPLIT_INDEX: f64 = 2.0;
+
+/// Whether a stone of `material` has its ways out split under `switch` ([`EXIT_SPLIT_INDEX`]).
+pub fn splits_exits(switch: Switch, material: &Material) -> bool {
+    match switch {
+        Switch::On => true,
+        Switch::Off => false,
+        Switch::Auto => (2.0 * material.n_o + material.n_e) / 3.0 >= EXIT_SPLIT_INDEX,
     }
 }
 
