@@ -83,45 +83,46 @@ fn agree(name: &str, desc: &SceneDesc, one: Splits, split: Splits) -> f64 {
     ratio
 }
 
-#[test]
-fn a_split_first_reflection_keeps_the_mean_of_a_birefringent_stone() {
-    let desc = parse(
+/// The default tourmaline (birefringent, pleochroic, polarized), close up.
+fn tourmaline() -> SceneDesc {
+    parse(
         DEFAULT_SCENE_TOML,
         "tourmaline",
         &["camera.fov_deg=10.0".into()],
     )
-    .expect("tourmaline");
-    let ratio = agree(
-        "tourmaline",
-        &desc,
-        (false, Switch::Off),
-        (true, Switch::Off),
-    );
+    .expect("tourmaline")
+}
+
+/// A dispersive diamond in the studio, close up.
+fn diamond() -> SceneDesc {
+    common::diamond_in_studio(&["camera.fov_deg=10.0".into()])
+}
+
+/// The one-branch rule everywhere; the first facet split; both splits.
+const NONE: Splits = (false, Switch::Off);
+const FIRST: Splits = (true, Switch::Off);
+const BOTH: Splits = (true, Switch::On);
+
+#[test]
+fn a_split_first_reflection_keeps_the_mean_of_a_birefringent_stone() {
+    let ratio = agree("tourmaline", &tourmaline(), NONE, FIRST);
     assert!(ratio > 1.08, "noise ÷{ratio:.2}");
 }
 
 #[test]
 fn a_split_first_reflection_keeps_the_mean_of_a_dispersive_stone() {
-    let desc = common::diamond_in_studio(&["camera.fov_deg=10.0".into()]);
-    let ratio = agree("diamond", &desc, (false, Switch::Off), (true, Switch::Off));
+    let ratio = agree("diamond", &diamond(), NONE, FIRST);
     assert!(ratio > 1.12, "noise ÷{ratio:.2}");
 }
 
 #[test]
 fn split_ways_out_keep_the_mean_of_a_birefringent_stone() {
-    let desc = parse(
-        DEFAULT_SCENE_TOML,
-        "tourmaline",
-        &["camera.fov_deg=10.0".into()],
-    )
-    .expect("tourmaline");
-    let ratio = agree("tourmaline", &desc, (true, Switch::Off), (true, Switch::On));
+    let ratio = agree("tourmaline", &tourmaline(), FIRST, BOTH);
     assert!(ratio > 1.0, "noise ÷{ratio:.2}");
 }
 
 #[test]
 fn split_ways_out_keep_the_mean_of_a_dispersive_stone() {
-    let desc = common::diamond_in_studio(&["camera.fov_deg=10.0".into()]);
-    let ratio = agree("diamond", &desc, (true, Switch::Off), (true, Switch::On));
+    let ratio = agree("diamond", &diamond(), FIRST, BOTH);
     assert!(ratio > 1.3, "noise ÷{ratio:.2}");
 }

@@ -90,28 +90,20 @@ fn branch_at<T: Transport>(
         Some((_, state)) if path.split_exits && scene.split_exits[g] && exit.is_some() => {
             let [reflected, refracted] = stone.from_inside_split(models, state, ray.dir, n, u);
             if let (Some(out), Some(exit)) = (refracted, exit) {
-                let (mut beta, mut path) = (beta.clone(), path.clone());
-                path.split_exits = false;
-                let dir = take_branch(
+                let depth = forks.as_ref().map_or(0, |f| f.depth) + 1;
+                let mut way_out = split_off(
                     scene,
                     spectral,
                     channels,
-                    &mut path,
-                    &mut beta,
+                    path,
+                    beta,
                     &out,
                     ray,
                     (g, t, n),
-                    FirstFacet::Choose,
-                    None,
+                    depth,
                 );
-                *exit = Some(Walk {
-                    depth: forks.as_ref().map_or(0, |f| f.depth) + 1,
-                    ray: Ray::new(ray.at(t), dir),
-                    hit: None,
-                    beta,
-                    path,
-                    channels: *channels,
-                });
+                way_out.path.split_exits = false;
+                *exit = Some(way_out);
             }
             reflected
         }
@@ -130,28 +122,18 @@ fn branch_at<T: Transport>(
                         one_wave,
                     );
                     if let Some(r) = reflected.filter(|_| facet == FirstFacet::Split) {
-                        let (mut beta, mut path) = (beta.clone(), path.clone());
-                        let hit = (g, t, n);
-                        let dir = take_branch(
+                        let depth = f.depth + 1;
+                        f.push(split_off(
                             scene,
                             spectral,
                             channels,
-                            &mut path,
-                            &mut beta,
+                            path,
+                            beta,
                             &r,
                             ray,
-                            hit,
-                            FirstFacet::Choose,
-                            None,
-                        );
-                        f.push(Walk {
-                            depth: f.depth + 1,
-                            ray: Ray::new(ray.at(t), dir),
-                            hit: None,
-                            beta,
-                            path,
-                            channels: *channels,
-                        });
+                            (g, t, n),
+                            depth,
+                        ));
                     }
                     refracted
                 }
@@ -164,6 +146,44 @@ fn branch_at<T: Transport>(
     Some(take_branch(
         scene, spectral, channels, path, beta, &it, ray, at, facet, forks,
     ))
+}
+
+/// Branch `it` of the event at facet (`g`, `t`, `n`) along `ray`, split off a path of state
+/// `path` and throughput `beta` as a walk of its own from segment `depth`: the camera's first
+/// reflection (§14) or a way out of the stone (§15).
+#[allow(clippy::too_many_arguments)]
+fn split_off<T: Transport>(
+    scene: &Scene,
+    spectral: Option<&SpectralMaterial>,
+    channels: &Channels,
+    path: &PathState,
+    beta: &T,
+    it: &crate::materials::Interaction,
+    ray: &Ray,
+    (g, t, n): (usize, f64, DVec3),
+    depth: u32,
+) -> Walk<T> {
+    let (mut beta, mut path) = (beta.clone(), path.clone());
+    let dir = take_branch(
+        scene,
+        spectral,
+        channels,
+        &mut path,
+        &mut beta,
+        it,
+        ray,
+        (g, t, n),
+        FirstFacet::Choose,
+        None,
+    );
+    Walk {
+        depth,
+        ray: Ray::new(ray.at(t), dir),
+        hit: None,
+        beta,
+        path,
+        channels: *channels,
+    }
 }
 
 /// The path takes branch `it` of its event at stone `g` (`spectral`: the stone at its

@@ -375,40 +375,8 @@ impl Material {
         if let Inside::Mode { mode, k } = inside {
             return self.crystal_from_inside(mode, k, n_out, u);
         }
-        let eta = 1.0 / self.isotropic_index(models.crystal);
-        let wo = -d;
-        let n_in = -n_out;
-        let cos_o = wo.dot(n_in).clamp(0.0, 1.0);
-        let r = fresnel::reflectance_unpolarized(cos_o, eta);
-        let out_frame = frame(models, wo, n_in);
-        match fresnel::refract(wo, n_in, eta) {
-            Some(t) if u >= r => {
-                let cos_air = t.dot(n_out).clamp(0.0, 1.0);
-                Some(Interaction {
-                    dir: t,
-                    inside: None,
-                    mueller: mueller_for_transport(models, 1.0 - r, || {
-                        fresnel::mueller_transmission(cos_air, 1.0 / eta)
-                    }),
-                    in_frame: frame(models, -t, n_in),
-                    out_frame,
-                    weight: 1.0 / (1.0 - r),
-                })
-            }
-            _ => {
-                let dir = fresnel::reflect(wo, n_in);
-                Some(Interaction {
-                    dir,
-                    inside: Some(Inside::Iso),
-                    mueller: mueller_for_transport(models, r, || {
-                        fresnel::mueller_reflection(cos_o, eta)
-                    }),
-                    in_frame: frame(models, -dir, n_in),
-                    out_frame,
-                    weight: 1.0 / r.max(f64::MIN_POSITIVE),
-                })
-            }
-        }
+        let [reflected, refracted] = self.iso_exit(models, d, n_out, Some(u));
+        refracted.or(reflected)
     }
 
     /// [`Self::from_inside`] with its way out split off: the reflected branch (chosen by `u`
@@ -425,16 +393,20 @@ impl Material {
         if let Inside::Mode { mode, k } = inside {
             return self.crystal_split_inside(mode, k, n_out, u);
         }
-        self.iso_split_inside(models, d, n_out)
+        self.iso_exit(models, d, n_out, None)
     }
 
-    /// Both branches of an isotropic event from inside, each with weight 1: the reflected, and
-    /// the refracted where Snell's law has a solution.
-    fn iso_split_inside(
+    /// The branches of an isotropic event from inside, as [`Self::iso_entry`] gives those
+    /// from outside: with `u`, the one it chooses (refracted into air where u ≥ R and Snell's
+    /// law has a solution), weighted by 1/its probability; without, both (the reflected, and
+    /// the refracted where there is one), each with weight 1. Only the branches returned are
+    /// built.
+    fn iso_exit(
         &self,
         models: &Models,
         d: DVec3,
         n_out: DVec3,
+        u: Option<f64>,
     ) -> [Option<Interaction>; 2] {
         let eta = 1.0 / self.isotropic_index(models.crystal);
         let wo = -d;
@@ -442,7 +414,10 @@ impl Material {
         let cos_o = wo.dot(n_in).clamp(0.0, 1.0);
         let r = fresnel::reflectance_unpolarized(cos_o, eta);
         let out_frame = frame(models, wo, n_in);
-        let refracted = fresnel::refract(wo, n_in, eta).map(|t| {
+        let t = fresnel::refract(wo, n_in, eta);
+        let refract = t.is_some() && u.is_none_or(|u| u >= r);
+        let reflect = u.is_none() || !refract;
+        let refracted = t.filter(|_| refract).map(|t| {
             let cos_air = t.dot(n_out).clamp(0.0, 1.0);
             Interaction {
                 dir: t,
@@ -452,19 +427,27 @@ impl Material {
                 }),
                 in_frame: frame(models, -t, n_in),
                 out_frame,
-                weight: 1.0,
+                weight: if u.is_some() { 1.0 / (1.0 - r) } else { 1.0 },
             }
         });
-        let dir = fresnel::reflect(wo, n_in);
-        let reflected = Interaction {
-            dir,
-            inside: Some(Inside::Iso),
-            mueller: mueller_for_transport(models, r, || fresnel::mueller_reflection(cos_o, eta)),
-            in_frame: frame(models, -dir, n_in),
-            out_frame,
-            weight: 1.0,
-        };
-        [Some(reflected), refracted]
+        let reflected = reflect.then(|| {
+            let dir = fresnel::reflect(wo, n_in);
+            Interaction {
+                dir,
+                inside: Some(Inside::Iso),
+                mueller: mueller_for_transport(models, r, || {
+                    fresnel::mueller_reflection(cos_o, eta)
+                }),
+                in_frame: frame(models, -dir, n_in),
+                out_frame,
+                weight: if u.is_some() {
+                    1.0 / r.max(f64::MIN_POSITIVE)
+                } else {
+                    1.0
+                },
+            }
+        });
+        [reflected, refracted]
     }
 
     /// Absorption along `dist` mm of a segment the camera ray travels along `d` inside the
