@@ -6,7 +6,13 @@
 mod common;
 
 fn furnace(material: &str, polarization: &str, cut: &str) -> (f64, f64) {
-    let toml = common::furnace_toml(&format!("style = \"{cut}\""), material, polarization);
+    furnace_with(material, polarization, cut, "")
+}
+
+/// [`furnace`] with `render` settings added to the scene's.
+fn furnace_with(material: &str, polarization: &str, cut: &str, render: &str) -> (f64, f64) {
+    let toml = common::furnace_toml(&format!("style = \"{cut}\""), material, polarization)
+        .replace("[render]\n", &format!("[render]\n{render}"));
     let (_, stokes) = common::render(&toml, 16);
     let (_, mean, sigma) = common::pixel_means(&stokes);
     (mean, sigma)
@@ -23,6 +29,27 @@ fn clear_stones_vanish_in_a_uniform_environment() {
     ] {
         for polarization in ["off", "on"] {
             let (mean, sigma) = furnace(material, polarization, cut);
+            assert!(
+                (mean - 1.0).abs() < 4.0 * sigma + 2e-4,
+                "{material} ({cut}), polarization {polarization}: {mean} ± {sigma}"
+            );
+            assert!(sigma < 0.01, "{material}: too noisy to test ({sigma})");
+        }
+    }
+}
+
+/// The ways out of a stone split in every stone (`render.split_exits = "on"`; by default only
+/// stones of index 2 or more, which the test above covers): the way out, with weight 1, and
+/// the reflection, isotropic or o/e chosen among the reflected branches alone, still return
+/// exactly what the dome sends.
+#[test]
+fn clear_stones_with_their_ways_out_split_vanish_in_a_uniform_environment() {
+    for (material, cut) in [
+        ("n = 1.5", "emerald"),
+        ("n_o = 1.658\nn_e = 1.486\naxis_polar_deg = 40.0", "emerald"),
+    ] {
+        for polarization in ["off", "on"] {
+            let (mean, sigma) = furnace_with(material, polarization, cut, "split_exits = \"on\"\n");
             assert!(
                 (mean - 1.0).abs() < 4.0 * sigma + 2e-4,
                 "{material} ({cut}), polarization {polarization}: {mean} ± {sigma}"
