@@ -378,10 +378,10 @@ impl Scene {
     }
 }
 
-/// Mean index (2n_o + n_e)/3 from which `render.split_exits = "auto"` follows a stone's ways
+/// Mean index (n_o + n_e)/2 from which `render.split_exits = "auto"` follows a stone's ways
 /// out beside its internal reflections: on the diamond (2.42) at 400×400 the raw image's
-/// seed-to-seed ΔE² fell ÷3.2 for 1.6× the time per sample; on the sapphire (1.77), the
-/// calcite rhomb (1.60) and the tourmaline (1.63) by 6–13 % for up to 1.45× the time
+/// seed-to-seed ΔE² fell ÷3.2 for 1.6× the time per sample; on the sapphire (1.76), the
+/// calcite rhomb (1.57) and the tourmaline (1.63) by 6–13 % for up to 1.45× the time
 /// (docs/performance.md, "The ways out of a stone split").
 pub const EXIT_SPLIT_INDEX: f64 = 2.0;
 
@@ -390,7 +390,7 @@ pub fn splits_exits(switch: Switch, material: &Material) -> bool {
     match switch {
         Switch::On => true,
         Switch::Off => false,
-        Switch::Auto => (2.0 * material.n_o + material.n_e) / 3.0 >= EXIT_SPLIT_INDEX,
+        Switch::Auto => material.isotropic_index(CrystalModel::IsotropicMean) >= EXIT_SPLIT_INDEX,
     }
 }
 
