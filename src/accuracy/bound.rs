@@ -41,6 +41,8 @@ pub struct OutsideCase {
 pub struct InsideCase {
     pub gem: usize,
     pub ray: Ray,
+    /// The facet the ray starts on (its last event's), as the renderer names it to `exit`.
+    pub from: Option<usize>,
     pub state: Inside,
     pub n_out: DVec3,
 }
@@ -93,19 +95,22 @@ impl KernelCases {
             };
             let Some(mut state) = it.inside else { continue };
             ray = Ray::new(ray.at(h.t), it.dir);
+            let mut from = h.facet;
             // A few internal bounces per camera ray, as paths make them.
             for _ in 0..4 {
-                let Some(exit) = gem.solid.exit(&ray) else {
+                let Some(exit) = gem.solid.exit(&ray, from) else {
                     break;
                 };
                 if inside.len() < n {
                     inside.push(InsideCase {
                         gem: g,
                         ray,
+                        from,
                         state,
                         n_out: exit.normal,
                     });
                 }
+                from = exit.facet;
                 let Some(it) = gem.material.from_inside(
                     &scene.models,
                     state,
@@ -135,7 +140,7 @@ impl KernelCases {
             .map(|c| {
                 scene.gems[c.gem]
                     .solid
-                    .exit(black_box(&c.ray))
+                    .exit(black_box(&c.ray), c.from)
                     .map_or(0.0, |h| h.t)
             })
             .sum()

@@ -32,11 +32,13 @@ const MOVED_MESHES: usize = 2;
 /// shape keeps it the same) and the transform's exact bits.
 static MOVED: std::sync::Mutex<Vec<MovedMesh>> = std::sync::Mutex::new(Vec::new());
 
-/// Where a ray meets the surface, and the outward (shading) normal there.
+/// Where a ray meets the surface, the outward (shading) normal there, and for a convex solid
+/// the facet (which a ray from there may name to [`Shape::exit`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShapeHit {
     pub t: f64,
     pub normal: DVec3,
+    pub facet: Option<usize>,
 }
 
 impl Shape {
@@ -46,24 +48,30 @@ impl Shape {
             Shape::Convex(s) => s.enter(ray, t_max).map(|h| ShapeHit {
                 t: h.t,
                 normal: s.normal(h.facet),
+                facet: Some(h.facet),
             }),
             Shape::Mesh(m) => m.enter(ray, t_max).map(|h| ShapeHit {
                 t: h.t,
                 normal: m.shading_normal(h.tri, h.b1, h.b2),
+                facet: None,
             }),
         }
     }
 
-    /// Where a ray from inside (or starting on the surface, heading in) leaves.
-    pub fn exit(&self, ray: &Ray) -> Option<ShapeHit> {
+    /// Where a ray from inside (or starting on the surface, heading in) leaves; `from`, the
+    /// facet of a convex solid the ray starts on where known, narrows the search (the answer
+    /// is the same, [`ConvexSolid::exit_from`]).
+    pub fn exit(&self, ray: &Ray, from: Option<usize>) -> Option<ShapeHit> {
         match self {
-            Shape::Convex(s) => s.exit(ray).map(|h| ShapeHit {
+            Shape::Convex(s) => s.exit_from(ray, from).map(|h| ShapeHit {
                 t: h.t,
                 normal: s.normal(h.facet),
+                facet: Some(h.facet),
             }),
             Shape::Mesh(m) => m.exit(ray).map(|h| ShapeHit {
                 t: h.t,
                 normal: m.shading_normal(h.tri, h.b1, h.b2),
+                facet: None,
             }),
         }
     }

@@ -256,6 +256,7 @@ fn follow<T: Transport>(
         secondaries: scene.models.spectral,
         count_emission: false,
         inside: None,
+        facet: None,
         skip_stone: None,
         seen_floor: false,
         first_facet: FirstFacet::Choose,
@@ -264,7 +265,7 @@ fn follow<T: Transport>(
     for depth in 0..scene.max_depth.saturating_sub(1) {
         match segment_end(scene, &path, &ray, false, stats)? {
             Hit::Escaped | Hit::Light(_) => return None,
-            Hit::Gem(g, t, n) => {
+            Hit::Gem(g, h) => {
                 if path.inside.is_none() {
                     stats.stone_entries += 1;
                 }
@@ -274,13 +275,13 @@ fn follow<T: Transport>(
                     &mut path,
                     &mut beta,
                     &ray,
-                    (g, t, n),
+                    (g, h),
                     samples,
                     rng,
                     None,
                     None,
                 )?;
-                ray = Ray::new(ray.at(t), dir);
+                ray = Ray::new(ray.at(h.t), dir);
             }
             Hit::Floor(t) if path.events > 0 => {
                 return join_camera(scene, &beta, &channels, light, weight, ray.at(t), stats);

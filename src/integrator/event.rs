@@ -8,7 +8,7 @@ use glam::DVec3;
 
 use super::forks::{Forks, Walk};
 use super::{CHANNELS, Channels, PathSamples, PathState, Transport, event_sample};
-use crate::geometry::Ray;
+use crate::geometry::{Ray, ShapeHit};
 use crate::materials::{ChannelMatrices, Coherence, Inside, SpectralMaterial};
 use crate::sampling::Rng;
 use crate::scene::Scene;
@@ -40,7 +40,7 @@ pub(super) fn stone_event<T: Transport>(
     path: &mut PathState,
     beta: &mut T,
     ray: &Ray,
-    (g, t, n): (usize, f64, DVec3),
+    (g, hit): (usize, ShapeHit),
     samples: &PathSamples,
     rng: &mut Rng,
     forks: Option<&mut Forks<T>>,
@@ -49,7 +49,7 @@ pub(super) fn stone_event<T: Transport>(
     // The stone at the path's wavelengths is kept aside while the path's state changes.
     let mut cache = path.spectral_stone.take();
     let spectral = stone_at_wavelengths(&mut cache, channels, scene, g);
-    let at = (g, t, n);
+    let at = (g, hit);
     let dir = branch_at(
         scene, spectral, channels, path, beta, ray, at, samples, rng, forks, exit,
     );
@@ -66,12 +66,13 @@ fn branch_at<T: Transport>(
     path: &mut PathState,
     beta: &mut T,
     ray: &Ray,
-    (g, t, n): (usize, f64, DVec3),
+    (g, hit): (usize, ShapeHit),
     samples: &PathSamples,
     rng: &mut Rng,
     mut forks: Option<&mut Forks<T>>,
     exit: Option<&mut Option<Walk<T>>>,
 ) -> Option<DVec3> {
+    let ShapeHit { t, normal: n, .. } = hit;
     let models = &scene.models;
     let stone = spectral.map_or(&scene.gems[g].material, |s| &s.hero);
     if let Some((_, state)) = path.inside {
@@ -99,7 +100,7 @@ fn branch_at<T: Transport>(
                     beta,
                     &out,
                     ray,
-                    (g, t, n),
+                    (g, hit),
                     depth,
                 );
                 way_out.path.split_exits = false;
@@ -109,7 +110,7 @@ fn branch_at<T: Transport>(
         }
         Some((_, state)) => stone.from_inside(models, state, ray.dir, n, u),
         None => {
-            let one_wave = enters_as_one_wave(scene, g, stone, ray.dir, ray.at(t), n);
+            let one_wave = enters_as_one_wave(scene, (g, hit), stone, ray.dir, ray.at(t));
             match forks {
                 Some(ref mut f) if facet != FirstFacet::Choose => {
                     let importance = beta.importance();
@@ -131,7 +132,7 @@ fn branch_at<T: Transport>(
                             beta,
                             &r,
                             ray,
-                            (g, t, n),
+                            (g, hit),
                             depth,
                         ));
                     }
@@ -142,7 +143,7 @@ fn branch_at<T: Transport>(
             }
         }
     }?;
-    let at = (g, t, n);
+    let at = (g, hit);
     Some(take_branch(
         scene, spectral, channels, path, beta, &it, ray, at, facet, forks,
     ))
@@ -160,9 +161,10 @@ fn split_off<T: Transport>(
     beta: &T,
     it: &crate::materials::Interaction,
     ray: &Ray,
-    (g, t, n): (usize, f64, DVec3),
+    (g, hit): (usize, ShapeHit),
     depth: u32,
 ) -> Walk<T> {
+    let t = hit.t;
     let (mut beta, mut path) = (beta.clone(), path.clone());
     let dir = take_branch(
         scene,
@@ -172,7 +174,7 @@ fn split_off<T: Transport>(
         &mut beta,
         it,
         ray,
-        (g, t, n),
+        (g, hit),
         FirstFacet::Choose,
         None,
     );
@@ -201,10 +203,11 @@ fn take_branch<T: Transport>(
     beta: &mut T,
     it: &crate::materials::Interaction,
     ray: &Ray,
-    (g, t, n): (usize, f64, DVec3),
+    (g, hit): (usize, ShapeHit),
     facet: FirstFacet,
     forks: Option<&mut Forks<T>>,
 ) -> DVec3 {
+    let n = hit.normal;
     let models = &scene.models;
     // A mirror reflection has the same direction at every wavelength.
     let mirror = match path.inside {
@@ -223,7 +226,7 @@ fn take_branch<T: Transport>(
         ChannelMatrices::EndSecondaries => {
             path.secondaries = false;
             let weight = match forks {
-                Some(f) => f.part(beta, &path.before_parting(facet), channels, ray, g, t, n),
+                Some(f) => f.part(beta, &path.before_parting(facet), channels, ray, (g, hit)),
                 None => CHANNELS as f64,
             };
             beta.keep_channel(0, weight);
@@ -236,6 +239,7 @@ fn take_branch<T: Transport>(
         path.skip_stone = scene.gems[g].solid.is_convex().then_some(g);
     }
     path.inside = it.inside.map(|state| (g, state));
+    path.facet = hit.facet;
     path.count_emission = true;
     it.dir
 }
@@ -246,12 +250,12 @@ fn take_branch<T: Transport>(
 /// retardation and the pixel footprint.
 fn enters_as_one_wave(
     scene: &Scene,
-    g: usize,
+    (g, hit): (usize, ShapeHit),
     stone: &crate::materials::Material,
     d: DVec3,
     p: DVec3,
-    n: DVec3,
 ) -> bool {
+    let (n, facet) = (hit.normal, hit.facet);
     let Coherence::PerSegment {
         footprint_mm,
         min_cos_axis,
@@ -268,7 +272,7 @@ fn enters_as_one_wave(
     if d_o.dot(stone.axis).abs() <= min_cos_axis {
         return false;
     }
-    match scene.gems[g].solid.exit(&Ray::new(p, d_o)) {
+    match scene.gems[g].solid.exit(&Ray::new(p, d_o), facet) {
         Some(h) => stone.segment_is_coherent(d, d_o, n, h.t, h.normal, footprint_mm),
         None => false,
     }

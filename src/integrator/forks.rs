@@ -4,17 +4,15 @@
 //! the camera's first facet, followed beside its refraction (§14). (A way out of a stone
 //! split off inside it, §15, is followed at once, not kept here.)
 
-use glam::DVec3;
-
 use super::{CHANNELS, Channels, PathState, Transport};
-use crate::geometry::Ray;
+use crate::geometry::{Ray, ShapeHit};
 
 /// A camera path from segment `depth` on, or one of its wavelength sub-paths from the event
 /// where it parted ([`Forks`]), whose facet `hit` it meets again at its own wavelength.
 pub(super) struct Walk<T> {
     pub depth: u32,
     pub ray: Ray,
-    pub hit: Option<(usize, f64, DVec3)>,
+    pub hit: Option<(usize, ShapeHit)>,
     pub beta: T,
     pub path: PathState,
     pub channels: Channels,
@@ -50,19 +48,16 @@ impl<T: Transport> Forks<T> {
         }
     }
 
-    /// Parts the path, about to refract at facet (`g`, `t`, `n`) along `ray` with throughput
+    /// Parts the path, about to refract at stone `g`'s facet `hit` along `ray` with throughput
     /// `beta` and state `path` (its secondaries ended, its event count from before this
     /// event): the sub-paths of the other kept wavelengths wait; returns the hero's weight.
-    #[allow(clippy::too_many_arguments)]
     pub fn part(
         &mut self,
         beta: &T,
         path: &PathState,
         channels: &Channels,
         ray: &Ray,
-        g: usize,
-        t: f64,
-        n: DVec3,
+        hit: (usize, ShapeHit),
     ) -> f64 {
         let weight = CHANNELS as f64 / self.paths as f64;
         for j in 1..self.paths {
@@ -72,7 +67,7 @@ impl<T: Transport> Forks<T> {
             self.push(Walk {
                 depth: self.depth,
                 ray: *ray,
-                hit: Some((g, t, n)),
+                hit: Some(hit),
                 beta,
                 path: path.clone(),
                 channels: Channels(channels.0.map(|s| s.rotated(c))),

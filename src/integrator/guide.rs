@@ -319,8 +319,8 @@ impl Waves {
 /// surface) and, where it meets a stone, the floor albedo seen in the first facet's
 /// reflection and through the stone ([`through_albedo`]; 1 where it meets no stone).
 fn chain(scene: &Scene, ray: &Ray) -> (u64, DVec3, DVec3) {
-    let (g, t, n) = match nearest(scene, ray, None) {
-        Hit::Gem(g, t, n) => (g, t, n),
+    let (g, first) = match nearest(scene, ray, None) {
+        Hit::Gem(g, h) => (g, h),
         Hit::Floor(_) => return (floor_signature(), DVec3::Z, DVec3::ONE),
         Hit::Light(i) => return (fold(2, i as u64), DVec3::ZERO, DVec3::ONE),
         Hit::Escaped => return (fold(3, 0), DVec3::ZERO, DVec3::ONE),
@@ -328,16 +328,18 @@ fn chain(scene: &Scene, ray: &Ray) -> (u64, DVec3, DVec3) {
     let gem = &scene.gems[g];
     let waves = Waves::of(scene, g);
     let index = waves.chain_index();
+    let (t, n) = (first.t, first.normal);
     let mut h = fold(fold(4, g as u64), facet_key(n));
     let Some(entered) = refract(ray.dir, n, 1.0 / index) else {
         return (h, n, DVec3::ONE);
     };
     let origin = ray.at(t);
-    let (mut at, mut dir) = (origin, entered);
+    let (mut at, mut dir, mut from) = (origin, entered, first.facet);
     for _ in 0..SIGNATURE_EVENTS {
-        let Some(exit) = gem.solid.exit(&Ray::new(at, dir)) else {
+        let Some(exit) = gem.solid.exit(&Ray::new(at, dir), from) else {
             break;
         };
+        from = exit.facet;
         h = fold(h, facet_key(exit.normal));
         at += dir * exit.t;
         match refract(dir, -exit.normal, index) {
@@ -474,7 +476,7 @@ impl Inside {
         if events == 0 || weight < leaves.min_weight() {
             return leaves.cut(weight);
         }
-        let Some(exit) = scene.gems[self.g].solid.exit(&Ray::new(at, wave.ray)) else {
+        let Some(exit) = scene.gems[self.g].solid.exit(&Ray::new(at, wave.ray), None) else {
             return leaves.cut(weight);
         };
         let weight = weight * leaves.transmittance(exit.t);

@@ -23,7 +23,7 @@ pub mod guide;
 pub mod prediction;
 pub mod transport;
 
-use crate::geometry::Ray;
+use crate::geometry::{Ray, ShapeHit};
 use crate::materials::{Inside, SpectralMaterial};
 use crate::optics::uniaxial::CrystalMode;
 use crate::sampling::Rng;
@@ -73,8 +73,8 @@ impl std::ops::Sub for PathStats {
 
 /// Where a segment of a path ends.
 enum Hit {
-    /// A stone's facet: stone index, distance, outward normal.
-    Gem(usize, f64, DVec3),
+    /// A stone's facet: stone index, and distance, outward normal and facet.
+    Gem(usize, ShapeHit),
     Floor(f64),
     Light(usize),
     /// Nothing: the dome.
@@ -99,7 +99,7 @@ fn nearest_on(scene: &Scene, ray: &Ray, skip_stone: Option<usize>, front: bool) 
         }
         if let Some(h) = gem.solid.enter(ray, t_best) {
             t_best = h.t;
-            best = Hit::Gem(i, h.t, h.normal);
+            best = Hit::Gem(i, h);
         }
     }
     if let Some(f) = &scene.floor
@@ -301,6 +301,7 @@ fn trace<T: Transport>(
         secondaries: models.spectral,
         count_emission: true,
         inside: None,
+        facet: None,
         skip_stone: None,
         seen_floor: false,
         first_facet: if scene.split_reflection {
@@ -353,7 +354,7 @@ fn follow_camera<T: Transport>(
     let mut out: StokesRgb = Default::default();
     for depth in first..scene.max_depth {
         let end = match hit.take() {
-            Some((g, t, n)) => Hit::Gem(g, t, n),
+            Some((g, h)) => Hit::Gem(g, h),
             None => match segment_end(scene, &path, &ray, true, stats) {
                 Some(end) => end,
                 None => break,
@@ -378,7 +379,7 @@ fn follow_camera<T: Transport>(
                 break;
             }
             // A facet: the stone chooses a branch (reflected or refracted; o or e).
-            Hit::Gem(g, t, n) => {
+            Hit::Gem(g, h) => {
                 if path.inside.is_none() {
                     stats.stone_entries += 1;
                 }
@@ -390,7 +391,7 @@ fn follow_camera<T: Transport>(
                     &mut path,
                     &mut beta,
                     &ray,
-                    (g, t, n),
+                    (g, h),
                     samples,
                     rng,
                     Some(&mut *forks),
@@ -401,7 +402,7 @@ fn follow_camera<T: Transport>(
                     add_to(&mut out, part);
                 }
                 let Some(dir) = dir else { break };
-                ray = Ray::new(ray.at(t), dir);
+                ray = Ray::new(ray.at(h.t), dir);
             }
             // The floor: next-event estimation towards every softbox, then a diffuse bounce.
             Hit::Floor(t) => {
@@ -460,8 +461,7 @@ fn segment_end(
     ) {
         stats.e_segments += 1;
     }
-    let h = scene.gems[g].solid.exit(ray)?;
-    Some(Hit::Gem(g, h.t, h.normal))
+    Some(Hit::Gem(g, scene.gems[g].solid.exit(ray, path.facet)?))
 }
 
 /// What a path remembers between its segments.
@@ -478,6 +478,9 @@ struct PathState {
     count_emission: bool,
     /// The stone the path is inside, and as which wave.
     inside: Option<(usize, Inside)>,
+    /// The facet the path's segment starts on, where its last stone event was: inside a
+    /// stone, its exit is sought among the facets reachable from there.
+    facet: Option<usize>,
     /// The convex stone just left, which the next segment cannot meet.
     skip_stone: Option<usize>,
     /// The last diffuse bounce was on the floor the camera sees directly: light that reaches
@@ -506,6 +509,7 @@ impl PathState {
             secondaries: false,
             count_emission: self.count_emission,
             inside: self.inside,
+            facet: self.facet,
             skip_stone: self.skip_stone,
             seen_floor: self.seen_floor,
             split_exits: self.split_exits,

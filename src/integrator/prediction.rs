@@ -117,9 +117,10 @@ impl<'a> Prediction<'a> {
     /// predicted stone; None elsewhere.
     pub fn radiance(&self, ray: &Ray) -> Option<[f32; 3]> {
         let scene = self.scene;
-        let Hit::Gem(g, t, n) = nearest(scene, ray, None) else {
+        let Hit::Gem(g, hit) = nearest(scene, ray, None) else {
             return None;
         };
+        let (t, n) = (hit.t, hit.normal);
         if !self.stones[g] {
             return None;
         }

@@ -7,7 +7,10 @@
 //! arbitrary planes; also Haines, "Fast ray–convex polyhedron intersection", Graphics Gems II,
 //! 1991), so a ray can never slip between two facets the way it can between two triangles.
 //! Planes are stored as separate x/y/z/d arrays, padded to a multiple of [`LANES`], and
-//! processed [`LANES`] at a time with branch-free selects so the loop vectorises.
+//! the entering loop processes [`LANES`] at a time with branch-free selects where the build
+//! allows AVX2. A ray from inside is tested only against the facets it can leave by, listed
+//! per direction cell and per facet it starts on ([`facing`]): about a fifth of a round
+//! brilliant's planes, with the full loop's answer.
 //!
 //! The facet outlines (for display, OBJ export, volume and area) come from clipping a large
 //! square in each plane against all other half-spaces (Sutherland–Hodgman), nearest planes
@@ -17,6 +20,8 @@
 //! predicates to survive the many coplanar dual points of a ring of facets; at the facet
 //! limit [`MAX_FACETS`] the clipping takes about a second, so the simpler exact-enough method
 //! stays.
+
+use std::sync::{Arc, OnceLock};
 
 use glam::{DQuat, DVec3};
 
@@ -102,6 +107,10 @@ pub struct ConvexSolid {
     polygons: Vec<Vec<DVec3>>,
     center: DVec3,
     radius: f64,
+    /// The planes a ray from inside can leave by ([`facing`]), built at the first exit
+    /// query: a solid is built several times before one is placed and traced (checking a
+    /// file, cutting, then placing the stone), and the lists take milliseconds.
+    facing: OnceLock<Arc<Facing>>,
 }
 
 /// Below this many planes a solid builds in a few milliseconds and is not remembered.
@@ -110,6 +119,11 @@ const MEMO_MIN_PLANES: usize = 256;
 const MEMO_SOLIDS: usize = 4;
 static MEMO: std::sync::Mutex<Vec<(Vec<FacetPlane>, ConvexSolid)>> =
     std::sync::Mutex::new(Vec::new());
+
+/// The exit lists of the last few solids traced, keyed by their planes' and outlines' bits.
+static FACINGS: std::sync::Mutex<Vec<(Vec<u64>, Arc<Facing>)>> = std::sync::Mutex::new(Vec::new());
+/// How many are kept (a round brilliant's take a few hundred kB).
+const FACINGS_KEPT: usize = 4;
 
 /// Relative size of the clipping square against the solid's scale; a vertex this far out means
 /// the half-spaces leave the solid open.
@@ -219,6 +233,7 @@ impl ConvexSolid {
             polygons: kept_polys,
             center,
             radius,
+            facing: OnceLock::new(),
         };
         if solid.volume() <= 1e-12 * scale.powi(3) {
             return Err(SolidError::Empty);
@@ -282,7 +297,23 @@ impl ConvexSolid {
     /// Only facets the ray moves towards can be the exit, so a ray that starts on the facet it
     /// just reflected from or refracted through never re-hits it: no epsilon offsets needed.
     pub fn exit(&self, ray: &Ray) -> Option<SurfaceHit> {
-        self.exit_planes(ray)
+        self.exit_from(ray, None)
+    }
+
+    /// [`Self::exit`] for a ray that starts on facet `from` (the one a path just met): only
+    /// the facets it can reach from there are tested ([`facing`]), the same answer as testing
+    /// all. An origin off that facet's plane (beyond rounding) is answered as by `exit`.
+    pub fn exit_from(&self, ray: &Ray, from: Option<usize>) -> Option<SurfaceHit> {
+        let Some(cell) = facing::cell_of(ray.dir) else {
+            return self.exit_all(ray);
+        };
+        let o = ray.origin;
+        let on = |&slot: &usize| {
+            let [x, y, z, d] = self.facing().row(slot);
+            (x * o.x + y * o.y + z * o.z - d).abs() <= facing::ON_FACET * self.radius
+        };
+        let from = from.and_then(|f| self.slot_of.get(f).copied()).filter(on);
+        self.exit_over(ray, self.facing().planes(cell, from))
     }
 
     /// The same solid scaled about the origin, rotated, then translated. Planes, outlines and
@@ -319,7 +350,49 @@ impl ConvexSolid {
         }
         out.center = point(self.center);
         out.radius = self.radius * scale;
+        out.facing = OnceLock::new();
         Ok(out)
+    }
+
+    /// The exit lists for the planes and outlines as they are, built on first use or taken
+    /// from [`FACINGS`]: every edit in the viewer rebuilds the scene's solids, most often
+    /// with the stone where it was (an index or absorption slider), and building the lists
+    /// would add milliseconds to the first pass after each.
+    fn facing(&self) -> &Facing {
+        self.facing.get_or_init(|| {
+            let slots = 0..self.n;
+            let planes: Vec<(DVec3, f64)> = slots
+                .clone()
+                .map(|s| (DVec3::new(self.nx[s], self.ny[s], self.nz[s]), self.d[s]))
+                .collect();
+            let outlines: Vec<&[DVec3]> = slots
+                .map(|s| self.polygons[self.facet_of[s]].as_slice())
+                .collect();
+            let key: Vec<u64> = planes
+                .iter()
+                .flat_map(|(n, d)| [n.x, n.y, n.z, *d])
+                .chain(
+                    outlines
+                        .iter()
+                        .flat_map(|o| o.iter().flat_map(|v| v.to_array())),
+                )
+                .chain([self.radius])
+                .map(f64::to_bits)
+                .collect();
+            let memo = || {
+                FACINGS
+                    .lock()
+                    .unwrap_or_else(std::sync::PoisonError::into_inner)
+            };
+            if let Some((_, f)) = memo().iter().find(|(k, _)| *k == key) {
+                return Arc::clone(f);
+            }
+            let facing = Arc::new(Facing::new(&planes, &outlines, self.radius));
+            let mut memo = memo();
+            memo.insert(0, (key, Arc::clone(&facing)));
+            memo.truncate(FACINGS_KEPT);
+            facing
+        })
     }
 
     /// Fan triangulation of every facet (outward winding).
@@ -348,15 +421,16 @@ impl ConvexSolid {
     }
 }
 
-/// The plane loops, in two forms that give the same answers bit for bit (tested on rays
-/// through edges and vertices too): branchy scalar code, fastest when the compiler may only
-/// use SSE2 (the x86-64 baseline), which compares distances by cross-multiplying (one
-/// division per ray, not one per plane: a division's latency is that of four products), and
-/// branch-free lanes of [`LANES`] planes with selects, which vectorise well once AVX2 is
-/// allowed. Measured on this machine (docs/performance.md): lanes are
-/// 0.7–0.9× the scalar loop with the baseline target and 1.5–1.6× (enter) and 1.1× (exit) with
+/// The plane loops. Entering comes in two forms that give the same answers bit for bit
+/// (tested on rays through edges and vertices too): branchy scalar code, fastest when the
+/// compiler may only use SSE2 (the x86-64 baseline), which compares distances by
+/// cross-multiplying (one division per ray, not one per plane: a division's latency is that
+/// of four products), and branch-free lanes of [`LANES`] planes with selects, which vectorise
+/// well once AVX2 is allowed. Measured on this machine (docs/performance.md): lanes are
+/// 0.7–0.9× the scalar loop with the baseline target and 1.5–1.6× with
 /// `-C target-cpu=x86-64-v3`; so a build for AVX2 picks the lanes, every other build the
-/// scalar loop. Run-time dispatch is not worth a dependency: `multiversion` would need
+/// scalar loop. Leaving is one scalar loop over the listed planes ([`facing`]): the lanes
+/// gained only 1.1× on all planes with AVX2, the lists leave a fifth of them. Run-time dispatch is not worth a dependency: `multiversion` would need
 /// `unsafe` here, which this crate forbids, and `pulp` (safe) could at best give what a build
 /// for this machine's AVX-512 gives the whole renderer, ≤ 5 % (docs/performance.md, "Tried and rejected").
 impl ConvexSolid {
@@ -368,16 +442,6 @@ impl ConvexSolid {
     #[cfg(not(target_feature = "avx2"))]
     fn enter_planes(&self, ray: &Ray, t_max: f64) -> Option<SurfaceHit> {
         self.enter_scalar(ray, t_max)
-    }
-
-    #[cfg(target_feature = "avx2")]
-    fn exit_planes(&self, ray: &Ray) -> Option<SurfaceHit> {
-        self.exit_lanes(ray)
-    }
-
-    #[cfg(not(target_feature = "avx2"))]
-    fn exit_planes(&self, ray: &Ray) -> Option<SurfaceHit> {
-        self.exit_scalar(ray)
     }
 
     /// The planes' x, y, z, d without their padding, zipped: iterating them needs no bounds
@@ -447,14 +511,26 @@ impl ConvexSolid {
         })
     }
 
-    /// The exit facet: the smallest leaving distance over the planes the ray moves towards.
-    #[cfg_attr(target_feature = "avx2", allow(dead_code))]
-    fn exit_scalar(&self, ray: &Ray) -> Option<SurfaceHit> {
+    /// [`Self::exit_over`] all planes.
+    fn exit_all(&self, ray: &Ray) -> Option<SurfaceHit> {
+        let n = self.n;
+        let planes = (0..n).map(|i| ([self.nx[i], self.ny[i], self.nz[i], self.d[i]], i));
+        self.exit_over(ray, planes)
+    }
+
+    /// The smallest leaving distance over `planes` (`[nx, ny, nz, d]` and slot, in increasing
+    /// slot order), first slot on ties.
+    #[inline(always)]
+    fn exit_over(
+        &self,
+        ray: &Ray,
+        planes: impl Iterator<Item = ([f64; 4], usize)>,
+    ) -> Option<SurfaceHit> {
         let (o, dir) = (ray.origin, ray.dir);
         // t_out = a_out / b_out, compared by cross-multiplying as in `enter_scalar`.
         let (mut a_out, mut b_out) = (1.0, 0.0);
         let mut facet = usize::MAX;
-        for (i, (((&nx, &ny), &nz), &d)) in self.plane_slices().enumerate() {
+        for ([nx, ny, nz, d], i) in planes {
             let denom = nx * dir.x + ny * dir.y + nz * dir.z;
             if denom > 0.0 {
                 let dist = d - (nx * o.x + ny * o.y + nz * o.z);
@@ -523,43 +599,6 @@ impl ConvexSolid {
             facet: self.facet_of[facet as usize],
         })
     }
-
-    /// [`Self::exit_scalar`] over lanes of planes.
-    #[cfg_attr(not(target_feature = "avx2"), allow(dead_code))]
-    fn exit_lanes(&self, ray: &Ray) -> Option<SurfaceHit> {
-        let (o, dir) = (ray.origin, ray.dir);
-        // Lane-wise smallest leaving distance, first facet on ties (as in `enter`).
-        let mut t_out = [f64::INFINITY; LANES];
-        let mut idx = [f64::INFINITY; LANES];
-        let chunks = self
-            .nx
-            .chunks_exact(LANES)
-            .zip(self.ny.chunks_exact(LANES))
-            .zip(self.nz.chunks_exact(LANES))
-            .zip(self.d.chunks_exact(LANES));
-        for (c, (((nx, ny), nz), d)) in chunks.enumerate() {
-            let base = (c * LANES) as f64;
-            for l in 0..LANES {
-                let denom = nx[l] * dir.x + ny[l] * dir.y + nz[l] * dir.z;
-                let dist = d[l] - (nx[l] * o.x + ny[l] * o.y + nz[l] * o.z);
-                let t = dist.max(0.0) / denom;
-                let better = denom > 0.0 && t < t_out[l];
-                t_out[l] = if better { t } else { t_out[l] };
-                idx[l] = if better { base + l as f64 } else { idx[l] };
-            }
-        }
-        let (mut best, mut facet) = (f64::INFINITY, f64::INFINITY);
-        for l in 0..LANES {
-            if t_out[l] < best || (t_out[l] == best && idx[l] < facet) {
-                best = t_out[l];
-                facet = idx[l];
-            }
-        }
-        (facet.is_finite()).then_some(SurfaceHit {
-            t: best,
-            facet: self.facet_of[facet as usize],
-        })
-    }
 }
 
 /// The values followed by `fill` up to a multiple of [`LANES`]. Padding planes have a zero
@@ -571,7 +610,9 @@ fn pad(values: impl Iterator<Item = f64>, fill: f64) -> Vec<f64> {
     v
 }
 
+mod facing;
 mod outline;
+use facing::Facing;
 use outline::{facet_polygons, polygon_area};
 
 #[cfg(test)]

@@ -184,7 +184,7 @@ fn open_and_empty_sets_are_refused() {
 }
 
 #[test]
-fn lane_wise_loops_give_the_scalar_answers_bit_for_bit() {
+fn lane_wise_and_culled_loops_give_the_full_answers_bit_for_bit() {
     let mut rng = Mix(23);
     // 61 tangent planes of the unit sphere (not a multiple of the lane count), plus the
     // axis-aligned cube, whose planes rays along the axes meet edge-on (denom = 0).
@@ -209,9 +209,66 @@ fn lane_wise_loops_give_the_scalar_answers_bit_for_bit() {
                 c.enter_scalar(&outside, t_max)
             );
             let inside = Ray::new(center + (target - center) * 0.5, d);
-            assert_eq!(c.exit_lanes(&inside), c.exit_scalar(&inside));
+            assert_eq!(c.exit(&inside), c.exit_all(&inside));
         }
     }
+}
+
+/// Directions on the edges and corners of the cube-map cells, where a ray's cell is decided
+/// by rounding, and tiny perturbations of them: the culled exit is the full loop's.
+#[test]
+fn exits_along_the_cells_edges_match_the_full_loop() {
+    let mut rng = Mix(41);
+    let mut planes: Vec<FacetPlane> = (0..80)
+        .map(|_| FacetPlane::new(rng.dir(), 1.0, "f"))
+        .collect();
+    planes.extend(cube().planes());
+    let c = ConvexSolid::new(planes).expect("solid");
+    let (share, _) = c.facing().mean_shares();
+    assert!(share < 0.7, "cells keep {share:.2} of the planes");
+    let edges: Vec<f64> = (0..=facing::CELLS)
+        .map(|k| 2.0 * k as f64 / facing::CELLS as f64 - 1.0)
+        .collect();
+    let (center, _) = c.bounding_sphere();
+    let mut tested = 0;
+    for axis in 0..3 {
+        for sign in [1.0, -1.0] {
+            for &u in &edges {
+                for &v in &edges {
+                    for wobble in [0.0, 1e-15, -1e-15, 1e-12] {
+                        let mut d = DVec3::ZERO;
+                        d[axis] = sign;
+                        d[(axis + 1) % 3] = u + wobble;
+                        d[(axis + 2) % 3] = v - wobble;
+                        for _ in 0..20 {
+                            let o = center + (DVec3::new(rng.f(), rng.f(), rng.f()) - 0.5) * 0.8;
+                            let ray = Ray::new(o, d.normalize());
+                            assert_eq!(c.exit(&ray), c.exit_all(&ray), "{d:?}");
+                            tested += 1;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert_eq!(tested, 6 * 25 * 4 * 20);
+    // The same directions from points on the facets, listed per facet.
+    for f in 0..c.facet_count() {
+        let poly = &c.facet_polygons()[f];
+        for &v in poly {
+            for axis in 0..3 {
+                for &u in &edges {
+                    let mut d = DVec3::ZERO;
+                    d[axis] = -1.0;
+                    d[(axis + 1) % 3] = u;
+                    let ray = Ray::new(v, d.normalize());
+                    assert_eq!(c.exit_from(&ray, Some(f)), c.exit_all(&ray), "{f} {d:?}");
+                }
+            }
+        }
+    }
+    assert_eq!(facing::cell_of(DVec3::ZERO), None);
+    assert_eq!(facing::cell_of(DVec3::new(f64::NAN, 1.0, 0.0)), None);
 }
 
 /// The intersection loops visit the facets largest first, but facets keep their given
@@ -353,4 +410,76 @@ fn a_facet_listed_twice_is_kept_once() {
     let twice = ConvexSolid::new(planes).expect("solid");
     assert_eq!(twice.facet_count(), solid.facet_count());
     assert!((twice.volume() - solid.volume()).abs() < 1e-12 * solid.volume());
+}
+
+/// Rays from points of a facet (its vertices, points on its edges, inside it) in random
+/// directions into the solid, some of them grazing it: the facet's own list gives the full
+/// loop's exit bit for bit, on a round brilliant and on solids of random tangent planes.
+#[test]
+fn exits_from_a_facet_match_the_full_loop() {
+    let mut rng = Mix(59);
+    let brilliant = crate::geometry::cuts::RoundBrilliant::default()
+        .solid(2.417)
+        .expect("brilliant");
+    let mut solids = vec![brilliant, cube()];
+    for seed in [3, 4] {
+        let mut planes = random_planes(60, seed);
+        planes.extend(cube().planes());
+        solids.push(ConvexSolid::new(planes).expect("solid"));
+    }
+    for c in &solids {
+        let (listed, per_facet) = c.facing().mean_shares();
+        let per_facet = per_facet.expect("small solids are listed per facet");
+        assert!(per_facet < listed, "{per_facet:.2} against {listed:.2}");
+        for f in 0..c.facet_count() {
+            let poly = &c.facet_polygons()[f];
+            let n = c.normal(f);
+            for k in 0..300 {
+                let (a, b) = (poly[k % poly.len()], poly[(k + 1) % poly.len()]);
+                let p = match k % 3 {
+                    0 => a,
+                    1 => a.lerp(b, rng.f()),
+                    _ => {
+                        let w: Vec<f64> = poly.iter().map(|_| rng.f()).collect();
+                        let sum: f64 = w.iter().sum();
+                        poly.iter().zip(&w).map(|(&v, &w)| v * (w / sum)).sum()
+                    }
+                };
+                let mut d = rng.dir();
+                if d.dot(n) > 0.0 {
+                    d -= 2.0 * d.dot(n) * n;
+                }
+                if k % 10 == 0 {
+                    // Grazing: nearly in the facet's plane.
+                    d = (d - d.dot(n) * n * 0.999_999).normalize();
+                }
+                let ray = Ray::new(p, d);
+                assert_eq!(c.exit_from(&ray, Some(f)), c.exit_all(&ray), "facet {f}");
+            }
+        }
+    }
+}
+
+/// A hint that names the wrong facet, or a solid too large for per-facet lists, falls back
+/// to the cell lists: the answer is still the full loop's.
+#[test]
+fn a_wrong_or_unlisted_start_facet_changes_no_exit() {
+    let mut rng = Mix(61);
+    let c = crate::geometry::cuts::RoundBrilliant::default()
+        .solid(2.417)
+        .expect("brilliant");
+    let planes = (0..facing::MAX_LISTED_FACETS + 40)
+        .map(|_| FacetPlane::new(rng.dir(), 1.0, "f"))
+        .collect();
+    let big = ConvexSolid::new(planes).expect("big");
+    assert!(big.facing().mean_shares().1.is_none());
+    for s in [&c, &big] {
+        let (center, radius) = s.bounding_sphere();
+        for k in 0..5_000 {
+            let o = center + (DVec3::new(rng.f(), rng.f(), rng.f()) - 0.5) * radius * 0.5;
+            let ray = Ray::new(o, rng.dir());
+            let hint = Some(k % s.facet_count());
+            assert_eq!(s.exit_from(&ray, hint), s.exit_all(&ray));
+        }
+    }
 }
