@@ -10,6 +10,10 @@
 //! corners, and a plane whose four corner values are below zero faces away from the whole
 //! square. That leaves about 60 % of a round brilliant's planes per cell.
 //!
+//! Both lists bound sets of directions by cones, as the cone-of-normals test bounds the
+//! normals of a patch for culling (Shirman & Abi-Ezzi, "The cone of normals technique for fast
+//! processing of curved patches", Computer Graphics Forum 12(3), 1993).
+//!
 //! Nearly every exit query starts on a facet (the one the path just met), and from a facet F
 //! a ray can only leave through a facet whose polygon it can reach: its direction lies in
 //! the cone spanned by the differences `q − p` of points q of that polygon and p of F's. That
