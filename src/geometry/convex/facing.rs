@@ -86,33 +86,55 @@ impl Cone {
     }
 }
 
+/// Rows of a solid listed per facet: slots fit a byte, and a byte indexes these rows with
+/// no bounds check.
+const LISTED_ROWS: usize = 256;
+const _: () = assert!(MAX_LISTED_FACETS <= LISTED_ROWS);
+
 /// The slots a ray may leave by: for a ray in cell c from facet f, `per_facet` (when built)
 /// lists `slots[starts[f · CELL_COUNT + c]..]`; from elsewhere `cells` does.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub(super) struct Facing {
     /// Each plane's `[nx, ny, nz, d]`, by slot: the exit loop reads its listed planes here.
     rows: Vec<[f64; 4]>,
-    cells: Lists,
-    per_facet: Option<Lists>,
+    cells: Lists<u32>,
+    per_facet: Option<(Box<ListedRows>, Lists<u8>)>,
+}
+
+/// The rows of a solid listed per facet, padded to [`LISTED_ROWS`].
+type ListedRows = [[f64; 4]; LISTED_ROWS];
+
+/// The planes of one list: rows by slot and the listed slots, in increasing order.
+pub(super) enum Listed<'a> {
+    Facet(&'a ListedRows, &'a [u8]),
+    Cell(&'a [[f64; 4]], &'a [u32]),
 }
 
 /// Compressed lists of slots (`starts[k]..starts[k + 1]` in `slots`).
-#[derive(Clone, Debug, Default)]
-struct Lists {
+#[derive(Clone, Debug)]
+struct Lists<S> {
     starts: Vec<u32>,
-    slots: Vec<u32>,
+    slots: Vec<S>,
 }
 
-impl Lists {
-    fn get(&self, k: usize) -> &[u32] {
+impl<S: TryFrom<usize>> Lists<S> {
+    fn new() -> Self {
+        Self {
+            starts: vec![0],
+            slots: Vec::new(),
+        }
+    }
+
+    fn get(&self, k: usize) -> &[S] {
         &self.slots[self.starts[k] as usize..self.starts[k + 1] as usize]
     }
 
+    /// Appends a list. Slots are below the solid's facet count, which the caller keeps within
+    /// `S` (at most [`super::MAX_FACETS`] for u32, [`MAX_LISTED_FACETS`] for u8).
     fn push(&mut self, slots: impl Iterator<Item = usize>) {
-        if self.starts.is_empty() {
-            self.starts.push(0);
-        }
-        self.slots.extend(slots.map(|s| s as u32));
+        self.slots.extend(slots.map(|s| {
+            S::try_from(s).unwrap_or_else(|_| unreachable!("slot {s} beyond its list's type"))
+        }));
         self.starts.push(self.slots.len() as u32);
     }
 }
@@ -220,7 +242,7 @@ impl Facing {
             .iter()
             .map(|(n, _)| mask(|cell| corners[cell].iter().any(|&k| n.dot(k) >= -MARGIN)))
             .collect();
-        let mut cells = Lists::default();
+        let mut cells = Lists::new();
         for cell in 0..CELL_COUNT {
             cells.push((0..planes.len()).filter(|&s| faced[s] >> cell & 1 == 1));
         }
@@ -262,7 +284,7 @@ impl Facing {
                 }
                 m
             };
-            let mut lists = Lists::default();
+            let mut lists = Lists::new();
             let mut buckets: Vec<Vec<usize>> = vec![Vec::new(); CELL_COUNT];
             for f in 0..n {
                 for j in 0..n {
@@ -276,7 +298,11 @@ impl Facing {
                     lists.push(bucket.drain(..));
                 }
             }
-            lists
+            let mut rows = Box::new([[0.0; 4]; LISTED_ROWS]);
+            for (row, (n, d)) in rows.iter_mut().zip(planes) {
+                *row = [n.x, n.y, n.z, *d];
+            }
+            (rows, lists)
         });
         Self {
             rows: planes.iter().map(|(n, d)| [n.x, n.y, n.z, *d]).collect(),
@@ -286,17 +312,12 @@ impl Facing {
     }
 
     /// The planes a ray in `cell` may leave by, from slot `from` when it starts on that
-    /// facet (checked by the caller), in increasing slot order.
-    pub(super) fn planes(
-        &self,
-        cell: usize,
-        from: Option<usize>,
-    ) -> impl Iterator<Item = ([f64; 4], usize)> + '_ {
-        let slots = match (from, &self.per_facet) {
-            (Some(f), Some(lists)) => lists.get(f * CELL_COUNT + cell),
-            _ => self.cells.get(cell),
-        };
-        slots.iter().map(|&s| (self.rows[s as usize], s as usize))
+    /// facet (checked by the caller).
+    pub(super) fn planes(&self, cell: usize, from: Option<usize>) -> Listed<'_> {
+        match (from, &self.per_facet) {
+            (Some(f), Some((rows, lists))) => Listed::Facet(rows, lists.get(f * CELL_COUNT + cell)),
+            _ => Listed::Cell(&self.rows, self.cells.get(cell)),
+        }
     }
 
     /// The plane in `slot`.
@@ -308,7 +329,12 @@ impl Facing {
     #[cfg(test)]
     pub(super) fn mean_shares(&self) -> (f64, Option<f64>) {
         let n = self.rows.len() as f64;
-        let share = |l: &Lists| l.slots.len() as f64 / ((l.starts.len() - 1) as f64 * n);
-        (share(&self.cells), self.per_facet.as_ref().map(share))
+        let share = |slots: usize, starts: usize| slots as f64 / ((starts - 1) as f64 * n);
+        (
+            share(self.cells.slots.len(), self.cells.starts.len()),
+            self.per_facet
+                .as_ref()
+                .map(|(_, l)| share(l.slots.len(), l.starts.len())),
+        )
     }
 }

@@ -313,7 +313,17 @@ impl ConvexSolid {
             (x * o.x + y * o.y + z * o.z - d).abs() <= facing::ON_FACET * self.radius
         };
         let from = from.and_then(|f| self.slot_of.get(f).copied()).filter(on);
-        self.exit_over(ray, self.facing().planes(cell, from))
+        match self.facing().planes(cell, from) {
+            Listed::Facet(rows, slots) => {
+                let planes = slots
+                    .iter()
+                    .map(|&s| (rows[usize::from(s)], usize::from(s)));
+                self.exit_over(ray, planes)
+            }
+            Listed::Cell(rows, slots) => {
+                self.exit_over(ray, slots.iter().map(|&s| (rows[s as usize], s as usize)))
+            }
+        }
     }
 
     /// The same solid scaled about the origin, rotated, then translated. Planes, outlines and
@@ -612,7 +622,7 @@ fn pad(values: impl Iterator<Item = f64>, fill: f64) -> Vec<f64> {
 
 mod facing;
 mod outline;
-use facing::Facing;
+use facing::{Facing, Listed};
 use outline::{facet_polygons, polygon_area};
 
 #[cfg(test)]
