@@ -92,11 +92,15 @@ pub fn refract(wi: DVec3, n: DVec3, eta: f64) -> Option<DVec3> {
 /// `frame_basis(n)` at (numerically) normal incidence, `|k × n| ≤ 1e-12·|k||n|`.
 ///
 /// Edge case: a zero or non-finite `n` gives `frame_basis`'s fallback (`DVec3::X`).
+///
+/// Called for every frame of every polarized event, so with one square root, not four: the
+/// test compares squares, and `c` is scaled by the reciprocal of the length it took (what
+/// `normalize` computes again).
 pub fn s_axis(k: DVec3, n: DVec3) -> DVec3 {
     let c = k.cross(n);
-    let scale = k.length() * n.length();
-    if c.length() > 1e-12 * scale && c.is_finite() {
-        c.normalize()
+    let len = c.length();
+    if len * len > 1e-24 * (k.length_squared() * n.length_squared()) && c.is_finite() {
+        c * len.recip()
     } else {
         frame_basis(n)
     }

@@ -10,18 +10,17 @@
 //! corners, and a plane whose four corner values are below zero faces away from the whole
 //! square. That leaves about 60 % of a round brilliant's planes per cell.
 //!
-//! Both lists bound sets of directions by cones, as the cone-of-normals test bounds the
-//! normals of a patch for culling (Shirman & Abi-Ezzi, "The cone of normals technique for fast
-//! processing of curved patches", Computer Graphics Forum 12(3), 1993).
-//!
 //! Nearly every exit query starts on a facet (the one the path just met), and from a facet F
 //! a ray can only leave through a facet whose polygon it can reach: its direction lies in
 //! the cone spanned by the differences `q − p` of points q of that polygon and p of F's. That
 //! cone is bounded by a circular one around the mean of the normalised vertex differences
 //! (the cone of a polytope's differences is spanned by its vertices' differences), the
 //! square by a circular cone around its centre, and a facet whose cone does not meet the
-//! square's is left out of F's list for that square. That leaves about a quarter of the
-//! planes (docs/performance.md, "Faster exits").
+//! square's is left out of F's list for that square (bounding directions by cones as the
+//! cone-of-normals test bounds a patch's normals for culling: Shirman & Abi-Ezzi, "The cone
+//! of normals technique for fast processing of curved patches", Computer Graphics Forum
+//! 12(3), 1993). That leaves about a fifth of the planes (docs/performance.md, "Faster
+//! exits").
 //!
 //! Both lists are exact, not heuristic: a plane left out is one the full loop could not
 //! answer with (facing away, or its polygon out of the ray's reach), the margins below are
@@ -44,8 +43,8 @@ const CELL_COUNT: usize = 6 * CELLS * CELLS;
 // The builder keeps a bit per cell in a u128.
 const _: () = assert!(CELL_COUNT <= 128);
 
-/// Per-facet lists are built up to this many facets: they take `facets² × 96 × ¼` slots
-/// (a few hundred kB at a round brilliant's 89 facets) and that many cone tests to build.
+/// Per-facet lists are built up to this many facets: they take about `facets² × 96 / 5`
+/// bytes (117 kB at a round brilliant's 89 facets) and `facets² × 96` cone tests at most.
 /// Larger solids use the cell lists alone.
 pub(super) const MAX_LISTED_FACETS: usize = 192;
 
