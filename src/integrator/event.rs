@@ -149,7 +149,7 @@ fn branch_at<T: Transport>(
     ))
 }
 
-/// Branch `it` of the event at facet (`g`, `t`, `n`) along `ray`, split off a path of state
+/// Branch `it` of the event at stone `g`'s facet `hit` along `ray`, split off a path of state
 /// `path` and throughput `beta` as a walk of its own from segment `depth`: the camera's first
 /// reflection (§14) or a way out of the stone (§15).
 #[allow(clippy::too_many_arguments)]
@@ -192,7 +192,7 @@ fn split_off<T: Transport>(
 /// wavelengths): the branch's matrices per channel, the parting of its wavelengths where the
 /// branch disperses them (into `forks`, each sub-path to re-take the event as `facet` took
 /// it; without, the hero goes on alone), and what the path
-/// remembers of the stone at distance `t` along `ray`, facet normal `n`. Returns the
+/// remembers of the stone and its facet `hit` along `ray`. Returns the
 /// direction it goes on in.
 #[allow(clippy::too_many_arguments)]
 fn take_branch<T: Transport>(
@@ -244,7 +244,7 @@ fn take_branch<T: Transport>(
     it.dir
 }
 
-/// Whether a camera ray along `d` meeting stone `g` at `p` (facet normal `n`) stays one
+/// Whether a camera ray along `d` meeting stone `g` at `p` (on facet `hit`) stays one
 /// coherent o+e wave on its first segment inside ([`Coherence::PerSegment`]): that segment,
 /// found by following the o direction to the stone's exit, is short of both the coherence
 /// retardation and the pixel footprint.

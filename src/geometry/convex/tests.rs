@@ -183,16 +183,21 @@ fn open_and_empty_sets_are_refused() {
     ));
 }
 
-#[test]
-fn lane_wise_and_culled_loops_give_the_full_answers_bit_for_bit() {
-    let mut rng = Mix(23);
-    // 61 tangent planes of the unit sphere (not a multiple of the lane count), plus the
-    // axis-aligned cube, whose planes rays along the axes meet edge-on (denom = 0).
-    let mut planes: Vec<FacetPlane> = (0..61)
+/// `count` random tangent planes of the unit sphere and the axis-aligned cube around it,
+/// whose planes rays along the axes meet edge-on (denom = 0).
+fn sphere_and_cube(rng: &mut Mix, count: usize) -> ConvexSolid {
+    let mut planes: Vec<FacetPlane> = (0..count)
         .map(|_| FacetPlane::new(rng.dir(), 1.0, "f"))
         .collect();
     planes.extend(cube().planes());
-    let solids = [ConvexSolid::new(planes).expect("solid"), cube()];
+    ConvexSolid::new(planes).expect("solid")
+}
+
+#[test]
+fn lane_wise_and_culled_loops_give_the_full_answers_bit_for_bit() {
+    let mut rng = Mix(23);
+    // 61 planes: not a multiple of the lane count.
+    let solids = [sphere_and_cube(&mut rng, 61), cube()];
     for c in &solids {
         let (center, radius) = c.bounding_sphere();
         for k in 0..20_000 {
@@ -219,11 +224,7 @@ fn lane_wise_and_culled_loops_give_the_full_answers_bit_for_bit() {
 #[test]
 fn exits_along_the_cells_edges_match_the_full_loop() {
     let mut rng = Mix(41);
-    let mut planes: Vec<FacetPlane> = (0..80)
-        .map(|_| FacetPlane::new(rng.dir(), 1.0, "f"))
-        .collect();
-    planes.extend(cube().planes());
-    let c = ConvexSolid::new(planes).expect("solid");
+    let c = sphere_and_cube(&mut rng, 80);
     let (share, _) = c.facing().mean_shares();
     assert!(share < 0.7, "cells keep {share:.2} of the planes");
     let edges: Vec<f64> = (0..=facing::CELLS)
