@@ -413,16 +413,20 @@ fn a_facet_listed_twice_is_kept_once() {
     assert!((twice.volume() - solid.volume()).abs() < 1e-12 * solid.volume());
 }
 
+/// A diamond's round brilliant (89 facets, girdle facets included).
+fn brilliant() -> ConvexSolid {
+    crate::geometry::cuts::RoundBrilliant::default()
+        .solid(2.417)
+        .expect("brilliant")
+}
+
 /// Rays from points of a facet (its vertices, points on its edges, inside it) in random
 /// directions into the solid, some of them grazing it: the facet's own list gives the full
 /// loop's exit bit for bit, on a round brilliant and on solids of random tangent planes.
 #[test]
 fn exits_from_a_facet_match_the_full_loop() {
     let mut rng = Mix(59);
-    let brilliant = crate::geometry::cuts::RoundBrilliant::default()
-        .solid(2.417)
-        .expect("brilliant");
-    let mut solids = vec![brilliant, cube()];
+    let mut solids = vec![brilliant(), cube()];
     for seed in [3, 4] {
         let mut planes = random_planes(60, seed);
         planes.extend(cube().planes());
@@ -466,13 +470,8 @@ fn exits_from_a_facet_match_the_full_loop() {
 #[test]
 fn a_wrong_or_unlisted_start_facet_changes_no_exit() {
     let mut rng = Mix(61);
-    let c = crate::geometry::cuts::RoundBrilliant::default()
-        .solid(2.417)
-        .expect("brilliant");
-    let planes = (0..facing::MAX_LISTED_FACETS + 40)
-        .map(|_| FacetPlane::new(rng.dir(), 1.0, "f"))
-        .collect();
-    let big = ConvexSolid::new(planes).expect("big");
+    let c = brilliant();
+    let big = sphere_and_cube(&mut rng, facing::MAX_LISTED_FACETS + 40);
     assert!(big.facing().mean_shares().1.is_none());
     for s in [&c, &big] {
         let (center, radius) = s.bounding_sphere();
