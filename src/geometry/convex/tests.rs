@@ -483,3 +483,29 @@ fn a_wrong_or_unlisted_start_facet_changes_no_exit() {
         }
     }
 }
+
+/// Rays along the extreme directions a facet list must admit: from each vertex of a start
+/// facet to just inside each vertex of every other facet, which lie on the boundary of the
+/// pair's cone of directions (random rays rarely come near it).
+#[test]
+fn exits_toward_other_facets_corners_match_the_full_loop() {
+    for c in [brilliant(), sphere_and_cube(&mut Mix(67), 40)] {
+        let polys = c.facet_polygons();
+        for (f, from) in polys.iter().enumerate() {
+            let n = c.normal(f);
+            for (j, to) in polys.iter().enumerate() {
+                let centre = to.iter().copied().sum::<DVec3>() / to.len() as f64;
+                for &p in from {
+                    for &q in to {
+                        let d = (q.lerp(centre, 1e-6) - p).normalize_or_zero();
+                        if j == f || !(d.dot(n) < 0.0) {
+                            continue;
+                        }
+                        let ray = Ray::new(p, d);
+                        assert_eq!(c.exit_from(&ray, Some(f)), c.exit_all(&ray), "{f} → {j}");
+                    }
+                }
+            }
+        }
+    }
+}
