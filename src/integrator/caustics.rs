@@ -252,7 +252,6 @@ fn follow<T: Transport>(
     );
     let mut path = PathState {
         events: 0,
-        spectral_stone: None,
         secondaries: scene.models.spectral,
         count_emission: false,
         inside: None,
@@ -262,6 +261,7 @@ fn follow<T: Transport>(
         first_facet: FirstFacet::Choose,
         split_exits: false,
     };
+    let mut stone = None;
     for depth in 0..scene.max_depth.saturating_sub(1) {
         match segment_end(scene, &path, &ray, false, stats)? {
             Hit::Escaped | Hit::Light(_) => return None,
@@ -272,6 +272,7 @@ fn follow<T: Transport>(
                 let dir = stone_event(
                     scene,
                     &channels,
+                    &mut stone,
                     &mut path,
                     &mut beta,
                     &ray,

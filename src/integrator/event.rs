@@ -32,11 +32,13 @@ pub(super) enum FirstFacet {
 /// dispersive refraction; without, the hero goes on alone). Given `exit`, an event from
 /// inside a stone whose ways out are split ([`Scene::split_exits`]) puts its refraction into
 /// air there, to be followed at once, and goes on by its reflection (docs/physics.md §15).
-/// Returns the direction the path goes on in, or `None` where it ends.
+/// `stone` holds the last stone met at the path's wavelengths ([`StoneCache`]). Returns the
+/// direction the path goes on in, or `None` where it ends.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn stone_event<T: Transport>(
     scene: &Scene,
     channels: &Channels,
+    stone: &mut StoneCache,
     path: &mut PathState,
     beta: &mut T,
     ray: &Ray,
@@ -46,16 +48,18 @@ pub(super) fn stone_event<T: Transport>(
     forks: Option<&mut Forks<T>>,
     exit: Option<&mut Option<Walk<T>>>,
 ) -> Option<DVec3> {
-    // The stone at the path's wavelengths is kept aside while the path's state changes.
-    let mut cache = path.spectral_stone.take();
-    let spectral = stone_at_wavelengths(&mut cache, channels, scene, g);
+    let spectral = stone_at_wavelengths(stone, channels, scene, g);
     let at = (g, hit);
-    let dir = branch_at(
+    branch_at(
         scene, spectral, channels, path, beta, ray, at, samples, rng, forks, exit,
-    );
-    path.spectral_stone = cache;
-    dir
+    )
 }
+
+/// The stone a path met last, at the path's wavelengths (spectral model only): a path meets a
+/// stone many times and its wavelengths never change along it. It lives beside the path, not
+/// in its [`PathState`], so that the sub-paths and states copied at every split stay small; a
+/// walk at other wavelengths (a parted sub-path) starts its own.
+pub(super) type StoneCache = Option<(usize, SpectralMaterial)>;
 
 /// [`stone_event`] with the stone at the path's wavelengths at hand (`spectral`).
 #[allow(clippy::too_many_arguments)]
@@ -280,7 +284,7 @@ fn enters_as_one_wave(
 
 /// Stone `g` at the path's wavelengths (spectral model only), from `cache` when that holds it.
 fn stone_at_wavelengths<'a>(
-    cache: &'a mut Option<(usize, SpectralMaterial)>,
+    cache: &'a mut StoneCache,
     channels: &Channels,
     scene: &Scene,
     g: usize,

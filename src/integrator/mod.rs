@@ -24,12 +24,12 @@ pub mod prediction;
 pub mod transport;
 
 use crate::geometry::{Ray, ShapeHit};
-use crate::materials::{Inside, SpectralMaterial};
+use crate::materials::Inside;
 use crate::optics::uniaxial::CrystalMode;
 use crate::sampling::Rng;
 use crate::scene::{RectLight, Scene};
 use crate::spectrum::PathSpectrum;
-use event::{FirstFacet, stone_event};
+use event::{FirstFacet, StoneCache, stone_event};
 use forks::{Forks, Walk};
 pub use transport::{CHANNELS, Polarized, Scalar, StokesCh, StokesRgb, Transport};
 
@@ -297,7 +297,6 @@ fn trace<T: Transport>(
     }
     let path = PathState {
         events: 0,
-        spectral_stone: None,
         secondaries: models.spectral,
         count_emission: true,
         inside: None,
@@ -321,9 +320,16 @@ fn trace<T: Transport>(
         path,
         channels,
     };
-    let mut out = follow_camera(scene, start, samples, rng, stats, split, &mut forks);
+    let mut stone = None;
+    let mut out = follow_camera(
+        scene, start, &mut stone, samples, rng, stats, split, &mut forks,
+    );
     while let Some(sub) = forks.pop() {
-        let part = follow_camera(scene, sub, samples, rng, stats, split, &mut forks);
+        // A parted sub-path has wavelengths of its own: the stone is seen at them afresh.
+        let mut stone = None;
+        let part = follow_camera(
+            scene, sub, &mut stone, samples, rng, stats, split, &mut forks,
+        );
         add_to(&mut out, part);
     }
     out
@@ -331,10 +337,13 @@ fn trace<T: Transport>(
 
 /// The path loop (pbrt-v4's `PathIntegrator::Li`, for camera paths through stones over a
 /// Lambertian floor) of one [`Walk`]. Each pass of the loop follows one segment to its end
-/// and handles what is there.
+/// and handles what is there. `stone` is the last stone met at the walk's wavelengths, which
+/// a way out split off the walk shares.
+#[allow(clippy::too_many_arguments)]
 fn follow_camera<T: Transport>(
     scene: &Scene,
     walk: Walk<T>,
+    stone: &mut StoneCache,
     samples: &PathSamples,
     rng: &mut Rng,
     stats: &mut PathStats,
@@ -388,6 +397,7 @@ fn follow_camera<T: Transport>(
                 let dir = stone_event(
                     scene,
                     &channels,
+                    stone,
                     &mut path,
                     &mut beta,
                     &ray,
@@ -398,7 +408,8 @@ fn follow_camera<T: Transport>(
                     Some(&mut exit),
                 );
                 if let Some(way_out) = exit {
-                    let part = follow_camera(scene, way_out, samples, rng, stats, split, forks);
+                    let part =
+                        follow_camera(scene, way_out, stone, samples, rng, stats, split, forks);
                     add_to(&mut out, part);
                 }
                 let Some(dir) = dir else { break };
@@ -469,9 +480,6 @@ fn segment_end(
 struct PathState {
     /// Stone events so far (the first [`STRATIFIED_EVENTS`] take stratified samples).
     events: usize,
-    /// The stone last met, at the path's wavelengths: a path meets a stone many times and the
-    /// wavelengths never change along it.
-    spectral_stone: Option<(usize, SpectralMaterial)>,
     /// The secondary wavelengths are still carried (until a refraction disperses them).
     secondaries: bool,
     /// Emission met next counts (false straight after the floor, whose shadow rays count it).
@@ -500,12 +508,10 @@ impl PathState {
     /// The state a wavelength sub-path takes at the event where its path parts: as it was
     /// before that event's branch choice (which the sub-path makes again, with the same
     /// sample, at its own wavelength; among the refracted branches alone where the event,
-    /// taken as `facet`, was split), its secondaries ended, the stone still to be seen at
-    /// its wavelengths.
+    /// taken as `facet`, was split), its secondaries ended.
     fn before_parting(&self, facet: FirstFacet) -> Self {
         Self {
             events: self.events - 1,
-            spectral_stone: None,
             secondaries: false,
             count_emission: self.count_emission,
             inside: self.inside,
