@@ -326,7 +326,10 @@ impl Material {
         let eta = self.isotropic_index(models.crystal);
         let wo = -d;
         let cos_o = wo.dot(n).clamp(0.0, 1.0);
-        let r = fresnel::reflectance_unpolarized(cos_o, eta);
+        let f = fresnel::fresnel_amplitudes(cos_o, eta);
+        let r = f.reflectance_unpolarized();
+        // The incident, reflected and refracted waves share one s axis (k × n for any of
+        // them, optics::fresnel), so each branch's frames are this one.
         let out_frame = frame(models, wo, n);
         let t = fresnel::refract(wo, n, eta);
         let choose_refracted = t.is_some() && u.is_some_and(|u| u >= r);
@@ -338,7 +341,7 @@ impl Material {
                 mueller: mueller_for_transport(models, 1.0 - r, || {
                     fresnel::mueller_transmission(cos_in, 1.0 / eta)
                 }),
-                in_frame: frame(models, -t, n),
+                in_frame: out_frame,
                 out_frame,
                 weight: if u.is_some() { 1.0 / (1.0 - r) } else { 1.0 },
             }
@@ -348,10 +351,8 @@ impl Material {
             Interaction {
                 dir,
                 inside: None,
-                mueller: mueller_for_transport(models, r, || {
-                    fresnel::mueller_reflection(cos_o, eta)
-                }),
-                in_frame: frame(models, -dir, n),
+                mueller: mueller_for_transport(models, r, || f.mueller_reflection()),
+                in_frame: out_frame,
                 out_frame,
                 weight: if u.is_some() {
                     1.0 / r.max(f64::MIN_POSITIVE)
@@ -412,7 +413,9 @@ impl Material {
         let wo = -d;
         let n_in = -n_out;
         let cos_o = wo.dot(n_in).clamp(0.0, 1.0);
-        let r = fresnel::reflectance_unpolarized(cos_o, eta);
+        let f = fresnel::fresnel_amplitudes(cos_o, eta);
+        let r = f.reflectance_unpolarized();
+        // One s axis for the three waves, as in `iso_entry`.
         let out_frame = frame(models, wo, n_in);
         let t = fresnel::refract(wo, n_in, eta);
         let refract = t.is_some() && u.is_none_or(|u| u >= r);
@@ -425,7 +428,7 @@ impl Material {
                 mueller: mueller_for_transport(models, 1.0 - r, || {
                     fresnel::mueller_transmission(cos_air, 1.0 / eta)
                 }),
-                in_frame: frame(models, -t, n_in),
+                in_frame: out_frame,
                 out_frame,
                 weight: if u.is_some() { 1.0 / (1.0 - r) } else { 1.0 },
             }
@@ -435,10 +438,8 @@ impl Material {
             Interaction {
                 dir,
                 inside: Some(Inside::Iso),
-                mueller: mueller_for_transport(models, r, || {
-                    fresnel::mueller_reflection(cos_o, eta)
-                }),
-                in_frame: frame(models, -dir, n_in),
+                mueller: mueller_for_transport(models, r, || f.mueller_reflection()),
+                in_frame: out_frame,
                 out_frame,
                 weight: if u.is_some() {
                     1.0 / r.max(f64::MIN_POSITIVE)

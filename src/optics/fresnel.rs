@@ -195,10 +195,25 @@ pub fn reflectance(cos_theta_i: f64, eta: f64) -> (f64, f64) {
     (a.r_s.norm_sqr(), a.r_p.norm_sqr())
 }
 
+/// What an event needs from one set of amplitudes: a facet's choice of branch reads the
+/// unpolarized reflectance and its reflected branch the Mueller matrix, both of the same
+/// `r_s`, `r_p` (computed once, not once for each).
+impl FresnelAmplitudes {
+    /// [`reflectance_unpolarized`].
+    pub fn reflectance_unpolarized(&self) -> f64 {
+        0.5 * (self.r_s.norm_sqr() + self.r_p.norm_sqr())
+    }
+
+    /// [`mueller_reflection`].
+    pub fn mueller_reflection(&self) -> Mueller {
+        let w = self.r_s * self.r_p.conj();
+        sp_mueller(self.r_s.norm_sqr(), self.r_p.norm_sqr(), w.re, w.im)
+    }
+}
+
 /// Reflectance for unpolarized light, `(R_s + R_p)/2`.
 pub fn reflectance_unpolarized(cos_theta_i: f64, eta: f64) -> f64 {
-    let (rs, rp) = reflectance(cos_theta_i, eta);
-    0.5 * (rs + rp)
+    fresnel_amplitudes(cos_theta_i, eta).reflectance_unpolarized()
 }
 
 /// Transmittances `(T_s, T_p)` with the flux factor, `T = (η·Re(cos θt)/cos θi)·|t|²`
@@ -274,11 +289,7 @@ pub fn critical_angle(eta: f64) -> Option<f64> {
 /// `R·diag(1, 1, −1, −1)`; under TIR it equals `linear_retarder(π/2, Δ)`.
 /// Domain and edge cases as [`fresnel_amplitudes`].
 pub fn mueller_reflection(cos_theta_i: f64, eta: f64) -> Mueller {
-    let f = fresnel_amplitudes(cos_theta_i, eta);
-    let rs = f.r_s.norm_sqr();
-    let rp = f.r_p.norm_sqr();
-    let w = f.r_s * f.r_p.conj();
-    sp_mueller(rs, rp, w.re, w.im)
+    fresnel_amplitudes(cos_theta_i, eta).mueller_reflection()
 }
 
 /// Mueller matrix of the refraction, from the incident frame `(s, p_i, k_i)` to the transmitted
