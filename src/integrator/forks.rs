@@ -87,6 +87,8 @@ impl<T: Transport> Forks<T> {
     }
 
     pub fn pop(&mut self) -> Option<Walk<T>> {
-        self.waiting.iter_mut().find_map(Option::take)
+        // Found first, then taken: `take` on every empty slot would copy each slot's whole
+        // kilobyte out and back.
+        self.waiting.iter_mut().find(|w| w.is_some())?.take()
     }
 }
