@@ -537,18 +537,20 @@ impl ConvexSolid {
         planes: impl Iterator<Item = ([f64; 4], usize)>,
     ) -> Option<SurfaceHit> {
         let (o, dir) = (ray.origin, ray.dir);
-        // t_out = a_out / b_out, compared by cross-multiplying as in `enter_scalar`.
+        // t_out = a_out / b_out, compared by cross-multiplying as in `enter_scalar`. Only
+        // planes the ray leaves by (denom > 0) can win, and the comparison alone says so: with
+        // a ≥ 0 and a_out ≥ 0 (b_out = 0 before the first), `a·b_out < a_out·denom` is false
+        // wherever denom ≤ 0 or is NaN. A separate test of the sign was a branch
+        // mispredicted on one plane in six.
         let (mut a_out, mut b_out) = (1.0, 0.0);
         let mut facet = usize::MAX;
         for ([nx, ny, nz, d], i) in planes {
             let denom = nx * dir.x + ny * dir.y + nz * dir.z;
-            if denom > 0.0 {
-                let dist = d - (nx * o.x + ny * o.y + nz * o.z);
-                let a = dist.max(0.0);
-                if a * b_out < a_out * denom {
-                    (a_out, b_out) = (a, denom);
-                    facet = i;
-                }
+            let dist = d - (nx * o.x + ny * o.y + nz * o.z);
+            let a = dist.max(0.0);
+            if a * b_out < a_out * denom {
+                (a_out, b_out) = (a, denom);
+                facet = i;
             }
         }
         (facet != usize::MAX).then(|| SurfaceHit {
