@@ -30,6 +30,10 @@
 //! closer than [`NEAR`] of the solid's size), or whose differences span a half-space or more,
 //! keeps the pair listed in every square that faces it.
 //!
+//! The lists name slots and cells of directions, nothing placed: they are built once per cut,
+//! in the frame of the solid as cut, and a moved, turned or scaled copy reads them with its
+//! directions turned back into that frame (`ConvexSolid::to_lists`).
+//!
 //! No crate does this: it is a few lines over the solid's own planes, and a general spatial
 //! index (a BVH over facets) would not use what makes it exact, the solid's convexity.
 
@@ -85,28 +89,25 @@ impl Cone {
     }
 }
 
-/// Rows of a solid listed per facet: slots fit a byte, and a byte indexes these rows with
-/// no bounds check.
-const LISTED_ROWS: usize = 256;
+/// Rows of a solid listed per facet: slots fit a byte, and a byte indexes this many rows
+/// with no bounds check.
+pub(super) const LISTED_ROWS: usize = 256;
 const _: () = assert!(MAX_LISTED_FACETS <= LISTED_ROWS);
 
 /// The slots a ray may leave by: for a ray in cell c from facet f, `per_facet` (when built)
-/// lists `slots[starts[f · CELL_COUNT + c]..]`; from elsewhere `cells` does.
+/// lists `slots[starts[f · CELL_COUNT + c]..]`; from elsewhere `cells` does. Slots and
+/// directions only, no positions: the lists hold for the solid moved, turned or scaled, in
+/// the frame they were built in.
 #[derive(Clone, Debug)]
 pub(super) struct Facing {
-    /// Each plane's `[nx, ny, nz, d]`, by slot: the exit loop reads its listed planes here.
-    rows: Vec<[f64; 4]>,
     cells: Lists<u32>,
-    per_facet: Option<(Box<ListedRows>, Lists<u8>)>,
+    per_facet: Option<Lists<u8>>,
 }
 
-/// The rows of a solid listed per facet, padded to [`LISTED_ROWS`].
-type ListedRows = [[f64; 4]; LISTED_ROWS];
-
-/// The planes of one list: rows by slot and the listed slots, in increasing order.
+/// The slots of one list, in increasing order.
 pub(super) enum Listed<'a> {
-    Facet(&'a ListedRows, &'a [u8]),
-    Cell(&'a [[f64; 4]], &'a [u32]),
+    Facet(&'a [u8]),
+    Cell(&'a [u32]),
 }
 
 /// Compressed lists of slots (`starts[k]..starts[k + 1]` in `slots`).
@@ -229,17 +230,18 @@ fn cone_around(dirs: &[DVec3]) -> Option<Cone> {
 }
 
 impl Facing {
-    /// The lists for planes given slot by slot (outward unit normal, distance) with their
-    /// facets' outlines, and the solid's radius.
+    /// The lists for planes given slot by slot (their outward unit normals) with their
+    /// facets' outlines, and the solid's radius, all in the frame the lists are to be read
+    /// in.
     ///
-    /// Built with every solid (each placement of a stone), so built with masks of the 96
+    /// Built once per cut (a stone moved or turned keeps its lists), with masks of the 96
     /// cells: which cells a plane faces, which a facet pair's cone meets (tested first
     /// against the six cube faces' cones, which leaves out most cells at once).
-    pub(super) fn new(planes: &[(DVec3, f64)], outlines: &[&[DVec3]], radius: f64) -> Self {
+    pub(super) fn new(planes: &[DVec3], outlines: &[Vec<DVec3>], radius: f64) -> Self {
         let corners = cell_corners();
         let faced: Vec<u128> = planes
             .iter()
-            .map(|(n, _)| mask(|cell| corners[cell].iter().any(|&k| n.dot(k) >= -MARGIN)))
+            .map(|n| mask(|cell| corners[cell].iter().any(|&k| n.dot(k) >= -MARGIN)))
             .collect();
         let mut cells = Lists::new();
         for cell in 0..CELL_COUNT {
@@ -264,7 +266,7 @@ impl Facing {
             let mut cones: Vec<Option<Cone>> = vec![None; n * n];
             for f in 0..n {
                 for j in f..n {
-                    let cone = pair_cone(outlines[f], outlines[j], near);
+                    let cone = pair_cone(&outlines[f], &outlines[j], near);
                     cones[f * n + j] = cone;
                     cones[j * n + f] = cone.map(|c| Cone { axis: -c.axis, ..c });
                 }
@@ -297,43 +299,30 @@ impl Facing {
                     lists.push(bucket.drain(..));
                 }
             }
-            let mut rows = Box::new([[0.0; 4]; LISTED_ROWS]);
-            for (row, (n, d)) in rows.iter_mut().zip(planes) {
-                *row = [n.x, n.y, n.z, *d];
-            }
-            (rows, lists)
+            lists
         });
-        Self {
-            rows: planes.iter().map(|(n, d)| [n.x, n.y, n.z, *d]).collect(),
-            cells,
-            per_facet,
-        }
+        Self { cells, per_facet }
     }
 
     /// The planes a ray in `cell` may leave by, from slot `from` when it starts on that
     /// facet (checked by the caller).
     pub(super) fn planes(&self, cell: usize, from: Option<usize>) -> Listed<'_> {
         match (from, &self.per_facet) {
-            (Some(f), Some((rows, lists))) => Listed::Facet(rows, lists.get(f * CELL_COUNT + cell)),
-            _ => Listed::Cell(&self.rows, self.cells.get(cell)),
+            (Some(f), Some(lists)) => Listed::Facet(lists.get(f * CELL_COUNT + cell)),
+            _ => Listed::Cell(self.cells.get(cell)),
         }
     }
 
-    /// The plane in `slot`.
-    pub(super) fn row(&self, slot: usize) -> [f64; 4] {
-        self.rows[slot]
-    }
-
-    /// The mean share of the planes a cell's list holds, and a facet's (for tests).
+    /// The mean share of a solid's `planes` a cell's list holds, and a facet's (for tests).
     #[cfg(test)]
-    pub(super) fn mean_shares(&self) -> (f64, Option<f64>) {
-        let n = self.rows.len() as f64;
+    pub(super) fn mean_shares(&self, planes: usize) -> (f64, Option<f64>) {
+        let n = planes as f64;
         let share = |slots: usize, starts: usize| slots as f64 / ((starts - 1) as f64 * n);
         (
             share(self.cells.slots.len(), self.cells.starts.len()),
             self.per_facet
                 .as_ref()
-                .map(|(_, l)| share(l.slots.len(), l.starts.len())),
+                .map(|l| share(l.slots.len(), l.starts.len())),
         )
     }
 }

@@ -23,7 +23,7 @@
 
 use std::sync::{Arc, OnceLock};
 
-use glam::{DQuat, DVec3};
+use glam::{DMat3, DQuat, DVec3};
 
 use super::ray::Ray;
 
@@ -107,10 +107,20 @@ pub struct ConvexSolid {
     polygons: Vec<Vec<DVec3>>,
     center: DVec3,
     radius: f64,
+    /// Each slot's `[nx, ny, nz, d]`, padded with zero rows to at least [`LISTED_ROWS`]: the
+    /// exit loop reads its listed planes here, by byte slots without a bounds check.
+    rows: Vec<[f64; 4]>,
     /// The planes a ray from inside can leave by ([`facing`]), built at the first exit
     /// query: a solid is built several times before one is placed and traced (checking a
     /// file, cutting, then placing the stone), and the lists take milliseconds.
     facing: OnceLock<Arc<Facing>>,
+    /// The frame the lists are built in: the solid as first built, before it was moved,
+    /// turned or scaled ([`Self::transformed`]). Lists hold slots and directions only, so a
+    /// turned stone keeps them, and a direction is taken into their frame by `to_lists`.
+    to_lists: DMat3,
+    /// The untransformed solid's planes and outlines, as bits: the key its lists are
+    /// remembered by in [`FACINGS`], the same for the stone in every pose.
+    lists_key: ListsKey,
 }
 
 /// Below this many planes a solid builds in a few milliseconds and is not remembered.
@@ -120,8 +130,11 @@ const MEMO_SOLIDS: usize = 4;
 static MEMO: std::sync::Mutex<Vec<(Vec<FacetPlane>, ConvexSolid)>> =
     std::sync::Mutex::new(Vec::new());
 
-/// The exit lists of the last few solids traced, keyed by their planes' and outlines' bits.
-static FACINGS: std::sync::Mutex<Vec<(Vec<u64>, Arc<Facing>)>> = std::sync::Mutex::new(Vec::new());
+/// The exit lists of the last few solids traced, keyed by their untransformed planes' and
+/// outlines' bits.
+static FACINGS: std::sync::Mutex<Vec<(ListsKey, Arc<Facing>)>> = std::sync::Mutex::new(Vec::new());
+/// The bits of a cut's untransformed planes and outlines ([`ConvexSolid::lists_key`]).
+type ListsKey = Arc<[u64]>;
 /// How many are kept (a round brilliant's take a few hundred kB).
 const FACINGS_KEPT: usize = 4;
 
@@ -221,7 +234,18 @@ impl ConvexSolid {
             pad(by_slot().map(|p| p.normal.z), 0.0),
         );
         let d = pad(by_slot().map(|p| p.d), f64::MAX);
-        let solid = Self {
+        let lists_key = facet_of
+            .iter()
+            .flat_map(|&f| {
+                let p = &kept[f];
+                [p.normal.x, p.normal.y, p.normal.z, p.d]
+                    .into_iter()
+                    .chain(kept_polys[f].iter().flat_map(|v| v.to_array()))
+            })
+            .chain([radius])
+            .map(f64::to_bits)
+            .collect();
+        let mut solid = Self {
             n: kept.len(),
             nx,
             ny,
@@ -233,8 +257,12 @@ impl ConvexSolid {
             polygons: kept_polys,
             center,
             radius,
+            rows: Vec::new(),
             facing: OnceLock::new(),
+            to_lists: DMat3::IDENTITY,
+            lists_key,
         };
+        solid.rows = solid.slot_rows();
         if solid.volume() <= 1e-12 * scale.powi(3) {
             return Err(SolidError::Empty);
         }
@@ -304,23 +332,27 @@ impl ConvexSolid {
     /// the facets it can reach from there are tested ([`facing`]), the same answer as testing
     /// all. An origin off that facet's plane (beyond rounding) is answered as by `exit`.
     pub fn exit_from(&self, ray: &Ray, from: Option<usize>) -> Option<SurfaceHit> {
-        let Some(cell) = facing::cell_of(ray.dir) else {
+        let Some(cell) = facing::cell_of(self.to_lists * ray.dir) else {
             return self.exit_all(ray);
         };
         let o = ray.origin;
+        let rows = &self.rows;
         let on = |&slot: &usize| {
-            let [x, y, z, d] = self.facing().row(slot);
+            let [x, y, z, d] = rows[slot];
             (x * o.x + y * o.y + z * o.z - d).abs() <= facing::ON_FACET * self.radius
         };
         let from = from.and_then(|f| self.slot_of.get(f).copied()).filter(on);
         match self.facing().planes(cell, from) {
-            Listed::Facet(rows, slots) => {
+            Listed::Facet(slots) => {
+                let Ok(rows) = <&[[f64; 4]; LISTED_ROWS]>::try_from(&rows[..LISTED_ROWS]) else {
+                    return self.exit_all(ray);
+                };
                 let planes = slots
                     .iter()
                     .map(|&s| (rows[usize::from(s)], usize::from(s)));
                 self.exit_over(ray, planes)
             }
-            Listed::Cell(rows, slots) => {
+            Listed::Cell(slots) => {
                 self.exit_over(ray, slots.iter().map(|&s| (rows[s as usize], s as usize)))
             }
         }
@@ -360,46 +392,50 @@ impl ConvexSolid {
         }
         out.center = point(self.center);
         out.radius = self.radius * scale;
-        out.facing = OnceLock::new();
+        out.rows = out.slot_rows();
+        // The lists (and the key, and a built `facing`) are the same for the moved solid;
+        // its directions reach their frame through the inverse turn first.
+        out.to_lists = self.to_lists * DMat3::from_quat(rotation.inverse());
         Ok(out)
     }
 
-    /// The exit lists for the planes and outlines as they are, built on first use or taken
-    /// from [`FACINGS`]: every edit in the viewer rebuilds the scene's solids, most often
-    /// with the stone where it was (an index or absorption slider), and building the lists
-    /// would add milliseconds to the first pass after each.
+    /// [`Self::rows`] from the plane arrays.
+    fn slot_rows(&self) -> Vec<[f64; 4]> {
+        let mut rows = vec![[0.0; 4]; self.n.max(LISTED_ROWS)];
+        for (slot, row) in rows.iter_mut().enumerate().take(self.n) {
+            *row = [self.nx[slot], self.ny[slot], self.nz[slot], self.d[slot]];
+        }
+        rows
+    }
+
+    /// The exit lists, built on first use or taken from [`FACINGS`]: every edit in the
+    /// viewer rebuilds the scene's solids, most often with the same cut (turning the stone,
+    /// an index or absorption slider), and building the lists would add milliseconds to the
+    /// first pass after each.
     fn facing(&self) -> &Facing {
         self.facing.get_or_init(|| {
-            let slots = 0..self.n;
-            let planes: Vec<(DVec3, f64)> = slots
-                .clone()
-                .map(|s| (DVec3::new(self.nx[s], self.ny[s], self.nz[s]), self.d[s]))
-                .collect();
-            let outlines: Vec<&[DVec3]> = slots
-                .map(|s| self.polygons[self.facet_of[s]].as_slice())
-                .collect();
-            let key: Vec<u64> = planes
-                .iter()
-                .flat_map(|(n, d)| [n.x, n.y, n.z, *d])
-                .chain(
-                    outlines
-                        .iter()
-                        .flat_map(|o| o.iter().flat_map(|v| v.to_array())),
-                )
-                .chain([self.radius])
-                .map(f64::to_bits)
-                .collect();
             let memo = || {
                 FACINGS
                     .lock()
                     .unwrap_or_else(std::sync::PoisonError::into_inner)
             };
-            if let Some((_, f)) = memo().iter().find(|(k, _)| *k == key) {
+            if let Some((_, f)) = memo().iter().find(|(k, _)| *k == self.lists_key) {
                 return Arc::clone(f);
             }
-            let facing = Arc::new(Facing::new(&planes, &outlines, self.radius));
+            // The solid as it is, taken into the lists' frame (a turn: the cones between
+            // outlines are those of their differences, which a move leaves as they are).
+            let normals: Vec<DVec3> = (0..self.n)
+                .map(|s| self.to_lists * DVec3::new(self.nx[s], self.ny[s], self.nz[s]))
+                .collect();
+            let outlines: Vec<Vec<DVec3>> = (0..self.n)
+                .map(|s| {
+                    let poly = &self.polygons[self.facet_of[s]];
+                    poly.iter().map(|&v| self.to_lists * v).collect()
+                })
+                .collect();
+            let facing = Arc::new(Facing::new(&normals, &outlines, self.radius));
             let mut memo = memo();
-            memo.insert(0, (key, Arc::clone(&facing)));
+            memo.insert(0, (Arc::clone(&self.lists_key), Arc::clone(&facing)));
             memo.truncate(FACINGS_KEPT);
             facing
         })
@@ -624,7 +660,7 @@ fn pad(values: impl Iterator<Item = f64>, fill: f64) -> Vec<f64> {
 
 mod facing;
 mod outline;
-use facing::{Facing, Listed};
+use facing::{Facing, LISTED_ROWS, Listed};
 use outline::{facet_polygons, polygon_area};
 
 #[cfg(test)]

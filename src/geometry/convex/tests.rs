@@ -225,7 +225,7 @@ fn lane_wise_and_culled_loops_give_the_full_answers_bit_for_bit() {
 fn exits_along_the_cells_edges_match_the_full_loop() {
     let mut rng = Mix(41);
     let c = sphere_and_cube(&mut rng, 80);
-    let (share, _) = c.facing().mean_shares();
+    let (share, _) = c.facing().mean_shares(c.facet_count());
     assert!(share < 0.7, "cells keep {share:.2} of the planes");
     let edges: Vec<f64> = (0..=facing::CELLS)
         .map(|k| 2.0 * k as f64 / facing::CELLS as f64 - 1.0)
@@ -433,7 +433,7 @@ fn exits_from_a_facet_match_the_full_loop() {
         solids.push(ConvexSolid::new(planes).expect("solid"));
     }
     for c in &solids {
-        let (listed, per_facet) = c.facing().mean_shares();
+        let (listed, per_facet) = c.facing().mean_shares(c.facet_count());
         let per_facet = per_facet.expect("small solids are listed per facet");
         assert!(per_facet < listed, "{per_facet:.2} against {listed:.2}");
         for f in 0..c.facet_count() {
@@ -472,7 +472,7 @@ fn a_wrong_or_unlisted_start_facet_changes_no_exit() {
     let mut rng = Mix(61);
     let c = brilliant();
     let big = sphere_and_cube(&mut rng, facing::MAX_LISTED_FACETS + 40);
-    assert!(big.facing().mean_shares().1.is_none());
+    assert!(big.facing().mean_shares(big.facet_count()).1.is_none());
     for s in [&c, &big] {
         let (center, radius) = s.bounding_sphere();
         for k in 0..5_000 {
@@ -490,22 +490,56 @@ fn a_wrong_or_unlisted_start_facet_changes_no_exit() {
 #[test]
 fn exits_toward_other_facets_corners_match_the_full_loop() {
     for c in [brilliant(), sphere_and_cube(&mut Mix(67), 40)] {
-        let polys = c.facet_polygons();
-        for (f, from) in polys.iter().enumerate() {
-            let n = c.normal(f);
-            for (j, to) in polys.iter().enumerate() {
-                let centre = to.iter().copied().sum::<DVec3>() / to.len() as f64;
-                for &p in from {
-                    for &q in to {
-                        let d = (q.lerp(centre, 1e-6) - p).normalize_or_zero();
-                        if j == f || !(d.dot(n) < 0.0) {
-                            continue;
-                        }
-                        let ray = Ray::new(p, d);
-                        assert_eq!(c.exit_from(&ray, Some(f)), c.exit_all(&ray), "{f} → {j}");
+        assert_corner_exits(&c);
+    }
+}
+
+/// Rays from every vertex of every facet towards (just inside) every vertex of every other
+/// facet, the extreme directions of each pair's cone: the facet's list gives the full loop's
+/// exit.
+fn assert_corner_exits(c: &ConvexSolid) {
+    let polys = c.facet_polygons();
+    for (f, from) in polys.iter().enumerate() {
+        let n = c.normal(f);
+        for (j, to) in polys.iter().enumerate() {
+            let centre = to.iter().copied().sum::<DVec3>() / to.len() as f64;
+            for &p in from {
+                for &q in to {
+                    let d = (q.lerp(centre, 1e-6) - p).normalize_or_zero();
+                    if j == f || !(d.dot(n) < 0.0) {
+                        continue;
                     }
+                    let ray = Ray::new(p, d);
+                    assert_eq!(c.exit_from(&ray, Some(f)), c.exit_all(&ray), "{f} → {j}");
                 }
             }
         }
     }
+}
+
+/// A stone moved, turned and scaled keeps the lists of its cut (they hold slots and
+/// directions only, and a direction is turned into their frame), and its exits stay the
+/// full loop's along the extreme directions, whether the lists were built on the cut or,
+/// taken back into the cut's frame, on the turned stone.
+#[test]
+fn a_turned_stone_keeps_its_lists_and_its_exits() {
+    let rot = DQuat::from_euler(glam::EulerRot::XYZ, 0.7, -0.4, 2.3);
+    let shift = DVec3::new(1.0, 2.0, -0.5);
+    let cut = brilliant();
+    let lists: *const Facing = cut.facing();
+    let turned = cut.transformed(3.0, rot, shift).expect("moved");
+    assert!(
+        std::ptr::eq(turned.facing(), lists),
+        "the turned stone rebuilt its lists"
+    );
+    let twice = turned.transformed(0.5, rot.inverse() * rot.inverse(), -shift);
+    let twice = twice.expect("moved");
+    assert!(std::ptr::eq(twice.facing(), lists));
+    assert_corner_exits(&turned);
+    assert_corner_exits(&twice);
+    // A cut whose lists are first built on a turned copy (no other solid has its planes).
+    let cut = sphere_and_cube(&mut Mix(71), 40);
+    let turned = cut.transformed(0.2, rot, shift).expect("moved");
+    assert_corner_exits(&turned);
+    assert_corner_exits(&cut);
 }
