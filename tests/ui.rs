@@ -19,6 +19,11 @@ fn app() -> GemscopeApp {
 fn harness() -> Harness<'static, GemscopeApp> {
     Harness::builder()
         .with_size(egui::vec2(1000.0, 1100.0))
+        // Each image the renderer hands over asks for an immediate repaint, and so does its
+        // conversion for display when it is done: on a loaded machine a scene's preview
+        // ladder can keep that up for more than kittest's default four frames, which `run`
+        // would take for a UI that never settles.
+        .with_max_steps(32)
         .build_ui_state(|ui, app: &mut GemscopeApp| app.frame(ui), app())
 }
 
