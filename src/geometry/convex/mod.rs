@@ -21,7 +21,7 @@
 //! limit [`MAX_FACETS`] the clipping takes about a second, so the simpler exact-enough method
 //! stays.
 
-use std::sync::{Arc, OnceLock};
+use std::sync::{Arc, OnceLock, PoisonError, Weak};
 
 use glam::{DMat3, DQuat, DVec3};
 
@@ -133,6 +133,15 @@ static MEMO: std::sync::Mutex<Vec<(Vec<FacetPlane>, ConvexSolid)>> =
 /// The exit lists of the last few solids traced, keyed by their untransformed planes' and
 /// outlines' bits.
 static FACINGS: std::sync::Mutex<Vec<(ListsKey, Arc<Facing>)>> = std::sync::Mutex::new(Vec::new());
+/// Whether a solid holds `lists` (or is about to): more owners than [`FACINGS`].
+fn held_by_a_solid(lists: &Weak<Facing>) -> bool {
+    let memo = FACINGS.lock().unwrap_or_else(PoisonError::into_inner);
+    let in_memo = memo
+        .iter()
+        .any(|(_, f)| std::ptr::eq(Arc::as_ptr(f), lists.as_ptr()));
+    lists.strong_count() > usize::from(in_memo)
+}
+
 /// The bits of a cut's untransformed planes and outlines ([`ConvexSolid::lists_key`]).
 type ListsKey = Arc<[u64]>;
 /// How many are kept (a round brilliant's take a few hundred kB).
@@ -411,34 +420,43 @@ impl ConvexSolid {
     /// The exit lists, built on first use or taken from [`FACINGS`]: every edit in the
     /// viewer rebuilds the scene's solids, most often with the same cut (turning the stone,
     /// an index or absorption slider), and building the lists would add milliseconds to the
-    /// first pass after each.
+    /// first pass after each. The per-facet lists follow in the background.
     fn facing(&self) -> &Facing {
         self.facing.get_or_init(|| {
-            let memo = || {
-                FACINGS
-                    .lock()
-                    .unwrap_or_else(std::sync::PoisonError::into_inner)
-            };
-            if let Some((_, f)) = memo().iter().find(|(k, _)| *k == self.lists_key) {
-                return Arc::clone(f);
+            let memo = || FACINGS.lock().unwrap_or_else(PoisonError::into_inner);
+            let kept = memo()
+                .iter()
+                .find(|(k, _)| *k == self.lists_key)
+                .map(|(_, f)| Arc::clone(f));
+            let facing = kept.unwrap_or_else(|| {
+                let facing = Arc::new(Facing::new(&self.list_frame_normals()));
+                let mut memo = memo();
+                memo.insert(0, (Arc::clone(&self.lists_key), Arc::clone(&facing)));
+                memo.truncate(FACINGS_KEPT);
+                facing
+            });
+            // A build stopped when no solid held the lists (the scene before dropped first)
+            // starts again for this one.
+            if facing.unlisted(self.n) {
+                let outlines: Vec<Vec<DVec3>> = (0..self.n)
+                    .map(|s| {
+                        let poly = &self.polygons[self.facet_of[s]];
+                        poly.iter().map(|&v| self.to_lists * v).collect()
+                    })
+                    .collect();
+                let normals = self.list_frame_normals();
+                facing.list_per_facet(normals, outlines, self.radius, held_by_a_solid);
             }
-            // The solid as it is, taken into the lists' frame (a turn: the cones between
-            // outlines are those of their differences, which a move leaves as they are).
-            let normals: Vec<DVec3> = (0..self.n)
-                .map(|s| self.to_lists * DVec3::new(self.nx[s], self.ny[s], self.nz[s]))
-                .collect();
-            let outlines: Vec<Vec<DVec3>> = (0..self.n)
-                .map(|s| {
-                    let poly = &self.polygons[self.facet_of[s]];
-                    poly.iter().map(|&v| self.to_lists * v).collect()
-                })
-                .collect();
-            let facing = Arc::new(Facing::new(&normals, &outlines, self.radius));
-            let mut memo = memo();
-            memo.insert(0, (Arc::clone(&self.lists_key), Arc::clone(&facing)));
-            memo.truncate(FACINGS_KEPT);
             facing
         })
+    }
+
+    /// The planes' normals slot by slot, taken into the lists' frame (a turn: the cones
+    /// between outlines are those of their differences, which a move leaves as they are).
+    fn list_frame_normals(&self) -> Vec<DVec3> {
+        (0..self.n)
+            .map(|s| self.to_lists * DVec3::new(self.nx[s], self.ny[s], self.nz[s]))
+            .collect()
     }
 
     /// Fan triangulation of every facet (outward winding).

@@ -252,8 +252,9 @@ fn exits_along_the_cells_edges_match_the_full_loop() {
             }
         }
     }
-    assert_eq!(tested, 6 * 25 * 4 * 20);
+    assert_eq!(tested, 6 * (facing::CELLS + 1).pow(2) * 4 * 20);
     // The same directions from points on the facets, listed per facet.
+    c.facing().wait_listed();
     for f in 0..c.facet_count() {
         let poly = &c.facet_polygons()[f];
         for &v in poly {
@@ -433,7 +434,7 @@ fn exits_from_a_facet_match_the_full_loop() {
         solids.push(ConvexSolid::new(planes).expect("solid"));
     }
     for c in &solids {
-        let (listed, per_facet) = c.facing().mean_shares(c.facet_count());
+        let (listed, per_facet) = c.facing().wait_listed().mean_shares(c.facet_count());
         let per_facet = per_facet.expect("small solids are listed per facet");
         assert!(per_facet < listed, "{per_facet:.2} against {listed:.2}");
         for f in 0..c.facet_count() {
@@ -471,6 +472,7 @@ fn exits_from_a_facet_match_the_full_loop() {
 fn a_wrong_or_unlisted_start_facet_changes_no_exit() {
     let mut rng = Mix(61);
     let c = brilliant();
+    c.facing().wait_listed();
     let big = sphere_and_cube(&mut rng, facing::MAX_LISTED_FACETS + 40);
     assert!(big.facing().mean_shares(big.facet_count()).1.is_none());
     for s in [&c, &big] {
@@ -498,6 +500,7 @@ fn exits_toward_other_facets_corners_match_the_full_loop() {
 /// facet, the extreme directions of each pair's cone: the facet's list gives the full loop's
 /// exit.
 fn assert_corner_exits(c: &ConvexSolid) {
+    c.facing().wait_listed();
     let polys = c.facet_polygons();
     for (f, from) in polys.iter().enumerate() {
         let n = c.normal(f);
@@ -542,4 +545,30 @@ fn a_turned_stone_keeps_its_lists_and_its_exits() {
     let turned = cut.transformed(0.2, rot, shift).expect("moved");
     assert_corner_exits(&turned);
     assert_corner_exits(&cut);
+}
+
+/// The per-facet lists come from a thread of their own: a stone dropped while they are
+/// built stops the build, and the next stone of the same cut starts it again and gets them;
+/// until then its exits are the full loop's from the cell lists.
+#[test]
+fn lists_dropped_while_built_are_built_for_the_next_stone() {
+    let cut = |k: f64| {
+        let planes = random_planes(70, 11)
+            .into_iter()
+            .map(|p| FacetPlane::new(p.normal, p.d * (1.0 + k * 1e-3), p.name))
+            .collect();
+        ConvexSolid::new(planes).expect("solid")
+    };
+    for k in 0..6 {
+        let first = cut(f64::from(k));
+        let ray = Ray::new(first.bounding_sphere().0, DVec3::X);
+        assert_eq!(first.exit_from(&ray, Some(0)), first.exit_all(&ray));
+        drop(first);
+        let again = cut(f64::from(k));
+        let (_, per_facet) = again
+            .facing()
+            .wait_listed()
+            .mean_shares(again.facet_count());
+        assert!(per_facet.is_some());
+    }
 }
