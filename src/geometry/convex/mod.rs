@@ -9,7 +9,7 @@
 //! Planes are stored as separate x/y/z/d arrays, padded to a multiple of [`LANES`], and
 //! the entering loop processes [`LANES`] at a time with branch-free selects where the build
 //! allows AVX2. A ray from inside is tested only against the facets it can leave by, listed
-//! per direction cell and per facet it starts on ([`facing`]): about a fifth of a round
+//! per direction cell and per facet it starts on ([`facing`]): about an eighth of a round
 //! brilliant's planes, with the full loop's answer.
 //!
 //! The facet outlines (for display, OBJ export, volume and area) come from clipping a large
@@ -494,7 +494,8 @@ impl ConvexSolid {
 /// 0.7–0.9× the scalar loop with the baseline target and 1.5–1.6× with
 /// `-C target-cpu=x86-64-v3`; so a build for AVX2 picks the lanes, every other build the
 /// scalar loop. Leaving is one scalar loop over the listed planes ([`facing`]): the lanes
-/// gained only 1.1× on all planes with AVX2, the lists leave a fifth of them. Run-time dispatch is not worth a dependency: `multiversion` would need
+/// gained only 1.1× on all planes with AVX2, and the lists leave an eighth of them. Run-time
+/// dispatch is not worth a dependency: `multiversion` would need
 /// `unsafe` here, which this crate forbids, and `pulp` (safe) could at best give what a build
 /// for this machine's AVX-512 gives the whole renderer, ≤ 5 % (docs/performance.md, "Tried and rejected").
 impl ConvexSolid {
