@@ -386,6 +386,7 @@ fn render_cmd(
         progress::counting(1, "spp")
     };
     let start = Instant::now();
+    scene.list_exits_now();
     let budget = match time {
         Some(secs) => {
             if !(secs.is_finite() && secs > 0.0 && secs <= MAX_TIME_S) {

@@ -438,17 +438,32 @@ impl ConvexSolid {
             // A build stopped when no solid held the lists (the scene before dropped first)
             // starts again for this one.
             if facing.unlisted(self.n) {
-                let outlines: Vec<Vec<DVec3>> = (0..self.n)
-                    .map(|s| {
-                        let poly = &self.polygons[self.facet_of[s]];
-                        poly.iter().map(|&v| self.to_lists * v).collect()
-                    })
-                    .collect();
-                let normals = self.list_frame_normals();
+                let (normals, outlines) = (self.list_frame_normals(), self.list_frame_outlines());
                 facing.list_per_facet(normals, outlines, self.radius, held_by_a_solid);
             }
             facing
         })
+    }
+
+    /// Builds the exit lists now, the per-facet ones on this thread (or waits for the build
+    /// under way), where they would otherwise follow in the background: for an offline
+    /// render, which then uses them from its first sample.
+    pub fn list_exits_now(&self) {
+        let facing = self.facing();
+        if !facing.listed(self.n) {
+            let (normals, outlines) = (self.list_frame_normals(), self.list_frame_outlines());
+            facing.list_now(&normals, &outlines, self.radius);
+        }
+    }
+
+    /// The facets' outlines slot by slot, taken into the lists' frame.
+    fn list_frame_outlines(&self) -> Vec<Vec<DVec3>> {
+        (0..self.n)
+            .map(|s| {
+                let poly = &self.polygons[self.facet_of[s]];
+                poly.iter().map(|&v| self.to_lists * v).collect()
+            })
+            .collect()
     }
 
     /// The planes' normals slot by slot, taken into the lists' frame (a turn: the cones

@@ -549,7 +549,8 @@ fn a_turned_stone_keeps_its_lists_and_its_exits() {
 
 /// The per-facet lists come from a thread of their own: a stone dropped while they are
 /// built stops the build, and the next stone of the same cut starts it again and gets them;
-/// until then its exits are the full loop's from the cell lists.
+/// until then its exits are the full loop's from the cell lists. Asked for now, they are
+/// there at once.
 #[test]
 fn lists_dropped_while_built_are_built_for_the_next_stone() {
     let cut = |k: f64| {
@@ -571,4 +572,9 @@ fn lists_dropped_while_built_are_built_for_the_next_stone() {
             .mean_shares(again.facet_count());
         assert!(per_facet.is_some());
     }
+    // An offline render has them before its first sample.
+    let offline = cut(10.0);
+    offline.list_exits_now();
+    let (_, per_facet) = offline.facing().mean_shares(offline.facet_count());
+    assert!(per_facet.is_some());
 }

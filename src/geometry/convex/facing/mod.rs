@@ -250,6 +250,28 @@ impl Facing {
         }
     }
 
+    /// Whether the per-facet lists are set, or the solid of `planes` slots is too large for
+    /// them.
+    pub(super) fn listed(&self, planes: usize) -> bool {
+        planes > MAX_LISTED_FACETS || self.per_facet.get().is_some()
+    }
+
+    /// Builds the per-facet lists on this thread, after waiting for a build under way (which
+    /// may have set them), for a render that would rather have them from its first sample
+    /// than at once: an offline render, whose instructions are then the same from run to
+    /// run. Arguments as for [`Self::list_per_facet`].
+    pub(super) fn list_now(&self, planes: &[DVec3], outlines: &[Vec<DVec3>], radius: f64) {
+        let _one = BUILDING.lock().unwrap_or_else(PoisonError::into_inner);
+        if self.listed(planes.len()) {
+            return;
+        }
+        let corners = cell_corners();
+        let faced = faced(planes, &corners);
+        if let Some(met) = reach::pair_cells(outlines, &faced, &corners, radius, || true) {
+            let _ = self.per_facet.set(per_facet_lists(&met, planes.len()));
+        }
+    }
+
     /// Whether the per-facet lists are still to be built: neither set nor being built, for
     /// a solid of `planes` slots.
     pub(super) fn unlisted(&self, planes: usize) -> bool {
@@ -288,6 +310,10 @@ impl Facing {
             let wanted = || wanted(&lists);
             loop {
                 let one = BUILDING.lock().unwrap_or_else(PoisonError::into_inner);
+                if lists.upgrade().is_some_and(|f| f.per_facet.get().is_some()) {
+                    // Built meanwhile on a thread that could not wait ([`Self::list_now`]).
+                    return;
+                }
                 let corners = cell_corners();
                 let faced = faced(&planes, &corners);
                 let met = wanted()
