@@ -321,8 +321,9 @@ pub struct Scene {
 
 impl Scene {
     /// Builds the stones' exit lists now rather than beside the first samples
-    /// ([`crate::geometry::convex::ConvexSolid::list_exits_now`]): an offline render's instructions are then the same
-    /// from run to run, while the viewer shows its first pass without waiting for them.
+    /// ([`crate::geometry::convex::ConvexSolid::list_exits_now`]): an offline render's
+    /// instructions are then the same from run to run, while the viewer shows its first pass
+    /// without waiting for them.
     pub fn list_exits_now(&self) {
         for gem in &self.gems {
             if let Shape::Convex(solid) = &gem.solid {

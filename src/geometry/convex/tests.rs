@@ -578,3 +578,16 @@ fn lists_dropped_while_built_are_built_for_the_next_stone() {
     let (_, per_facet) = offline.facing().mean_shares(offline.facet_count());
     assert!(per_facet.is_some());
 }
+
+/// On the round brilliant a cell's list keeps 56 % of the planes and a start facet's 12 %,
+/// the squares each facet pair's projected hull reaches (circular cones alone keep 16.5 %).
+#[test]
+fn a_brilliants_facet_lists_keep_an_eighth_of_its_planes() {
+    let c = brilliant();
+    let (cells, per_facet) = c.facing().wait_listed().mean_shares(c.facet_count());
+    let per_facet = per_facet.expect("the brilliant is listed per facet");
+    assert!(
+        cells < 0.58 && per_facet < 0.13,
+        "{cells:.3}, {per_facet:.3}"
+    );
+}

@@ -257,8 +257,8 @@ impl Facing {
     }
 
     /// Builds the per-facet lists on this thread, after waiting for a build under way (which
-    /// may have set them), for a render that would rather have them from its first sample
-    /// than at once: an offline render, whose instructions are then the same from run to
+    /// may have set them): for a render that wants them from its first sample more than its
+    /// first pass at once, an offline one, whose instructions are then the same from run to
     /// run. Arguments as for [`Self::list_per_facet`].
     pub(super) fn list_now(&self, planes: &[DVec3], outlines: &[Vec<DVec3>], radius: f64) {
         let _one = BUILDING.lock().unwrap_or_else(PoisonError::into_inner);
@@ -275,9 +275,7 @@ impl Facing {
     /// Whether the per-facet lists are still to be built: neither set nor being built, for
     /// a solid of `planes` slots.
     pub(super) fn unlisted(&self, planes: usize) -> bool {
-        planes <= MAX_LISTED_FACETS
-            && self.per_facet.get().is_none()
-            && !self.building.load(Ordering::Acquire)
+        !self.listed(planes) && !self.building.load(Ordering::Acquire)
     }
 
     /// Builds the per-facet lists, for a solid of at most [`MAX_LISTED_FACETS`] facets, on a
@@ -310,10 +308,15 @@ impl Facing {
             let wanted = || wanted(&lists);
             loop {
                 let one = BUILDING.lock().unwrap_or_else(PoisonError::into_inner);
-                if lists.upgrade().is_some_and(|f| f.per_facet.get().is_some()) {
-                    // Built meanwhile on a thread that could not wait ([`Self::list_now`]).
+                let Some(facing) = lists.upgrade() else {
+                    return;
+                };
+                if facing.per_facet.get().is_some() {
+                    // Built meanwhile by [`Self::list_now`].
+                    facing.building.store(false, Ordering::Release);
                     return;
                 }
+                drop(facing);
                 let corners = cell_corners();
                 let faced = faced(&planes, &corners);
                 let met = wanted()
