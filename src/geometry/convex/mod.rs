@@ -144,7 +144,7 @@ fn held_by_a_solid(lists: &Weak<Facing>) -> bool {
 
 /// The bits of a cut's untransformed planes and outlines ([`ConvexSolid::lists_key`]).
 type ListsKey = Arc<[u64]>;
-/// How many are kept (a round brilliant's take a few hundred kB).
+/// How many are kept (a round brilliant's take about 0.6 MB).
 const FACINGS_KEPT: usize = 4;
 
 /// Relative size of the clipping square against the solid's scale; a vertex this far out means

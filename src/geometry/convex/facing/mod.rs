@@ -40,7 +40,7 @@ use glam::DVec3;
 
 /// Squares per cube face along each side: 6 × 8 × 8 = 384 cells, a face's in one word of
 /// [`CellSet`]. On the round brilliant's paths an exit tests 15.9 planes with these, 22.7
-/// with 4 × 4 squares (docs/performance.md, "Faster exits"); the lists' size and build time
+/// with 4 × 4 squares (docs/performance.md, "Exits by reach"); the lists' size and build time
 /// grow as the square of this.
 pub(super) const CELLS: usize = 8;
 pub(super) const PER_FACE: usize = CELLS * CELLS;
