@@ -135,9 +135,15 @@ pub(super) fn cell_of(dir: DVec3) -> Option<usize> {
     Some((face * CELLS + u) * CELLS + v)
 }
 
+/// The `k`-th edge of the squares along a cube face's side, in its `u` or `v` coordinate
+/// (`k = 0 ..= CELLS`, from −1 to 1).
+fn square_edge(k: usize) -> f64 {
+    2.0 * k as f64 / CELLS as f64 - 1.0
+}
+
 /// The four corner directions of every cell (not normalised), in [`cell_of`]'s order.
 fn cell_corners() -> Vec<[DVec3; 4]> {
-    let edge = |k: usize| 2.0 * k as f64 / CELLS as f64 - 1.0;
+    let edge = square_edge;
     let mut out = Vec::with_capacity(CELL_COUNT);
     for face in 0..6 {
         let (axis, sign) = (face / 2, if face % 2 == 0 { 1.0 } else { -1.0 });
@@ -221,6 +227,20 @@ fn per_facet_lists(met: &[CellSet], n: usize) -> Lists<u8> {
     lists
 }
 
+/// The per-facet lists for planes and outlines slot by slot in the lists' frame and the
+/// solid's radius; `None` when `wanted` turns false first ([`reach::pair_cells`]).
+fn build_per_facet(
+    planes: &[DVec3],
+    outlines: &[Vec<DVec3>],
+    radius: f64,
+    wanted: impl Fn() -> bool,
+) -> Option<Lists<u8>> {
+    let corners = cell_corners();
+    let faced = faced(planes, &corners);
+    let met = reach::pair_cells(outlines, &faced, &corners, radius, wanted)?;
+    Some(per_facet_lists(&met, planes.len()))
+}
+
 /// The cells each plane faces: one of the cell's four corners has `n · corner ≥ 0`.
 fn faced(planes: &[DVec3], corners: &[[DVec3; 4]]) -> Vec<CellSet> {
     planes
@@ -265,10 +285,8 @@ impl Facing {
         if self.listed(planes.len()) {
             return;
         }
-        let corners = cell_corners();
-        let faced = faced(planes, &corners);
-        if let Some(met) = reach::pair_cells(outlines, &faced, &corners, radius, || true) {
-            let _ = self.per_facet.set(per_facet_lists(&met, planes.len()));
+        if let Some(lists) = build_per_facet(planes, outlines, radius, || true) {
+            let _ = self.per_facet.set(lists);
         }
     }
 
@@ -317,17 +335,15 @@ impl Facing {
                     return;
                 }
                 drop(facing);
-                let corners = cell_corners();
-                let faced = faced(&planes, &corners);
-                let met = wanted()
-                    .then(|| reach::pair_cells(&outlines, &faced, &corners, radius, wanted))
+                let built = wanted()
+                    .then(|| build_per_facet(&planes, &outlines, radius, wanted))
                     .flatten();
                 drop(one);
                 let Some(facing) = lists.upgrade() else {
                     return;
                 };
-                if let Some(met) = met {
-                    let _ = facing.per_facet.set(per_facet_lists(&met, planes.len()));
+                if let Some(built) = built {
+                    let _ = facing.per_facet.set(built);
                 }
                 facing.building.store(false, Ordering::Release);
                 // Stopped: a solid may have taken the lists up meanwhile and seen this build

@@ -23,7 +23,7 @@
 
 use glam::DVec3;
 
-use super::{CELLS, CellSet, PER_FACE};
+use super::{CELLS, CellSet, PER_FACE, square_edge};
 
 /// Angular margin (radians) added to every cone test: a ray's origin lies on its facet only
 /// to rounding (about 10⁻¹⁵ of the solid's size; [`super::ON_FACET`] admits 10⁻¹²). Off the plane
@@ -190,7 +190,6 @@ fn reach_cells(
     // A direction turned by μ moves its projection by at most (1 + u² + v²)·μ ≤ 3μ on a
     // face; 4μ leaves room for rounding.
     let widen = 4.0 * CONE_MARGIN;
-    let step = 2.0 / CELLS as f64;
     let (mut met, mut met_back) = (CellSet::EMPTY, CellSet::EMPTY);
     for face in 0..6 {
         // The differences on `face`; negated, on the opposite face.
@@ -229,12 +228,7 @@ fn reach_cells(
         );
         // Cell (i, j) of the face is the square [e_i, e_{i+1}] × [e_j, e_{j+1}], widened; the
         // one with k = i·CELLS + j on the opposite face holds the same square turned by 180°.
-        let square = |i: usize| {
-            [
-                i as f64 * step - 1.0 - widen,
-                (i + 1) as f64 * step - 1.0 + widen,
-            ]
-        };
+        let square = |i: usize| [square_edge(i) - widen, square_edge(i + 1) + widen];
         let squares = |lo: f64, hi: f64| {
             (0..CELLS).filter(move |&i| {
                 let [s0, s1] = square(i);
