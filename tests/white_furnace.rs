@@ -60,39 +60,41 @@ fn clear_stones_with_their_ways_out_split_vanish_in_a_uniform_environment() {
 }
 
 /// The bounce limit must not darken a clear stone: a lossless round-brilliant diamond at the
-/// scene's *default* settings (no `max_depth` given) returns exactly what the dome sends, in
-/// every pixel. A lossless path keeps its throughput, so each sample is 1 unless the bounce cap
-/// cut it off (0): a pixel below 1 by more than 4σ of its own mean is a cap that changes the
-/// image (the old default of 16 left pixels at 0.36).
+/// scene's *default* settings (no `max_depth` given) renders, at 256 spp, the very image it
+/// renders with the largest limit a scene accepts (100 000): the same seed draws the same
+/// paths, so the two differ exactly where a path reached the default limit, and they do not
+/// differ at all. The image is white (its mean 1 within 4σ of the pixels' spread). The control:
+/// the old default of 16 changes the image and leaves pixels below 0.9 (0.36 at worst).
+///
+/// (An exact comparison rather than a test of each pixel against its own 4σ: a lossless
+/// sample is 1 except where roulette weighted it, so a pixel's sample variance is estimated
+/// from a few rare values, and over 1024 pixels one lands past 4σ for some seeds whatever
+/// the limit.)
 #[test]
 fn the_default_bounce_cap_leaves_a_clear_diamond_white() {
-    let toml = common::furnace_toml("style = \"round-brilliant\"", "n = 2.417", "auto")
-        .replace("max_depth = 1000\n", "");
-    let desc = gemscope::scene::parse(&toml, "furnace.toml", &[]).expect("scene");
+    let render = |cap: &str| {
+        let toml = common::furnace_toml("style = \"round-brilliant\"", "n = 2.417", "auto")
+            .replace("max_depth = 1000\n", cap);
+        common::render(&toml, 256)
+    };
+    let (scene, default) = render("");
     assert_eq!(
-        desc.render.max_depth,
+        scene.desc.render.max_depth,
         gemscope::scene::description::RenderDesc::default().max_depth
     );
-    let scene = gemscope::scene::Scene::build(&desc).expect("build");
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .expect("pool");
-    let film = gemscope::render::render_film(&scene, 256, &pool);
-    let (mean, var) = (film.mean(), film.luminance_variance());
-    let mut worst = (0.0f64, 0usize);
-    for (i, (p, v)) in mean.iter().zip(&var).enumerate() {
-        let y = 0.2126 * f64::from(p[0]) + 0.7152 * f64::from(p[4]) + 0.0722 * f64::from(p[8]);
-        let z = (1.0 - y) / f64::from(*v).sqrt().max(1e-9);
-        if (1.0 - y).abs() > 1e-5 && z > worst.0 {
-            worst = (z, i);
-        }
-        assert!(
-            (1.0 - y).abs() < 1e-5 || z.abs() < 4.0,
-            "pixel {i}: S0 {y:.5}, {z:.1}σ below 1"
-        );
-    }
-    eprintln!("worst pixel {} at {:.2}σ", worst.1, worst.0);
+    let (_, deepest) = render("max_depth = 100000\n");
+    let differ = default.iter().zip(&deepest).filter(|(a, b)| a != b).count();
+    assert_eq!(differ, 0, "the default limit cut paths in {differ} pixels");
+    let (_, mean, sigma) = common::pixel_means(&default);
+    assert!((mean - 1.0).abs() < 4.0 * sigma, "{mean} ± {sigma}");
+
+    let (_, capped) = render("max_depth = 16\n");
+    let (values, _, _) = common::pixel_means(&capped);
+    let darkest = values.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(
+        darkest < 0.9,
+        "a limit of 16 left the darkest pixel at {darkest}"
+    );
 }
 
 /// A lossless stone in an unpolarized dome must return unpolarized light: S1, S2 and S3 of

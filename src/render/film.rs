@@ -18,7 +18,7 @@ use rayon::prelude::*;
 
 use super::adaptive::{self, PILOT_SPP, Plan};
 use crate::integrator::{self, PathSamples, PathStats, StokesRgb};
-use crate::sampling::{Rng, mix64, sobol_owen};
+use crate::sampling::{PixelPoint, Rng, pixel_point};
 use crate::scene::Scene;
 use crate::scene::description::Sampling;
 use crate::spectrum::wavelength_sample;
@@ -459,19 +459,13 @@ fn render_tile(
     (out, stats)
 }
 
-/// The seed of a pixel's scrambled sequence ([`sobol_owen`]).
-fn pixel_seed(seed: u64, pixel: u64) -> u32 {
-    mix64(seed ^ mix64(pixel ^ 0x5EED_1A77_1CE0_0000)) as u32
-}
-
-/// One sample of pixel (x, y): a jittered camera ray traced to its radiance. The wavelengths
-/// and the first stone events' branch choices are the point of the pixel's Owen-scrambled
-/// Sobol' sequence numbered by the sample ([`PathSamples`]): each sample is uniform, so
-/// the estimate stays unbiased, while a pixel's samples split between the branches in
-/// proportion to their probabilities instead of at random. (Stratifying the position in the
-/// pixel too was tried, with a lattice: the error on the Mitsuba comparison's stone fell by
-/// 2 % only, so the position stays independent.) `split`: as [`integrator::radiance`] takes
-/// it, true for a film's samples, which light paths complete.
+/// One sample of pixel (x, y): a camera ray through the pixel traced to its radiance. Its
+/// position in the pixel, its wavelengths and the first stone events' branch choices are the
+/// pixel's scrambled Sobol' points numbered by the sample ([`pixel_point`], [`PathSamples`]):
+/// each sample is uniform, so the estimate stays unbiased, while a pixel's samples spread
+/// over its area and split between the branches in proportion to their probabilities instead
+/// of at random. `split`: as [`integrator::radiance`] takes it, true for a film's samples,
+/// which light paths complete.
 pub fn sample_pixel(
     scene: &Scene,
     x: u32,
@@ -495,13 +489,15 @@ fn sample_and_albedo(
 ) -> (StokesRgb, DVec3) {
     let pixel = y as u64 * scene.width as u64 + x as u64;
     let mut rng = Rng::for_sample(scene.seed, pixel, sample as u64);
-    let (u, v) = (rng.next_f64(), rng.next_f64());
+    let PixelPoint {
+        position: [u, v],
+        path: [lambda, events @ ..],
+    } = pixel_point(scene.seed, pixel, sample);
     let Some(ray) = scene.camera.ray(x as f64 + u, y as f64 + v) else {
         stats.paths += 1;
         return ([[0.0; 4]; 3], DVec3::ONE);
     };
     let albedo = scene.floor.as_ref().and_then(|f| f.albedo_along(&ray));
-    let [lambda, events @ ..] = sobol_owen(sample, pixel_seed(scene.seed, pixel));
     let samples = PathSamples {
         u_lambda: if scene.models.spectral {
             wavelength_sample(lambda, rng.next_f64())

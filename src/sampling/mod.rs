@@ -50,6 +50,37 @@ pub fn sobol_owen(index: u32, seed: u32) -> [f64; 4] {
     })
 }
 
+/// The stratified values of one pixel sample ([`pixel_point`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PixelPoint {
+    /// Where in the pixel the camera ray passes, each coordinate in [0, 1).
+    pub position: [f64; 2],
+    /// The wavelengths' value and the first stone events' branch choices.
+    pub path: [f64; 4],
+}
+
+/// Sample `sample` of pixel `pixel` under a render seed: its position in the pixel is the
+/// first two coordinates of one scrambled Sobol' sequence, its path values the four of
+/// another ([`sobol_owen`] with independent seeds, so each sequence has its own shuffle of
+/// the index and its own scrambles: "padding", Burley 2020, §4). The first two coordinates
+/// form a (0, 2)-sequence, so a pixel's first 2ᵐ positions put one in every dyadic box of
+/// area 2⁻ᵐ, whatever the shape; padding keeps the position from being tied to the
+/// wavelength or the branch choices of the same sample, which one eight-dimensional
+/// sequence's later coordinates would stratify far worse than two good ones do.
+///
+/// Why the position is stratified: inside a stone that fills a pixel with small images of
+/// facets, and in a dispersive one whose fire changes from point to point, where in the pixel
+/// a sample lands is as much of its noise as its wavelength (docs/performance.md, "The
+/// position in the pixel").
+pub fn pixel_point(seed: u64, pixel: u64, sample: u32) -> PixelPoint {
+    let path_seed = mix64(seed ^ mix64(pixel ^ 0x5EED_1A77_1CE0_0000)) as u32;
+    let [x, y, ..] = sobol_owen(sample, hash32(path_seed ^ 0x9051_7105));
+    PixelPoint {
+        position: [x, y],
+        path: sobol_owen(sample, path_seed),
+    }
+}
+
 /// A 32-bit integer hash (C. Wellons' "lowbias32", 2018): the coordinates' scrambling seeds.
 fn hash32(mut x: u32) -> u32 {
     x ^= x >> 16;
@@ -269,6 +300,118 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A pixel's first 2ᵐ positions put one in every cell of a 2ʲ × 2ᵐ⁻ʲ grid of the pixel,
+    /// for several seeds and pixels.
+    #[test]
+    fn a_pixels_positions_are_stratified() {
+        for (seed, pixel) in [(0u64, 0u64), (3, 12_345), (u64::MAX, 640_000)] {
+            for m in 0..=8u32 {
+                let n = 1u32 << m;
+                let pts: Vec<[f64; 2]> = (0..n)
+                    .map(|i| pixel_point(seed, pixel, i).position)
+                    .collect();
+                for j in 0..=m {
+                    let (nx, ny) = (1u32 << j, 1u32 << (m - j));
+                    let mut hit = vec![false; n as usize];
+                    for p in &pts {
+                        let b =
+                            (p[0] * nx as f64) as usize * ny as usize + (p[1] * ny as f64) as usize;
+                        assert!(!hit[b], "seed {seed}, pixel {pixel}, {nx}×{ny}");
+                        hit[b] = true;
+                    }
+                }
+            }
+        }
+    }
+
+    /// The position and the path values of a sample are independent: over 20 000 pixels the
+    /// covariance of each position coordinate with each path value is that of independent
+    /// uniforms (standard error 5.9·10⁻⁴; 5σ), for a first and a later sample; and the path
+    /// values are the pixel's own sequence, unchanged by the position beside them.
+    #[test]
+    fn a_samples_position_is_independent_of_its_path_values() {
+        for sample in [0u32, 5] {
+            let mut cov = [[0.0; 4]; 2];
+            let m = 20_000u64;
+            for pixel in 0..m {
+                let p = pixel_point(7, pixel, sample);
+                for (a, x) in p.position.iter().enumerate() {
+                    for (b, y) in p.path.iter().enumerate() {
+                        cov[a][b] += (x - 0.5) * (y - 0.5) / m as f64;
+                    }
+                }
+            }
+            for c in cov.iter().flatten() {
+                assert!(c.abs() < 0.003, "sample {sample}: covariance {c}");
+            }
+        }
+        let seed = mix64(7 ^ mix64(42 ^ 0x5EED_1A77_1CE0_0000)) as u32;
+        assert_eq!(pixel_point(7, 42, 9).path, sobol_owen(9, seed));
+    }
+
+    /// What the stratified position buys, in closed form: the fraction of a pixel on one side
+    /// of a straight edge (a facet's outline across it) estimated from 16 positions. Over 2 000
+    /// pixels with random edges the RMS error is below half that of 16 independent positions
+    /// (measured 0.39×, a sixth of the variance: a stratified estimate's error on an edge falls
+    /// as N^(−3/4), independent points' as N^(−1/2); independent positions here give 1 ± 0.03).
+    #[test]
+    fn stratified_positions_measure_an_edge_better_than_independent_ones() {
+        let mut rng = Rng::new(11, 3);
+        let (mut e_strat, mut e_indep) = (0.0, 0.0);
+        let pixels = 2_000u64;
+        for pixel in 0..pixels {
+            // The edge x cos θ + y sin θ = c through the pixel's centre ± 0.3.
+            let theta = rng.next_f64() * std::f64::consts::TAU;
+            let (nx, ny) = (theta.cos(), theta.sin());
+            let c = 0.5 * (nx + ny) + 0.6 * (rng.next_f64() - 0.5);
+            let exact = covered_area(nx, ny, c);
+            let inside = |x: f64, y: f64| f64::from(u8::from(x * nx + y * ny < c));
+            let strat: f64 = (0..16)
+                .map(|i| {
+                    let [x, y] = pixel_point(1, pixel, i).position;
+                    inside(x, y)
+                })
+                .sum::<f64>()
+                / 16.0;
+            let indep: f64 = (0..16)
+                .map(|_| inside(rng.next_f64(), rng.next_f64()))
+                .sum::<f64>()
+                / 16.0;
+            e_strat += (strat - exact).powi(2);
+            e_indep += (indep - exact).powi(2);
+        }
+        let ratio = (e_strat / e_indep).sqrt();
+        assert!(ratio < 0.5, "RMS error ratio {ratio}");
+    }
+
+    /// The area of {x cos θ + y sin θ < c} within the unit square, by the shoelace formula on
+    /// the square clipped to the half-plane (Sutherland–Hodgman).
+    fn covered_area(nx: f64, ny: f64, c: f64) -> f64 {
+        let square = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)];
+        let f = |(x, y): (f64, f64)| c - (x * nx + y * ny);
+        let mut poly = Vec::new();
+        for i in 0..4 {
+            let (a, b) = (square[i], square[(i + 1) % 4]);
+            let (fa, fb) = (f(a), f(b));
+            if fa >= 0.0 {
+                poly.push(a);
+            }
+            if (fa >= 0.0) != (fb >= 0.0) {
+                let t = fa / (fa - fb);
+                poly.push((a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1)));
+            }
+        }
+        let n = poly.len();
+        (0..n)
+            .map(|i| {
+                let (p, q) = (poly[i], poly[(i + 1) % n]);
+                p.0 * q.1 - q.0 * p.1
+            })
+            .sum::<f64>()
+            .abs()
+            / 2.0
     }
 
     /// Each point is uniform over pixels (seeds): a fixed index has the moments of U(0, 1) in
