@@ -68,9 +68,9 @@ pub struct PixelPoint {
 /// wavelength or the branch choices of the same sample, which one eight-dimensional
 /// sequence's later coordinates would stratify far worse than two good ones do.
 ///
-/// Why the position is stratified: inside a stone that fills a pixel with small images of
-/// facets, and in a dispersive one whose fire changes from point to point, where in the pixel
-/// a sample lands is as much of its noise as its wavelength (docs/performance.md, "The
+/// Why the position is stratified: where a stone fills a pixel with small images of facets
+/// and of the lights in them, where in the pixel a sample lands is a large part of its noise
+/// (on the diamond at 400×400 a sixth of the ΔE² between seeds; docs/performance.md, "The
 /// position in the pixel").
 pub fn pixel_point(seed: u64, pixel: u64, sample: u32) -> PixelPoint {
     let path_seed = mix64(seed ^ mix64(pixel ^ 0x5EED_1A77_1CE0_0000)) as u32;
