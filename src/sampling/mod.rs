@@ -329,7 +329,8 @@ mod tests {
     /// The position and the path values of a sample are independent: over 20 000 pixels the
     /// covariance of each position coordinate with each path value is that of independent
     /// uniforms (standard error 5.9·10⁻⁴; 5σ), for a first and a later sample; and the path
-    /// values are the pixel's own sequence, unchanged by the position beside them.
+    /// values are still a stratified sequence of their own: a pixel's first 16 put one in each
+    /// sixteenth of every coordinate.
     #[test]
     fn a_samples_position_is_independent_of_its_path_values() {
         for sample in [0u32, 5] {
@@ -347,8 +348,14 @@ mod tests {
                 assert!(c.abs() < 0.003, "sample {sample}: covariance {c}");
             }
         }
-        let seed = mix64(7 ^ mix64(42 ^ 0x5EED_1A77_1CE0_0000)) as u32;
-        assert_eq!(pixel_point(7, 42, 9).path, sobol_owen(9, seed));
+        for d in 0..4 {
+            let mut hit = [false; 16];
+            for i in 0..16 {
+                let b = (pixel_point(7, 42, i).path[d] * 16.0) as usize;
+                assert!(!hit[b], "path value {d}: two in bin {b}");
+                hit[b] = true;
+            }
+        }
     }
 
     /// What the stratified position buys, in closed form: the fraction of a pixel on one side
