@@ -101,16 +101,19 @@ fn the_default_bounce_cap_leaves_a_clear_diamond_white() {
 /// every pixel average to 0 over many seeds. (S0 alone cannot catch a wrong Mueller matrix in a
 /// crystal: the branch choice follows M00, so every path returns exactly 1 whatever the rest.)
 ///
-/// With the first reflection split off (`render.split_reflection`) each sample of such a
-/// pixel is ±0.9 in S2, o or e, chosen by the pixel's stratified first sample: eight samples
-/// split four and four, and now and then five and three, so a seed's mean is nearly fixed
-/// with rare jumps, and the spread over seeds no longer measures its error (200 000 samples
-/// of the worst pixel average to 0 within 0.002 either way). So this test chooses one branch
-/// at the first facet as at every other; the split's own mean is checked, S1 included, in
+/// Each seed renders one sample per pixel: a pixel's first sample is a fresh uniform draw
+/// under every seed, so the seeds' samples are independent and their spread measures the
+/// mean's error. Several stratified samples per seed would not do: each sample of such a
+/// pixel is ±0.9 in S2, o or e, chosen by the pixel's stratified branch choices, so eight
+/// samples split four and four, and now and then five and three, and a seed's mean is nearly
+/// fixed with rare jumps (48 seeds of 8 spp put one pixel's S2 at 0.0257 ± 0.0007, where 96
+/// of 32 spp give 0.0003 ± 0.0009). For the same reason this test chooses one branch at the
+/// first facet as at every other; the first reflection split off
+/// (`render.split_reflection`) has its own mean checked, S1 included, in
 /// `tests/split_reflection.rs`.
 #[test]
 fn a_clear_crystal_in_an_unpolarized_dome_returns_unpolarized_light() {
-    const SEEDS: u64 = 48;
+    const SEEDS: u64 = 2048;
     let toml = common::furnace_toml(
         "style = \"emerald\"",
         "n_o = 1.658\nn_e = 1.486\naxis_polar_deg = 40.0",
@@ -131,7 +134,7 @@ fn a_clear_crystal_in_an_unpolarized_dome_returns_unpolarized_light() {
         desc.render.split_reflection = false;
         let scene = gemscope::scene::Scene::build(&desc).expect("build");
         assert!(scene.models.polarized);
-        let film = gemscope::render::render_film(&scene, 8, &pool);
+        let film = gemscope::render::render_film(&scene, 1, &pool);
         for (acc, p) in sums.iter_mut().zip(film.mean()) {
             let y = gemscope::render::views::stokes_luminance(&p);
             s0 += y[0];

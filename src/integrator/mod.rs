@@ -155,8 +155,8 @@ fn cosine_hemisphere(rng: &mut Rng) -> DVec3 {
     DVec3::Z
 }
 
-/// The sample values of a path that the pixel's scrambled Sobol' sequence stratifies
-/// ([`crate::sampling::sobol_owen`]; each uniform in [0, 1)): the wavelengths, and the
+/// The sample values of a path that the pixel's scrambled Sobol' sequences stratify
+/// ([`crate::sampling::pixel_point`]; each uniform in [0, 1)): the wavelengths, and the
 /// branch choices of the path's first [`STRATIFIED_EVENTS`] stone
 /// events, where most of a stone's noise is made (reflected or refracted at the first
 /// facet, out or back at the next). Every later choice draws from the path's own stream.
@@ -166,8 +166,8 @@ pub struct PathSamples {
     pub events: [f64; STRATIFIED_EVENTS],
 }
 
-/// Stone events whose branch choice is stratified: the three coordinates of the pixel's
-/// four-dimensional sequence after the wavelengths'. The first event gives most of the gain
+/// Stone events whose branch choice is stratified: three coordinates of the pixel's
+/// second sequence ([`crate::sampling::PixelPoint::events`]). The first event gives most of the gain
 /// (RGB error 0.0207 with it alone, 0.0180 with three; docs/performance.md).
 pub const STRATIFIED_EVENTS: usize = 3;
 

@@ -491,7 +491,8 @@ fn sample_and_albedo(
     let mut rng = Rng::for_sample(scene.seed, pixel, sample as u64);
     let PixelPoint {
         position: [u, v],
-        path: [lambda, events @ ..],
+        wavelength,
+        events,
     } = pixel_point(scene.seed, pixel, sample);
     let Some(ray) = scene.camera.ray(x as f64 + u, y as f64 + v) else {
         stats.paths += 1;
@@ -500,7 +501,7 @@ fn sample_and_albedo(
     let albedo = scene.floor.as_ref().and_then(|f| f.albedo_along(&ray));
     let samples = PathSamples {
         u_lambda: if scene.models.spectral {
-            wavelength_sample(lambda, rng.next_f64())
+            wavelength_sample(wavelength, rng.next_f64())
         } else {
             0.0
         },

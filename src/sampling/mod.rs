@@ -55,29 +55,39 @@ pub fn sobol_owen(index: u32, seed: u32) -> [f64; 4] {
 pub struct PixelPoint {
     /// Where in the pixel the camera ray passes, each coordinate in [0, 1).
     pub position: [f64; 2],
-    /// The wavelengths' value and the first stone events' branch choices.
-    pub path: [f64; 4],
+    /// The wavelengths' stratified value, in [0, 1).
+    pub wavelength: f64,
+    /// The first stone events' branch choices, each in [0, 1).
+    pub events: [f64; 3],
 }
 
-/// Sample `sample` of pixel `pixel` under a render seed: its position in the pixel is the
-/// first two coordinates of one scrambled Sobol' sequence, its path values the four of
-/// another ([`sobol_owen`] with independent seeds, so each sequence has its own shuffle of
-/// the index and its own scrambles: "padding", Burley 2020, §4). The first two coordinates
-/// form a (0, 2)-sequence, so a pixel's first 2ᵐ positions put one in every dyadic box of
-/// area 2⁻ᵐ, whatever the shape; padding keeps the position from being tied to the
-/// wavelength or the branch choices of the same sample, which one eight-dimensional
-/// sequence's later coordinates would stratify far worse than two good ones do.
+/// Sample `sample` of pixel `pixel` under a render seed: its position in the pixel and its
+/// wavelengths' value are the first three coordinates of one scrambled Sobol' sequence, the
+/// first stone events' branch choices three of another ([`sobol_owen`] with independent
+/// seeds, so each sequence has its own shuffle of the index and its own scrambles:
+/// "padding", Burley 2020, §4). The first two coordinates form a (0, 2)-sequence, so a
+/// pixel's first 2ᵐ positions put one in every dyadic box of area 2⁻ᵐ, whatever the shape;
+/// with the third they form a (1, 3)-sequence (every dyadic box of volume 2¹⁻ᵐ holds two of
+/// the first 2ᵐ points; tested). Padding keeps the branch choices from being tied to the
+/// position, which one six-dimensional sequence's later coordinates would stratify far
+/// worse than two short ones do.
 ///
 /// Why the position is stratified: where a stone fills a pixel with small images of facets
 /// and of the lights in them, where in the pixel a sample lands is a large part of its noise
 /// (on the diamond at 400×400 a sixth of the ΔE² between seeds; docs/performance.md, "The
-/// position in the pixel").
+/// position in the pixel"). Why the wavelengths with it: a dispersive stone lights a pixel
+/// by a band of wavelengths that moves with the position across the pixel, a region of the
+/// (position, wavelength) cube that points stratified in the cube find in proportion, and
+/// points stratified in the square and on the line apart do not (the diamond's RMS ΔE
+/// between seeds −4 to −5 %, the polariscope's −6 %; "The wavelengths with the position").
 pub fn pixel_point(seed: u64, pixel: u64, sample: u32) -> PixelPoint {
     let path_seed = mix64(seed ^ mix64(pixel ^ 0x5EED_1A77_1CE0_0000)) as u32;
-    let [x, y, ..] = sobol_owen(sample, hash32(path_seed ^ 0x9051_7105));
+    let [x, y, wavelength, _] = sobol_owen(sample, hash32(path_seed ^ 0x9051_7105));
+    let [e0, e1, e2, _] = sobol_owen(sample, path_seed);
     PixelPoint {
         position: [x, y],
-        path: sobol_owen(sample, path_seed),
+        wavelength,
+        events: [e0, e1, e2],
     }
 }
 
@@ -326,21 +336,54 @@ mod tests {
         }
     }
 
-    /// The position and the path values of a sample are independent: over 20 000 pixels the
-    /// covariance of each position coordinate with each path value is that of independent
-    /// uniforms (standard error 5.9·10⁻⁴; 5σ), for a first and a later sample; and the path
-    /// values are still a stratified sequence of their own: a pixel's first 16 put one in each
+    /// A pixel's first 2ᵐ (position, wavelength) points form a (1, 3)-net: every dyadic box
+    /// of volume 2¹⁻ᵐ of the cube holds exactly two, for several seeds and pixels.
+    #[test]
+    fn a_pixels_positions_and_wavelengths_are_stratified_together() {
+        for (seed, pixel) in [(0u64, 0u64), (3, 12_345), (u64::MAX, 640_000)] {
+            for m in 1..=8u32 {
+                let pts: Vec<[f64; 3]> = (0..1u32 << m)
+                    .map(|i| {
+                        let p = pixel_point(seed, pixel, i);
+                        [p.position[0], p.position[1], p.wavelength]
+                    })
+                    .collect();
+                for a in 0..m {
+                    for b in 0..m - a {
+                        let c = m - 1 - a - b;
+                        let mut count = vec![0u8; 1 << (m - 1)];
+                        for p in &pts {
+                            let i = (p[0] * f64::from(1u32 << a)) as usize;
+                            let j = (p[1] * f64::from(1u32 << b)) as usize;
+                            let k = (p[2] * f64::from(1u32 << c)) as usize;
+                            count[(i << b | j) << c | k] += 1;
+                        }
+                        assert!(
+                            count.iter().all(|&n| n == 2),
+                            "seed {seed}, pixel {pixel}, boxes 2^{a}×2^{b}×2^{c}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// The position and wavelength of a sample are independent of its branch choices: over
+    /// 20 000 pixels the covariance of each with each is that of independent uniforms
+    /// (standard error 5.9·10⁻⁴; 5σ), for a first and a later sample; and the branch choices
+    /// are still a stratified sequence of their own: a pixel's first 16 put one in each
     /// sixteenth of every coordinate.
     #[test]
-    fn a_samples_position_is_independent_of_its_path_values() {
+    fn a_samples_position_is_independent_of_its_branch_choices() {
         for sample in [0u32, 5] {
-            let mut cov = [[0.0; 4]; 2];
+            let mut cov = [[0.0; 3]; 3];
             let m = 20_000u64;
             for pixel in 0..m {
                 let p = pixel_point(7, pixel, sample);
-                for (a, x) in p.position.iter().enumerate() {
-                    for (b, y) in p.path.iter().enumerate() {
-                        cov[a][b] += (x - 0.5) * (y - 0.5) / m as f64;
+                let [x, y] = p.position;
+                for (a, u) in [x, y, p.wavelength].iter().enumerate() {
+                    for (b, v) in p.events.iter().enumerate() {
+                        cov[a][b] += (u - 0.5) * (v - 0.5) / m as f64;
                     }
                 }
             }
@@ -348,11 +391,11 @@ mod tests {
                 assert!(c.abs() < 0.003, "sample {sample}: covariance {c}");
             }
         }
-        for d in 0..4 {
+        for d in 0..3 {
             let mut hit = [false; 16];
             for i in 0..16 {
-                let b = (pixel_point(7, 42, i).path[d] * 16.0) as usize;
-                assert!(!hit[b], "path value {d}: two in bin {b}");
+                let b = (pixel_point(7, 42, i).events[d] * 16.0) as usize;
+                assert!(!hit[b], "branch choice {d}: two in bin {b}");
                 hit[b] = true;
             }
         }
