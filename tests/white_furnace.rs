@@ -107,10 +107,9 @@ fn the_default_bounce_cap_leaves_a_clear_diamond_white() {
 /// pixel is ±0.9 in S2, o or e, chosen by the pixel's stratified branch choices, so eight
 /// samples split four and four, and now and then five and three, and a seed's mean is nearly
 /// fixed with rare jumps (48 seeds of 8 spp put one pixel's S2 at 0.0257 ± 0.0007, where 96
-/// of 32 spp give 0.0003 ± 0.0009). For the same reason this test chooses one branch at the
-/// first facet as at every other; the first reflection split off
-/// (`render.split_reflection`) has its own mean checked, S1 included, in
-/// `tests/split_reflection.rs`.
+/// of 32 spp give 0.0003 ± 0.0009). The test chooses one branch at the first facet as at
+/// every other; the first reflection split off (`render.split_reflection`) has its own mean
+/// checked, S1 included, in `tests/split_reflection.rs`.
 #[test]
 fn a_clear_crystal_in_an_unpolarized_dome_returns_unpolarized_light() {
     const SEEDS: u64 = 2048;

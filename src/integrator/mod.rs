@@ -166,9 +166,9 @@ pub struct PathSamples {
     pub events: [f64; STRATIFIED_EVENTS],
 }
 
-/// Stone events whose branch choice is stratified: three coordinates of the pixel's
-/// second sequence ([`crate::sampling::PixelPoint::events`]). The first event gives most of the gain
-/// (RGB error 0.0207 with it alone, 0.0180 with three; docs/performance.md).
+/// Stone events whose branch choice is stratified: three coordinates of the pixel's second
+/// sequence ([`crate::sampling::PixelPoint::events`]). The first event gives most of the
+/// gain (RGB error 0.0207 with it alone, 0.0180 with three; docs/performance.md).
 pub const STRATIFIED_EVENTS: usize = 3;
 
 /// Russian roulette spares every path that still carries this fraction of its light.

@@ -79,7 +79,7 @@ pub struct PixelPoint {
 /// by a band of wavelengths that moves with the position across the pixel, a region of the
 /// (position, wavelength) cube that points stratified in the cube find in proportion, and
 /// points stratified in the square and on the line apart do not (the diamond's RMS ΔE
-/// between seeds −4 to −5 %, the polariscope's −6 %; "The wavelengths with the position").
+/// between seeds −4 to −5 %, the polariscope's −7 %; "The wavelengths with the position").
 pub fn pixel_point(seed: u64, pixel: u64, sample: u32) -> PixelPoint {
     let path_seed = mix64(seed ^ mix64(pixel ^ 0x5EED_1A77_1CE0_0000)) as u32;
     let [x, y, wavelength, _] = sobol_owen(sample, hash32(path_seed ^ 0x9051_7105));
