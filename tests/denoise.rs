@@ -71,6 +71,26 @@ fn after_1024_samples_the_view_is_the_raw_image_within_delta_e_0_3() {
     assert!(e > 0.0, "the view still filters at 1024 spp");
 }
 
+/// The view of a stone whose fire is predicted fades to the raw image from
+/// [`denoise::FIRE_FADE_SPP`], the others' from [`denoise::FADE_SPP`]: on the diamond the
+/// filter's bias on the fire's colours leaves the view behind the raw image from about 18 spp
+/// (docs/performance.md, "The diamond measured to ΔE < 1"). Its fire seen between polarizers
+/// is not predicted, so it fades as any other view.
+#[test]
+fn the_view_of_a_stone_with_fire_fades_sooner() {
+    let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/diamond.toml"));
+    let diamond = |set: &[String]| {
+        let desc = gemscope::scene::load_desc(path, set).expect("the diamond scene");
+        Scene::build(&desc).expect("build")
+    };
+    assert_eq!(denoise::fade_spp(&diamond(&[])), denoise::FIRE_FADE_SPP);
+    let between_polarizers = diamond(&["camera.polarizer_deg=30".into()]);
+    assert_eq!(denoise::fade_spp(&between_polarizers), denoise::FADE_SPP);
+    let tourmaline = Scene::build(&default_desc()).expect("build");
+    assert_eq!(denoise::fade_spp(&tourmaline), denoise::FADE_SPP);
+    const { assert!(denoise::FIRE_FADE_SPP < denoise::FADE_SPP) };
+}
+
 /// The guides split the stone by optical route: many signatures over the stone, so the filter
 /// cannot blur the facet edges seen through it, and one over the plain floor.
 #[test]

@@ -158,7 +158,7 @@ pub fn converge(
         &|| done.load(Ordering::Relaxed),
         |f| {
             let mut stokes = pool.install(|| f.mean());
-            if denoised && denoise::applies(scene) && denoise::is_active(f.spp) {
+            if denoised && denoise::applies(scene) && denoise::is_active(scene, f.spp) {
                 stokes = pool.install(|| denoiser.view(scene, f, &stokes));
             }
             clock += wave_start.elapsed();

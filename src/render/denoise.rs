@@ -56,6 +56,21 @@ pub const VARIANCE_RADIUS: i64 = 2;
 /// Samples per pixel up to which the view is fully denoised; beyond, the weight of the
 /// denoised image falls as FADE_SPP / spp.
 pub const FADE_SPP: u32 = 64;
+/// [`FADE_SPP`] for a scene with a stone whose fire is predicted
+/// ([`prediction::predicts`]): the filter cannot tell a fire's colours apart, and that bias
+/// holds the view above the raw image's error from about 18 spp on (the diamond at 800×800:
+/// view ΔE 1.179 against raw 1.165 at 20 spp, 1.139 against 1.070 at 24; docs/performance.md,
+/// "The denoised view of a stone with fire fades sooner").
+pub const FIRE_FADE_SPP: u32 = 16;
+
+/// The fade's start for `scene` ([`FADE_SPP`] or [`FIRE_FADE_SPP`]).
+pub fn fade_spp(scene: &Scene) -> u32 {
+    if (0..scene.gems.len()).any(|g| prediction::predicts(scene, g)) {
+        FIRE_FADE_SPP
+    } else {
+        FADE_SPP
+    }
+}
 
 /// Whether the denoised view is made for `scene`: not for a conoscopic image, whose optic
 /// figure (isogyres, colour rings) is all in the radiance of pixels that see the same facets
@@ -64,12 +79,13 @@ pub fn applies(scene: &Scene) -> bool {
     scene.desc.effective().camera.projection != crate::scene::description::Projection::Conoscopic
 }
 
-/// Weight of the denoised image in the view after `spp` samples per pixel (the rest is raw).
-pub fn blend_weight(spp: u32) -> f64 {
-    if spp <= FADE_SPP {
+/// Weight of the denoised image in the view after `spp` samples per pixel (the rest is raw),
+/// for a fade that starts at `fade` samples ([`fade_spp`]).
+pub fn blend_weight(spp: u32, fade: u32) -> f64 {
+    if spp <= fade {
         1.0
     } else {
-        f64::from(FADE_SPP) / f64::from(spp)
+        f64::from(fade) / f64::from(spp)
     }
 }
 
@@ -217,7 +233,7 @@ impl Denoiser {
             &film.luminance_variance(),
             guides,
             &film.sample_albedo(),
-            film.spp,
+            (film.spp, fade_spp(scene)),
         ))
     }
 }
@@ -245,9 +261,14 @@ pub fn sigma_luminance(spp: u32) -> f32 {
     }
 }
 
-/// Whether the view after `spp` samples per pixel still differs from the raw image.
-pub fn is_active(spp: u32) -> bool {
-    blend_weight(spp) >= 1.0 / 1024.0
+/// Whether the view of `scene` after `spp` samples per pixel still differs from the raw
+/// image.
+pub fn is_active(scene: &Scene, spp: u32) -> bool {
+    active(spp, fade_spp(scene))
+}
+
+fn active(spp: u32, fade: u32) -> bool {
+    blend_weight(spp, fade) >= 1.0 / 1024.0
 }
 
 /// The B3-spline's 3-tap kernel (1/4, 1/2, 1/4).
@@ -260,7 +281,7 @@ const MIN_ALBEDO: f32 = 1e-3;
 /// The denoised image of `stokes` (row-major, `width`×`height`), with `variance` the variance
 /// of each pixel's mean luminance, `guides` its guide and `sample_albedo` the mean floor
 /// albedo its samples met ([`Film::sample_albedo`]), blended with the raw image by
-/// [`blend_weight`]`(spp)`, with the luminance term [`sigma_luminance`]`(spp)` wide, worked
+/// [`blend_weight`]`(spp, fade)`, with the luminance term [`sigma_luminance`]`(spp)` wide, worked
 /// out in `buffers`.
 ///
 /// A pixel that sees the floor alone is filtered *demodulated*, as SVGF filters the light
@@ -276,7 +297,7 @@ fn denoise(
     variance: &[f32],
     guides: &[Guide],
     sample_albedo: &[[f32; 3]],
-    spp: u32,
+    (spp, fade): (u32, u32),
 ) -> Vec<PixelStokes> {
     let (w, n) = (width as usize, width as usize * height as usize);
     let sigma_l = sigma_luminance(spp);
@@ -289,11 +310,11 @@ fn denoise(
     if sizes.iter().any(|&s| s != n) || n == 0 {
         return stokes.to_vec();
     }
-    if !is_active(spp) {
+    if !active(spp, fade) {
         // Faded out: the raw image, exactly.
         return stokes.to_vec();
     }
-    let beta = blend_weight(spp) as f32;
+    let beta = blend_weight(spp, fade) as f32;
     let planes = GuidePlanes::new(guides, sample_albedo);
     let demodulated = |p: usize| planes.demodulated[p] != 0;
     // The variance of a demodulated pixel is that of its radiance over its albedo's luminance.

@@ -238,7 +238,7 @@ fn wave_image(
     pool.install(|| {
         let image = (film.mean(), film.mean_paths());
         let denoised = denoiser
-            .filter(|_| denoise::applies(scene) && denoise::is_active(film.spp))
+            .filter(|_| denoise::applies(scene) && denoise::is_active(scene, film.spp))
             .and_then(|d| d.view_unless(scene, film, &image.0, cancelled));
         (image, denoised)
     })

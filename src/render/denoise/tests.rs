@@ -17,7 +17,7 @@ fn filter(
         variance,
         guides,
         sample_albedo,
-        spp,
+        (spp, FADE_SPP),
     )
 }
 
@@ -86,7 +86,10 @@ fn flat_noise_falls_and_signature_edges_stay() {
     }
     // Fully faded: the raw image.
     assert_eq!(after(u32::MAX), stokes);
-    assert!(blend_weight(FADE_SPP) == 1.0 && blend_weight(4 * FADE_SPP) == 0.25);
+    assert!(
+        blend_weight(FADE_SPP, FADE_SPP) == 1.0 && blend_weight(4 * FADE_SPP, FADE_SPP) == 0.25
+    );
+    assert!(blend_weight(2 * FIRE_FADE_SPP, FIRE_FADE_SPP) == 0.5);
 }
 
 /// A printed floor under even light, two samples per pixel: each sample lands on a line
