@@ -289,24 +289,13 @@ mod tests {
                 for block in 0..3u32 {
                     let pts: Vec<[f64; 4]> =
                         (0..n).map(|i| sobol_owen(block * n + i, seed)).collect();
+                    let what = format!("seed {seed}, m {m}, block {block}");
                     for d in 0..4 {
-                        let mut hit = vec![false; n as usize];
-                        for p in &pts {
-                            let b = (p[d] * n as f64) as usize;
-                            assert!(!hit[b], "seed {seed}, m {m}, dim {d}: two in bin {b}");
-                            hit[b] = true;
-                        }
+                        let line: Vec<[f64; 1]> = pts.iter().map(|p| [p[d]]).collect();
+                        assert_net(&line, 0, &format!("{what}, dim {d}"));
                     }
-                    for j in 0..=m {
-                        let (nx, ny) = (1u32 << j, 1u32 << (m - j));
-                        let mut hit = vec![false; n as usize];
-                        for p in &pts {
-                            let b = (p[0] * nx as f64) as usize * ny as usize
-                                + (p[1] * ny as f64) as usize;
-                            assert!(!hit[b], "seed {seed}, m {m}, box {nx}×{ny}");
-                            hit[b] = true;
-                        }
-                    }
+                    let square: Vec<[f64; 2]> = pts.iter().map(|p| [p[0], p[1]]).collect();
+                    assert_net(&square, 0, &what);
                 }
             }
         }
@@ -318,20 +307,10 @@ mod tests {
     fn a_pixels_positions_are_stratified() {
         for (seed, pixel) in [(0u64, 0u64), (3, 12_345), (u64::MAX, 640_000)] {
             for m in 0..=8u32 {
-                let n = 1u32 << m;
-                let pts: Vec<[f64; 2]> = (0..n)
+                let pts: Vec<[f64; 2]> = (0..1u32 << m)
                     .map(|i| pixel_point(seed, pixel, i).position)
                     .collect();
-                for j in 0..=m {
-                    let (nx, ny) = (1u32 << j, 1u32 << (m - j));
-                    let mut hit = vec![false; n as usize];
-                    for p in &pts {
-                        let b =
-                            (p[0] * nx as f64) as usize * ny as usize + (p[1] * ny as f64) as usize;
-                        assert!(!hit[b], "seed {seed}, pixel {pixel}, {nx}×{ny}");
-                        hit[b] = true;
-                    }
-                }
+                assert_net(&pts, 0, &format!("seed {seed}, pixel {pixel}, m {m}"));
             }
         }
     }
@@ -348,24 +327,48 @@ mod tests {
                         [p.position[0], p.position[1], p.wavelength]
                     })
                     .collect();
-                for a in 0..m {
-                    for b in 0..m - a {
-                        let c = m - 1 - a - b;
-                        let mut count = vec![0u8; 1 << (m - 1)];
-                        for p in &pts {
-                            let i = (p[0] * f64::from(1u32 << a)) as usize;
-                            let j = (p[1] * f64::from(1u32 << b)) as usize;
-                            let k = (p[2] * f64::from(1u32 << c)) as usize;
-                            count[(i << b | j) << c | k] += 1;
-                        }
-                        assert!(
-                            count.iter().all(|&n| n == 2),
-                            "seed {seed}, pixel {pixel}, boxes 2^{a}×2^{b}×2^{c}"
-                        );
-                    }
-                }
+                assert_net(&pts, 1, &format!("seed {seed}, pixel {pixel}, m {m}"));
             }
         }
+    }
+
+    /// Asserts that `pts`, 2ᵐ points of the unit cube, put exactly 2ᵗ in every dyadic box of
+    /// volume 2ᵗ⁻ᵐ: a (t, m, D)-net in base 2 (H. Niederreiter, *Random Number Generation
+    /// and Quasi-Monte Carlo Methods*, SIAM 1992, §4.1).
+    fn assert_net<const D: usize>(pts: &[[f64; D]], t: u32, what: &str) {
+        let m = pts.len().trailing_zeros();
+        assert_eq!(pts.len(), 1 << m, "{what}: not a power of two");
+        let Some(k) = m.checked_sub(t) else { return };
+        for splits in compositions(k, D) {
+            let mut count = vec![0usize; 1 << k];
+            for p in pts {
+                let cell = (0..D).fold(0usize, |c, d| {
+                    c << splits[d] | (p[d] * f64::from(1u32 << splits[d])) as usize
+                });
+                count[cell] += 1;
+            }
+            assert!(
+                count.iter().all(|&c| c == 1 << t),
+                "{what}: boxes of 2^{splits:?} per axis"
+            );
+        }
+    }
+
+    /// Every way of writing `total` as `parts` ordered non-negative terms.
+    fn compositions(total: u32, parts: usize) -> Vec<Vec<u32>> {
+        if parts == 1 {
+            return vec![vec![total]];
+        }
+        (0..=total)
+            .flat_map(|first| {
+                compositions(total - first, parts - 1)
+                    .into_iter()
+                    .map(move |mut rest| {
+                        rest.insert(0, first);
+                        rest
+                    })
+            })
+            .collect()
     }
 
     /// The position and wavelength of a sample are independent of its branch choices: over
@@ -392,12 +395,8 @@ mod tests {
             }
         }
         for d in 0..3 {
-            let mut hit = [false; 16];
-            for i in 0..16 {
-                let b = (pixel_point(7, 42, i).events[d] * 16.0) as usize;
-                assert!(!hit[b], "branch choice {d}: two in bin {b}");
-                hit[b] = true;
-            }
+            let line: Vec<[f64; 1]> = (0..16).map(|i| [pixel_point(7, 42, i).events[d]]).collect();
+            assert_net(&line, 0, &format!("branch choice {d}"));
         }
     }
 
