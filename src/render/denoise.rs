@@ -60,7 +60,8 @@ pub const FADE_SPP: u32 = 64;
 /// ([`prediction::predicts`]): the filter cannot tell a fire's colours apart, and that bias
 /// holds the view above the raw image's error from about 18 spp on (the diamond at 800×800:
 /// view ΔE 1.179 against raw 1.165 at 20 spp, 1.139 against 1.070 at 24; docs/performance.md,
-/// "The denoised view of a stone with fire fades sooner").
+/// "The diamond measured to ΔE < 1, and its denoised view fading sooner"). Fading from 16
+/// instead, the view there is 0.930 at 24 spp, closer than either.
 pub const FIRE_FADE_SPP: u32 = 16;
 
 /// The fade's start for `scene` ([`FADE_SPP`] or [`FIRE_FADE_SPP`]).
@@ -281,8 +282,8 @@ const MIN_ALBEDO: f32 = 1e-3;
 /// The denoised image of `stokes` (row-major, `width`×`height`), with `variance` the variance
 /// of each pixel's mean luminance, `guides` its guide and `sample_albedo` the mean floor
 /// albedo its samples met ([`Film::sample_albedo`]), blended with the raw image by
-/// [`blend_weight`]`(spp, fade)`, with the luminance term [`sigma_luminance`]`(spp)` wide, worked
-/// out in `buffers`.
+/// [`blend_weight`]`(spp, fade)`, with the luminance term [`sigma_luminance`]`(spp)` wide,
+/// worked out in `buffers`.
 ///
 /// A pixel that sees the floor alone is filtered *demodulated*, as SVGF filters the light
 /// with the albedo divided out (Schied et al. 2017): its radiance over its samples' mean
