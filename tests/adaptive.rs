@@ -1,6 +1,7 @@
 //! Adaptive sampling (`render::adaptive`): unbiased against the uniform sampler over many
 //! seeds, deterministic whatever the waves and threads, and spending its samples where the
-//! pilot saw noise.
+//! pilot saw noise; and the measure of what any allocation could win
+//! (`accuracy::allocation`).
 
 use gemscope::render::adaptive::{MAX_RATE, MIN_RATE, PILOT_SPP};
 use gemscope::render::{Budget, Film, progressive};
@@ -147,4 +148,19 @@ fn adaptive_sampling_is_unbiased() {
         );
     }
     assert!(worst > 0.0, "the two samplers gave identical blocks");
+}
+
+#[test]
+fn the_allocation_bound_is_measured_and_the_optimum_bounds_it() {
+    // Neyman's optimum, judged on the pass it was computed from, can never lose to equal
+    // counts (Cauchy–Schwarz: E[√(v·c)]² ≤ E[v]·E[c]); every figure is finite and positive.
+    let scene = Scene::build(&desc(Sampling::Adaptive, 5)).expect("scene");
+    let b = gemscope::accuracy::allocation::measure(&scene, 4, &pool(2)).expect("bound");
+    assert_eq!(b.spp, 4);
+    assert!(b.gain >= 1.0 - 1e-12, "{b:?}");
+    assert!(b.gain_equal_cost >= 1.0 - 1e-12, "{b:?}");
+    for g in [b.gain, b.gain_equal_cost, b.estimated_gain, b.plan_gain] {
+        assert!(g.is_finite() && g > 0.0, "{b:?}");
+    }
+    assert!(b.nanos_per_sample > 0.0);
 }

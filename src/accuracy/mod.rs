@@ -5,6 +5,7 @@
 //! log–log SVG charts ([`plot`]), and the speed the kernels alone would allow ([`bound`]:
 //! profiling that walks paths a second time, so it lives here and not in `render`).
 
+pub mod allocation;
 pub mod bound;
 pub mod chart;
 pub mod clean;

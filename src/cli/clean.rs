@@ -1,10 +1,12 @@
-//! `gemscope bench SCENE --clean`: time to a clean image ([`crate::accuracy::clean`]).
+//! `gemscope bench SCENE --clean`: time to a clean image ([`crate::accuracy::clean`]); and
+//! `--allocation`: what adaptive sampling could win at best ([`crate::accuracy::allocation`]).
 
 use std::time::Duration;
 
 use anyhow::Result;
 
 use super::{SceneArgs, pool, scene_from_args};
+use crate::accuracy::allocation;
 use crate::accuracy::clean::{self, CleanReport, Thresholds};
 use crate::accuracy::reference;
 use crate::scene::Scene;
@@ -117,6 +119,36 @@ pub(super) fn clean_cmd(
             s(report.light_caustics.rel_rmse_s),
             s(report.adaptive.rel_rmse_s),
             s(report.viewer.rel_rmse_s)
+        );
+    }
+    Ok(())
+}
+
+pub(super) fn allocation_cmd(args: &SceneArgs, spp: u32, json: bool) -> Result<()> {
+    if spp < 2 {
+        anyhow::bail!("--allocation needs --spp 2 or more: one sample's noise is its own value");
+    }
+    let scene = scene_from_args(args)?;
+    let pool = pool(args.threads)?;
+    let b = allocation::measure(&scene, spp, &pool).map_err(anyhow::Error::msg)?;
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({ "allocation": b }))?
+        );
+    } else {
+        println!(
+            "the best per-pixel allocation, camera paths alone, from two passes of {} spp: \
+             the same visible error in 1/{:.3} of the time at most (1/{:.3} of the samples, \
+             were every sample alike); 1/{:.3} with the optimum as the other pass estimates \
+             it; the adaptive plan at {} spp: 1/{:.3}; {:.0} ns per sample on one thread",
+            b.spp,
+            b.gain,
+            b.gain_equal_cost,
+            b.estimated_gain,
+            allocation::PLAN_NOMINAL,
+            b.plan_gain,
+            b.nanos_per_sample
         );
     }
     Ok(())

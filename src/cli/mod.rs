@@ -221,6 +221,12 @@ pub enum Command {
         /// through the clip and through the compress display transform.
         #[arg(long)]
         clean: bool,
+        /// Instead: the most any per-pixel sample allocation could gain on this scene
+        /// (Neyman's bound on the visible noise per unit of time), from two passes of --spp
+        /// camera samples per pixel, every pixel timed: what adaptive sampling can win at
+        /// best.
+        #[arg(long, conflicts_with = "clean")]
+        allocation: bool,
         /// With --clean: samples per pixel of the reference.
         #[arg(long, value_parser = clap::value_parser!(u32).range(SPP_RANGE), default_value_t = 256)]
         reference_spp: u32,
@@ -272,6 +278,13 @@ pub fn main() -> ExitCode {
             max_seconds,
             ..
         }) => clean::clean_cmd(&scene, json, reference_spp, max_seconds),
+        Some(Command::Bench {
+            scene,
+            spp,
+            json,
+            allocation: true,
+            ..
+        }) => clean::allocation_cmd(&scene, spp, json),
         Some(Command::Bench {
             scene,
             spp,
