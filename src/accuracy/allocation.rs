@@ -211,7 +211,10 @@ pub fn measure(
     pool: &rayon::ThreadPool,
 ) -> Result<AllocationBound, String> {
     if spp < 2 {
-        return Err("the allocation bound needs 2 or more samples per pixel".into());
+        return Err(format!(
+            "the allocation bound needs 2 or more samples per pixel (--spp), not {spp}: one \
+             sample's noise is its own value"
+        ));
     }
     let (w, h) = (scene.width as usize, scene.height as usize);
     let first = pass(scene, spp, 0, pool)?;

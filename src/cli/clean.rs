@@ -125,9 +125,6 @@ pub(super) fn clean_cmd(
 }
 
 pub(super) fn allocation_cmd(args: &SceneArgs, spp: u32, json: bool) -> Result<()> {
-    if spp < 2 {
-        anyhow::bail!("--allocation needs --spp 2 or more: one sample's noise is its own value");
-    }
     let scene = scene_from_args(args)?;
     let pool = pool(args.threads)?;
     let b = allocation::measure(&scene, spp, &pool).map_err(anyhow::Error::msg)?;
