@@ -14,10 +14,13 @@
 //! pixel's samples timed on its thread (c_i, ns), and v_i from the linearised S-CIELAB
 //! ΔE2000 of the difference of each pass's two halves ([`metrics::DeltaEField::per_pixel`],
 //! the metric the bench measures; the halves are the first and the second half of the
-//! pixel's samples, each stratified as the whole is), both
-//! averaged over the pixel's 3×3 box. Three figures come of it:
-//! - `gain`, the optimum computed from and judged on the same pass: an upper bound, since it
-//!   knows where that pass's noise fell;
+//! pixel's samples, each stratified as the whole is), both averaged over the pixel's 3×3 box.
+//! Three figures come of it:
+//! - `gain`, the optimum computed from and judged on the same pass: what knowing that pass's
+//!   noise would win. Not a strict bound on the true optimum: knowing where a pass's noise
+//!   fell overstates it, while a few samples per pixel can miss rare bright ones and
+//!   understate it (the diamond's ×1.87 from 8 spp, ×2.05 from 32); it is read where it holds
+//!   as the samples grow;
 //! - `estimated_gain`, the optimum computed from the second pass and judged on the first:
 //!   what an allocation that knew `spp` samples of every pixel beforehand wins (a pilot knows
 //!   fewer), with the plan's bounds on the rates;
@@ -50,7 +53,8 @@ pub struct AllocationBound {
     pub spp: u32,
     /// Time to the same summed visible error, equal counts over the optimum, each pixel's
     /// measured time per sample counted; the optimum judged on the very pass it is computed
-    /// from, so an upper bound (it knows where that pass's noise fell).
+    /// from: what knowing that pass's noise would win (see the module doc for how far it
+    /// stands for the true optimum).
     pub gain: f64,
     /// The same if every sample cost alike.
     pub gain_equal_cost: f64,

@@ -136,7 +136,7 @@ pub(super) fn allocation_cmd(args: &SceneArgs, spp: u32, json: bool) -> Result<(
     } else {
         println!(
             "the best per-pixel allocation, camera paths alone, from two passes of {} spp: \
-             the same visible error in 1/{:.3} of the time at most (1/{:.3} of the samples, \
+             the same visible error in 1/{:.3} of the time with its noise known (1/{:.3} of the samples, \
              were every sample alike); 1/{:.3} with the optimum as the other pass estimates \
              it; the adaptive plan at {} spp: 1/{:.3}; {:.0} ns per sample on one thread",
             b.spp,
