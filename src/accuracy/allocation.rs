@@ -39,7 +39,7 @@ use serde::Serialize;
 use super::metrics::{self, DISPLAY_SAMPLES_PER_DEGREE};
 use crate::integrator::PathStats;
 use crate::render::adaptive::{MAX_RATE, MIN_RATE, PILOT_SPP};
-use crate::render::film;
+use crate::render::film::{self, PixelStokes};
 use crate::render::output::colour;
 use crate::render::progressive;
 use crate::scene::Scene;
@@ -122,8 +122,8 @@ fn box3(v: &[f64], width: usize, height: usize) -> Vec<f64> {
 }
 
 /// One pass over every pixel of `scene` (its seed moved by `seed_offset`): per pixel, the
-/// camera samples' mean colour in two halves (its first and its second half of samples), and the
-/// nanoseconds a sample took there.
+/// camera samples' mean colour in two halves (its first and its second half of samples), and
+/// the nanoseconds a sample took there.
 struct Pass {
     halves: [Vec<[f32; 3]>; 2],
     nanos: Vec<f64>,
@@ -139,9 +139,8 @@ fn pass(
     desc.render.seed = desc.render.seed.wrapping_add(seed_offset);
     let s = Scene::build(&desc)?;
     let (w, h) = (s.width, s.height);
-    let polarizer = s.desc.camera.polarizer_deg;
     let first_half = first_half(spp);
-    let pixels: Vec<([[f32; 3]; 2], f64)> = pool.install(|| {
+    let pixels: Vec<([PixelStokes; 2], f64)> = pool.install(|| {
         (0..w * h)
             .into_par_iter()
             .map(|i| {
@@ -151,34 +150,32 @@ fn pass(
                 let start = Instant::now();
                 for k in 0..spp {
                     let v = film::sample_pixel(&s, x, y, k, &mut stats, true);
-                    let half = &mut sums[usize::from(k >= first_half)];
-                    for c in 0..3 {
-                        for j in 0..4 {
-                            let e = v[c][j];
-                            if e.is_finite() {
-                                half[4 * c + j] += e;
-                            }
+                    // As a film does: a sample with a non-finite value adds nothing.
+                    if v.iter().flatten().all(|e| e.is_finite()) {
+                        let half = &mut sums[usize::from(k >= first_half)];
+                        for (sum, e) in half.iter_mut().zip(v.iter().flatten()) {
+                            *sum += e;
                         }
                     }
                 }
                 let nanos = start.elapsed().as_nanos() as f64 / f64::from(spp);
-                let half = |h: &[f64; 12], n: u32| {
-                    let n = f64::from(n.max(1));
-                    let st: [f32; 12] = std::array::from_fn(|k| (h[k] / n) as f32);
-                    colour(&[st], polarizer)[0]
-                };
+                let mean = |h: &[f64; 12], n: u32| h.map(|v| (v / f64::from(n.max(1))) as f32);
                 (
-                    [half(&sums[0], first_half), half(&sums[1], spp - first_half)],
+                    [mean(&sums[0], first_half), mean(&sums[1], spp - first_half)],
                     nanos,
                 )
             })
             .collect()
     });
+    let polarizer = s.desc.camera.polarizer_deg;
+    let half = |k: usize| {
+        colour(
+            &pixels.iter().map(|p| p.0[k]).collect::<Vec<_>>(),
+            polarizer,
+        )
+    };
     Ok(Pass {
-        halves: [
-            pixels.iter().map(|p| p.0[0]).collect(),
-            pixels.iter().map(|p| p.0[1]).collect(),
-        ],
+        halves: [half(0), half(1)],
         nanos: pixels.iter().map(|p| p.1).collect(),
     })
 }
